@@ -1,0 +1,1 @@
+//! duet-edge (see ARCHITECTURE.md).

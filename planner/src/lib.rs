@@ -1,0 +1,1 @@
+//! duet-planner (see ARCHITECTURE.md).

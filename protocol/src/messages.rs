@@ -1,0 +1,351 @@
+//! Every message that crosses Zenoh. Each implements [`WireMessage`] with a unique kind.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::codec::WireMessage;
+use crate::geometry::Pose;
+use crate::plan::{Plan, Trajectory};
+use crate::problem::{FrameDef, Problem, TemplateDef};
+use crate::recording::Word;
+
+/// A tracked tool pose from a bench (~60 Hz).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ToolPose {
+    /// Session the sample belongs to.
+    pub session: String,
+    /// Seconds since the session started.
+    pub t: f64,
+    /// Device name (`tool`).
+    pub device: String,
+    /// Frame of `pose`.
+    pub parent: String,
+    /// `parent_from_device`.
+    pub pose: Pose,
+    /// Per-device sequence number (loss detection).
+    pub seq: u64,
+}
+
+/// A trigger press or release.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TriggerEvent {
+    /// Session.
+    pub session: String,
+    /// Seconds since the session started.
+    pub t: f64,
+    /// Device name.
+    pub device: String,
+    /// Pressed (true) or released.
+    pub pressed: bool,
+}
+
+/// One utterance with its word times.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Utterance {
+    /// Session.
+    pub session: String,
+    /// Index of the utterance in the session (0-based).
+    pub seq: u64,
+    /// Seconds since the session started.
+    pub t: f64,
+    /// Transcript.
+    pub text: String,
+    /// Word times (may be empty).
+    pub words: Vec<Word>,
+}
+
+/// A static frame seen at a bench.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StaticFrame {
+    /// Session.
+    pub session: String,
+    /// Seconds since the session started.
+    pub t: f64,
+    /// Frame name.
+    pub name: String,
+    /// Parent frame.
+    pub parent: String,
+    /// `parent_from_frame`.
+    pub pose: Pose,
+}
+
+/// A bench starts a teaching session.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SessionBegin {
+    /// Bench name.
+    pub bench: String,
+    /// Session id (unique in the fleet).
+    pub session: String,
+    /// Root frame of the session's poses.
+    pub reference_frame: String,
+}
+
+/// A bench ends a teaching session.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SessionEnd {
+    /// Bench name.
+    pub bench: String,
+    /// Session id.
+    pub session: String,
+    /// Seconds since the session started.
+    pub t: f64,
+    /// Utterances sent in the session (the planner checks it has all of them).
+    pub utterances: u64,
+}
+
+/// The planner's answer to one utterance.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Feedback {
+    /// Session.
+    pub session: String,
+    /// The utterance's `seq`.
+    pub seq: u64,
+    /// The utterance's text.
+    pub text: String,
+    /// Tasks understood (human-readable, one per OVC added).
+    pub tasks: Vec<String>,
+    /// Constraints understood (human-readable).
+    pub constraints: Vec<String>,
+    /// Other effects (a storage defined, a template saved).
+    pub notes: Vec<String>,
+    /// The error, when the utterance was rejected (nothing of it was applied).
+    pub error: Option<String>,
+}
+
+/// A compiled problem, published by the planner (and stored).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ProblemMessage {
+    /// Problem id (the session it came from, or a name).
+    pub id: String,
+    /// The problem.
+    pub problem: Problem,
+}
+
+/// A template in the fleet library.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TemplateMessage {
+    /// Template name (`glue a small bolt`).
+    pub name: String,
+    /// Version, increasing from 1 each time the name is taught again.
+    pub version: u32,
+    /// Bench it was taught at.
+    pub bench: String,
+    /// The template, including the location definitions its OVCs use.
+    pub template: TemplateDef,
+    /// Locations (and frames) the template refers to.
+    pub locations: BTreeMap<String, crate::problem::LocationDef>,
+}
+
+/// What a workcell is: enough for a planner elsewhere to plan for it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WorkcellDescription {
+    /// Workcell name.
+    pub workcell: String,
+    /// The workcell file (TOML) as loaded by the agent.
+    pub config_toml: String,
+    /// Every URDF the workcell file refers to: path as written in the file → URDF text.
+    pub urdfs: BTreeMap<String, String>,
+    /// Arms, for display.
+    pub arms: Vec<ArmSummary>,
+}
+
+/// An arm of a workcell, for display and checks.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ArmSummary {
+    /// Arm name.
+    pub name: String,
+    /// Joint names in order.
+    pub joint_names: Vec<String>,
+    /// `world_from_base`.
+    pub world_from_base: Pose,
+    /// Home configuration (rad).
+    pub home: Vec<f64>,
+    /// Tool name.
+    pub tool: String,
+    /// What the tool can do (`glue`, `pick`, `place`).
+    pub capabilities: Vec<String>,
+}
+
+/// Frames a workcell's detector reports, in the workcell's world frame.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DetectedFrames {
+    /// Workcell name.
+    pub workcell: String,
+    /// Frame name → pose (`parent` is the world frame or another detected frame).
+    pub frames: BTreeMap<String, FrameDef>,
+}
+
+/// Where a job's problem comes from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum ProblemRef {
+    /// A problem the planner has stored (a session id or a name).
+    Stored(String),
+    /// The problem itself.
+    Inline(Problem),
+}
+
+/// A job from a factory system: plan this problem for that workcell.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Job {
+    /// Job id, chosen by the submitter (unique).
+    pub id: String,
+    /// The problem.
+    pub problem: ProblemRef,
+    /// Target workcell.
+    pub workcell: String,
+    /// Solver time limit (seconds); `None` for the planner's default.
+    pub time_limit: Option<f64>,
+    /// Execute the plan once published (otherwise plan only).
+    pub execute: bool,
+}
+
+/// A job's state.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum JobState {
+    /// Accepted, waiting.
+    Queued,
+    /// Fetching the workcell and re-grounding.
+    Grounding,
+    /// Solving (see `progress`).
+    Solving,
+    /// Plan published; waiting for execution.
+    Published,
+    /// Executed (or planned, when not executing).
+    Done,
+    /// Failed; `message` says why.
+    Failed,
+}
+
+/// Status of a job, published on every change.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JobStatus {
+    /// Job id.
+    pub id: String,
+    /// State.
+    pub state: JobState,
+    /// Best makespan so far.
+    pub makespan: Option<f64>,
+    /// Best lower bound so far.
+    pub lower_bound: Option<f64>,
+    /// Human-readable detail (the error when failed).
+    pub message: String,
+}
+
+/// A plan published for a workcell.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanMessage {
+    /// Plan id (the job id).
+    pub id: String,
+    /// The plan.
+    pub plan: Plan,
+}
+
+/// One arm's part of a plan, as its workcell agent receives it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ArmTrajectory {
+    /// Plan id.
+    pub plan: String,
+    /// Workcell it is for.
+    pub workcell: String,
+    /// Arm it is for.
+    pub arm: String,
+    /// Arms taking part in the plan (the agent starts when it holds all of them).
+    pub arms: Vec<String>,
+    /// The trajectory, times from the plan's common start.
+    pub trajectory: Trajectory,
+}
+
+/// A joint state sample from a workcell (≥ 100 Hz while executing).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct JointState {
+    /// Workcell.
+    pub workcell: String,
+    /// Arm.
+    pub arm: String,
+    /// Seconds since the plan's start (or since the agent started when idle).
+    pub t: f64,
+    /// Positions (rad).
+    pub q: Vec<f64>,
+    /// Velocities (rad/s).
+    pub qd: Vec<f64>,
+}
+
+/// Execution state of a workcell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ExecutionState {
+    /// Nothing to do.
+    Idle,
+    /// Checking a received plan.
+    Verifying,
+    /// Plan accepted, waiting for all arms' trajectories or the start time.
+    Ready,
+    /// Moving.
+    Executing,
+    /// Plan finished.
+    Done,
+    /// Plan refused before moving (see `message`).
+    Rejected,
+    /// Stopped on a fault (see `message`).
+    Fault,
+}
+
+/// Execution status of a workcell, published on every change.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ExecutionStatus {
+    /// Workcell.
+    pub workcell: String,
+    /// Plan id (empty when idle).
+    pub plan: String,
+    /// State.
+    pub state: ExecutionState,
+    /// Detail.
+    pub message: String,
+}
+
+macro_rules! wire {
+    ($($ty:ident = $kind:literal),* $(,)?) => {
+        $(impl WireMessage for $ty {
+            const KIND: u16 = $kind;
+            const NAME: &'static str = stringify!($ty);
+        })*
+        /// Every message kind: `(kind, name)`, for diagnostics and the fuzz target.
+        pub const KINDS: &[(u16, &str)] = &[$(($kind, stringify!($ty))),*];
+
+        /// Any wire message, decoded by its kind.
+        #[derive(Debug, Clone, PartialEq)]
+        #[allow(missing_docs)]
+        pub enum AnyMessage { $($ty($ty)),* }
+
+        impl AnyMessage {
+            /// Decodes any message, dispatching on the envelope's kind.
+            pub fn decode(bytes: &[u8]) -> Result<AnyMessage, crate::codec::CodecError> {
+                let (kind, _) = crate::codec::peek_kind(bytes)?;
+                match kind {
+                    $($kind => crate::codec::decode::<$ty>(bytes).map(AnyMessage::$ty),)*
+                    other => Err(crate::codec::CodecError::UnknownKind { kind: other }),
+                }
+            }
+        }
+    };
+}
+
+wire! {
+    ToolPose = 1,
+    TriggerEvent = 2,
+    Utterance = 3,
+    StaticFrame = 4,
+    SessionBegin = 5,
+    SessionEnd = 6,
+    Feedback = 7,
+    ProblemMessage = 8,
+    TemplateMessage = 9,
+    WorkcellDescription = 10,
+    DetectedFrames = 11,
+    Job = 12,
+    JobStatus = 13,
+    PlanMessage = 14,
+    ArmTrajectory = 15,
+    JointState = 16,
+    ExecutionStatus = 17,
+}

@@ -1,0 +1,1 @@
+//! duet-robots (see ARCHITECTURE.md).

@@ -1,0 +1,4 @@
+//! The `duet` command line.
+fn main() {
+    println!("duet {}", env!("CARGO_PKG_VERSION"));
+}

@@ -1,0 +1,1 @@
+//! End-to-end suites across processes and sessions on loopback (see `tests/tests/`).

@@ -1,0 +1,1 @@
+//! duet-workcell (see ARCHITECTURE.md).
