@@ -1,4 +1,7 @@
-//! The `duet` command line.
-fn main() {
-    println!("duet {}", env!("CARGO_PKG_VERSION"));
+//! The `duet` command line: one subcommand per job. See `duet --help`.
+
+mod cli;
+
+fn main() -> std::process::ExitCode {
+    cli::run()
 }

@@ -1,0 +1,74 @@
+//! Subcommands of `duet`. Each module owns one job; `run` parses the arguments, sets up
+//! tracing (`RUST_LOG`), dispatches, and maps errors to exit codes: 2 for bad input
+//! (a file or argument that is wrong; the message says where), 1 for anything else.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod record;
+
+/// Teach a dual-arm robot by talking and pointing; plan and execute it anywhere in the fleet.
+#[derive(Debug, Parser)]
+#[command(name = "duet", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Inspect and convert demonstration recordings (JSONL, MCAP).
+    #[command(subcommand)]
+    Record(record::RecordCommand),
+}
+
+/// An error with the exit code it deserves.
+#[derive(Debug)]
+pub struct CliError {
+    /// Process exit code.
+    pub code: u8,
+    /// The error.
+    pub error: anyhow::Error,
+}
+
+impl CliError {
+    /// Bad input: exit code 2.
+    pub fn input(error: impl Into<anyhow::Error>) -> Self {
+        CliError {
+            code: 2,
+            error: error.into(),
+        }
+    }
+}
+
+impl From<anyhow::Error> for CliError {
+    fn from(error: anyhow::Error) -> Self {
+        CliError { code: 1, error }
+    }
+}
+
+/// Result of a subcommand.
+pub type CliResult = Result<(), CliError>;
+
+/// Parses the command line and runs it.
+pub fn run() -> ExitCode {
+    let cli = Cli::parse();
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("warn")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let result = match cli.command {
+        Command::Record(cmd) => record::run(cmd),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {:#}", e.error);
+            ExitCode::from(e.code)
+        }
+    }
+}
