@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 /// A rigid transform `parent_from_child`: position `p` (metres) and unit quaternion
 /// `q = [x, y, z, w]`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct Pose {
     /// Translation of the child origin, expressed in the parent frame (metres).
     pub p: [f64; 3],

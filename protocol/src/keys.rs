@@ -34,6 +34,7 @@ pub const ROOT: &str = "duet";
 
 /// A key expression a Duet message lives at.
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 #[allow(missing_docs)]
 pub enum Key {
     BenchSession { bench: String },
@@ -86,15 +87,16 @@ pub fn encode_chunk(name: &str) -> String {
         }
     }
     if out.is_empty() {
-        // an empty chunk is not a valid key expression
-        out.push_str("%00");
+        // An empty chunk is not a valid key expression; a bare `%` never comes out of the
+        // escaping above (every `%` is followed by two hex digits).
+        out.push('%');
     }
     out
 }
 
 /// Decodes a chunk written by [`encode_chunk`].
 pub fn decode_chunk(chunk: &str) -> Option<String> {
-    if chunk == "%00" {
+    if chunk == "%" {
         return Some(String::new());
     }
     let bytes = chunk.as_bytes();
@@ -318,5 +320,44 @@ pub mod patterns {
     /// Joint states of every arm of one workcell.
     pub fn workcell_joint_states(cell: &str) -> String {
         format!("{ROOT}/workcell/{}/arm/*/joint_state", encode_chunk(cell))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngSeed};
+
+    proptest! {
+        #![proptest_config(Config { cases: 512, rng_seed: RngSeed::Fixed(42), failure_persistence: None, ..Config::default() })]
+        #[test]
+        fn every_key_parses_back(key in any::<Key>()) {
+            let text = key.to_string();
+            prop_assert!(!text.contains("//") && !text.contains('*') && !text.contains('$')
+                && !text.contains('?') && !text.contains('#') && !text.contains(' '), "{}", text);
+            prop_assert_eq!(Key::parse(&text), Ok(key));
+        }
+
+        #[test]
+        fn chunks_round_trip(name in ".*") {
+            prop_assert_eq!(decode_chunk(&encode_chunk(&name)), Some(name));
+        }
+    }
+
+    #[test]
+    fn template_names_are_escaped() {
+        let k = Key::Template {
+            name: "glue a small bolt".into(),
+        };
+        assert_eq!(k.to_string(), "duet/template/glue%20a%20small%20bolt");
+        assert!(matches!(
+            Key::parse("duet/nothing/here"),
+            Err(KeyError::Unknown { .. })
+        ));
+        assert!(matches!(
+            Key::parse("duet/template/%zz"),
+            Err(KeyError::BadEscape { .. })
+        ));
     }
 }

@@ -12,6 +12,7 @@ use crate::recording::Word;
 
 /// A tracked tool pose from a bench (~60 Hz).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct ToolPose {
     /// Session the sample belongs to.
     pub session: String,
@@ -29,6 +30,7 @@ pub struct ToolPose {
 
 /// A trigger press or release.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct TriggerEvent {
     /// Session.
     pub session: String,
@@ -42,6 +44,7 @@ pub struct TriggerEvent {
 
 /// One utterance with its word times.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct Utterance {
     /// Session.
     pub session: String,
@@ -57,6 +60,7 @@ pub struct Utterance {
 
 /// A static frame seen at a bench.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct StaticFrame {
     /// Session.
     pub session: String,
@@ -72,6 +76,7 @@ pub struct StaticFrame {
 
 /// A bench starts a teaching session.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct SessionBegin {
     /// Bench name.
     pub bench: String,
@@ -83,6 +88,7 @@ pub struct SessionBegin {
 
 /// A bench ends a teaching session.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct SessionEnd {
     /// Bench name.
     pub bench: String,
@@ -96,6 +102,7 @@ pub struct SessionEnd {
 
 /// The planner's answer to one utterance.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct Feedback {
     /// Session.
     pub session: String,
@@ -115,6 +122,7 @@ pub struct Feedback {
 
 /// A compiled problem, published by the planner (and stored).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct ProblemMessage {
     /// Problem id (the session it came from, or a name).
     pub id: String,
@@ -124,6 +132,7 @@ pub struct ProblemMessage {
 
 /// A template in the fleet library.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct TemplateMessage {
     /// Template name (`glue a small bolt`).
     pub name: String,
@@ -139,6 +148,7 @@ pub struct TemplateMessage {
 
 /// What a workcell is: enough for a planner elsewhere to plan for it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct WorkcellDescription {
     /// Workcell name.
     pub workcell: String,
@@ -152,6 +162,7 @@ pub struct WorkcellDescription {
 
 /// An arm of a workcell, for display and checks.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct ArmSummary {
     /// Arm name.
     pub name: String,
@@ -169,6 +180,7 @@ pub struct ArmSummary {
 
 /// Frames a workcell's detector reports, in the workcell's world frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct DetectedFrames {
     /// Workcell name.
     pub workcell: String,
@@ -178,6 +190,7 @@ pub struct DetectedFrames {
 
 /// Where a job's problem comes from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub enum ProblemRef {
     /// A problem the planner has stored (a session id or a name).
     Stored(String),
@@ -187,6 +200,7 @@ pub enum ProblemRef {
 
 /// A job from a factory system: plan this problem for that workcell.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct Job {
     /// Job id, chosen by the submitter (unique).
     pub id: String,
@@ -202,6 +216,7 @@ pub struct Job {
 
 /// A job's state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub enum JobState {
     /// Accepted, waiting.
     Queued,
@@ -219,6 +234,7 @@ pub enum JobState {
 
 /// Status of a job, published on every change.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct JobStatus {
     /// Job id.
     pub id: String,
@@ -234,6 +250,7 @@ pub struct JobStatus {
 
 /// A plan published for a workcell.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct PlanMessage {
     /// Plan id (the job id).
     pub id: String,
@@ -243,6 +260,7 @@ pub struct PlanMessage {
 
 /// One arm's part of a plan, as its workcell agent receives it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct ArmTrajectory {
     /// Plan id.
     pub plan: String,
@@ -258,6 +276,7 @@ pub struct ArmTrajectory {
 
 /// A joint state sample from a workcell (≥ 100 Hz while executing).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct JointState {
     /// Workcell.
     pub workcell: String,
@@ -273,6 +292,7 @@ pub struct JointState {
 
 /// Execution state of a workcell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub enum ExecutionState {
     /// Nothing to do.
     Idle,
@@ -292,6 +312,7 @@ pub enum ExecutionState {
 
 /// Execution status of a workcell, published on every change.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct ExecutionStatus {
     /// Workcell.
     pub workcell: String,
@@ -348,4 +369,123 @@ wire! {
     ArmTrajectory = 15,
     JointState = 16,
     ExecutionStatus = 17,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::codec::{decode, encode};
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, RngSeed};
+
+    fn config() -> Config {
+        Config {
+            cases: 64,
+            rng_seed: RngSeed::Fixed(0x00D0_E7),
+            failure_persistence: None,
+            ..Config::default()
+        }
+    }
+
+    /// encode → decode → encode gives the same bytes (byte equality also covers NaN).
+    fn round_trip<T: WireMessage + std::fmt::Debug>(msg: &T) -> Result<(), TestCaseError> {
+        let bytes = encode(msg).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let back: T =
+            decode(&bytes).map_err(|e| TestCaseError::fail(format!("{}: {e}", T::NAME)))?;
+        let again = encode(&back).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        prop_assert_eq!(&bytes, &again, "{} does not round-trip", T::NAME);
+        // AnyMessage dispatches on the kind and gets the same value.
+        let any = AnyMessage::decode(&bytes).map_err(|e| TestCaseError::fail(e.to_string()))?;
+        let shown = format!("{any:?}");
+        prop_assert_eq!(shown.split('(').next(), Some(T::NAME));
+        Ok(())
+    }
+
+    macro_rules! round_trips {
+        ($($name:ident: $ty:ty),* $(,)?) => {
+            proptest! {
+                #![proptest_config(config())]
+                $(#[test] fn $name(msg in any::<$ty>()) { round_trip(&msg)?; })*
+            }
+        };
+    }
+
+    round_trips! {
+        tool_pose: ToolPose,
+        trigger_event: TriggerEvent,
+        utterance: Utterance,
+        static_frame: StaticFrame,
+        session_begin: SessionBegin,
+        session_end: SessionEnd,
+        feedback: Feedback,
+        problem_message: ProblemMessage,
+        template_message: TemplateMessage,
+        workcell_description: WorkcellDescription,
+        detected_frames: DetectedFrames,
+        job: Job,
+        job_status: JobStatus,
+        plan_message: PlanMessage,
+        arm_trajectory: ArmTrajectory,
+        joint_state: JointState,
+        execution_status: ExecutionStatus,
+    }
+
+    proptest! {
+        #![proptest_config(Config { cases: 2048, ..config() })]
+        /// Decoding arbitrary bytes never panics (the fuzz target's body, run on stable).
+        #[test]
+        fn decoding_garbage_never_panics(bytes in proptest::collection::vec(any::<u8>(), 0..256)) {
+            let _ = AnyMessage::decode(&bytes);
+            let mut framed = b"DU\x01".to_vec();
+            framed.extend_from_slice(&bytes);
+            let _ = AnyMessage::decode(&framed);
+        }
+    }
+
+    #[test]
+    fn kinds_are_unique() {
+        let mut kinds: Vec<u16> = KINDS.iter().map(|(k, _)| *k).collect();
+        kinds.sort_unstable();
+        kinds.dedup();
+        assert_eq!(kinds.len(), KINDS.len());
+    }
+
+    #[test]
+    fn envelope_errors_name_what_they_found() {
+        let msg = JobStatus {
+            id: "j1".into(),
+            state: JobState::Solving,
+            makespan: Some(30.0),
+            lower_bound: None,
+            message: String::new(),
+        };
+        let mut bytes = encode(&msg).unwrap();
+        assert_eq!(
+            decode::<Job>(&bytes).unwrap_err().to_string(),
+            "expected a Job message (kind 12), got kind 13"
+        );
+        bytes[2] = 9;
+        assert_eq!(
+            decode::<JobStatus>(&bytes).unwrap_err().to_string(),
+            "unknown envelope version 9 (this build reads version 1)"
+        );
+        bytes[2] = 1;
+        bytes[3] = 0xEE;
+        assert_eq!(
+            AnyMessage::decode(&bytes).unwrap_err().to_string(),
+            "unknown message kind 238"
+        );
+        assert!(matches!(
+            decode::<JobStatus>(&bytes[..3]),
+            Err(crate::CodecError::Truncated { len: 3 })
+        ));
+        let mut long = encode(&msg).unwrap();
+        long.push(0);
+        assert!(
+            decode::<JobStatus>(&long)
+                .unwrap_err()
+                .to_string()
+                .contains("1 trailing bytes")
+        );
+    }
 }

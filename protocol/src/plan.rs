@@ -11,6 +11,7 @@ pub const PLAN_VERSION: u32 = 1;
 
 /// A solved, time-scaled plan for one workcell.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct Plan {
     /// Format version ([`PLAN_VERSION`]).
     pub version: u32,
@@ -38,6 +39,7 @@ pub struct Plan {
 
 /// When and where one action happens.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct ScheduledAction {
     /// OVC name.
     pub ovc: String,
@@ -58,6 +60,7 @@ pub struct ScheduledAction {
 
 /// A time-stamped joint trajectory for one arm.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct Trajectory {
     /// Joint names, in the order of `q`.
     pub joint_names: Vec<String>,
@@ -67,6 +70,7 @@ pub struct Trajectory {
 
 /// One sample of a joint trajectory.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct TrajectoryPoint {
     /// Seconds from the plan's start.
     pub t: f64,

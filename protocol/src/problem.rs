@@ -24,6 +24,7 @@ pub const STARTS_AFTER_END: &str = "starts_after_end";
 
 /// A robot-agnostic STAAMS problem: locations relative to frames, OVCs and constraints.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct Problem {
     /// Format version ([`PROBLEM_VERSION`]).
     pub version: u32,
@@ -46,6 +47,7 @@ pub struct Problem {
 
 /// A frame: its pose in `parent`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct FrameDef {
     /// Name of the parent frame.
     pub parent: String,
@@ -55,6 +57,7 @@ pub struct FrameDef {
 
 /// A location: a 6-DoF tool pose in a frame.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct LocationDef {
     /// Frame the pose is expressed in (`workpiece`, a storage, …).
     pub frame: String,
@@ -64,6 +67,7 @@ pub struct LocationDef {
 
 /// A storage: a frame from its corners and the slots inside it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct StorageDef {
     /// The storage's own frame (origin at the mean of its corners).
     pub frame: String,
@@ -75,6 +79,7 @@ pub struct StorageDef {
 
 /// A task template: OVCs and constraints to copy with new locations.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct TemplateDef {
     /// The template's OVCs, with the locations of the demonstration that taught it.
     pub ovcs: Vec<Ovc>,
@@ -88,6 +93,7 @@ pub struct TemplateDef {
 
 /// An Ordered Visiting Constraint: actions done in sequence by one arm.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct Ovc {
     /// Unique name (`o1`, `o2`, …).
     pub name: String,
@@ -99,6 +105,7 @@ pub struct Ovc {
 
 /// One action of an OVC.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct Action {
     /// Action type: [`ACTION_GLUE`], [`ACTION_PICK`], [`ACTION_PLACE`] (or a user-defined one).
     #[serde(rename = "type")]
@@ -114,6 +121,7 @@ pub struct Action {
 
 /// A constraint between OVCs (or groups of OVCs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct Constraint {
     /// Constraint type; [`STARTS_AFTER_END`] is the one defined so far.
     #[serde(rename = "type")]

@@ -12,6 +12,7 @@ pub const RECORDING_VERSION: u32 = 1;
 
 /// One line of a recording.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 #[serde(tag = "type", rename_all = "lowercase")]
 pub enum Record {
     /// The first line.
@@ -28,6 +29,7 @@ pub enum Record {
 
 /// The recording's header line.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct Header {
     /// Format version.
     pub version: u32,
@@ -39,6 +41,7 @@ pub struct Header {
 
 /// A static frame: its pose in `parent`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct FrameRecord {
     /// Seconds since the recording started.
     pub t: f64,
@@ -52,6 +55,7 @@ pub struct FrameRecord {
 
 /// A pose of a tracked device.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct PoseRecord {
     /// Seconds since the recording started.
     pub t: f64,
@@ -65,6 +69,7 @@ pub struct PoseRecord {
 
 /// A trigger press or release.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct ButtonRecord {
     /// Seconds since the recording started.
     pub t: f64,
@@ -76,6 +81,7 @@ pub struct ButtonRecord {
 
 /// One utterance.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct SpeechRecord {
     /// Seconds since the recording started (start of the utterance).
     pub t: f64,
@@ -88,6 +94,7 @@ pub struct SpeechRecord {
 
 /// A word and its time span.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
 pub struct Word {
     /// The word as recognised.
     pub w: String,
