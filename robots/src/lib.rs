@@ -1,1 +1,3 @@
 //! duet-robots (see ARCHITECTURE.md).
+
+pub mod trajectory_check;

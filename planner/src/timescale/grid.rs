@@ -1,0 +1,147 @@
+//! The discretisation shared by the clarabel problem and the reachability check.
+//!
+//! Grid points `s_0 = 0 < … < s_K = L`: each smooth piece of the path is divided evenly
+//! so the spacing is about `L / grid_points`, and arcs are divided further so no interval
+//! turns by more than [`MAX_ARC_STEP`]. Every interval lies inside one smooth piece, and
+//! sharp corners are grid points.
+//! On interval `k` the path acceleration `a_k = s̈` is constant and `b = ṡ²` is linear,
+//! `b_{k+1} = b_k + 2 Δs_k a_k`. Constraints, written as rows
+//! `c_b0·b_k + c_b1·b_{k+1} + c_a·a_k ≤ ub` (scaled by `1/amax_j`):
+//!
+//! - `|q′_j a_k + q″_j b| ≤ amax_j` at both ends of the interval (one end on a line, where
+//!   it is the same constraint);
+//! - `b_k ≤ min_j vmax_j² / q′_j²` at every grid point;
+//! - `b = 0` at the start, the end and every sharp corner.
+
+use super::path::JointPath;
+use super::{Limits, TimescaleError};
+
+/// Largest turning angle (rad) of one grid interval on a blend arc: arcs get at least
+/// `angle / MAX_ARC_STEP` intervals whatever the uniform spacing.
+const MAX_ARC_STEP: f64 = 0.1;
+
+/// One linear constraint on interval `k`: `b0·b_k + b1·b_{k+1} + a·a_k ≤ ub`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Row {
+    pub b0: f64,
+    pub b1: f64,
+    pub a: f64,
+    pub ub: f64,
+}
+
+/// Grid and constraints for one path and limits.
+#[derive(Debug, Clone)]
+pub(crate) struct Grid {
+    /// Grid points (K+1).
+    pub s: Vec<f64>,
+    /// Span of the path containing each interval (K).
+    pub span: Vec<usize>,
+    /// Upper bound on `b` at each grid point (K+1); 0 where the motion must rest.
+    pub vcap: Vec<f64>,
+    /// Acceleration rows, grouped per interval.
+    pub rows: Vec<Row>,
+    /// `rows[row_start[k]..row_start[k+1]]` belong to interval `k` (K+1 entries).
+    pub row_start: Vec<usize>,
+}
+
+impl Grid {
+    /// Number of intervals K.
+    pub fn intervals(&self) -> usize {
+        self.s.len() - 1
+    }
+
+    /// `Δs_k`.
+    pub fn ds(&self, k: usize) -> f64 {
+        self.s[k + 1] - self.s[k]
+    }
+
+    /// Rows of interval `k`.
+    pub fn rows_of(&self, k: usize) -> &[Row] {
+        &self.rows[self.row_start[k]..self.row_start[k + 1]]
+    }
+
+    /// Builds the grid with about `intervals` uniform intervals on a path of positive length.
+    pub fn new(
+        path: &JointPath,
+        limits: &Limits,
+        intervals: usize,
+    ) -> Result<Self, TimescaleError> {
+        if intervals < 2 {
+            return Err(TimescaleError::InvalidOption {
+                name: "grid_points",
+                reason: format!("{intervals} intervals; need at least 2"),
+            });
+        }
+        let len = path.length();
+        let h = len / intervals as f64;
+        let mut s: Vec<f64> = vec![0.0];
+        let mut span: Vec<usize> = Vec::new();
+        for (i, sp) in path.spans().iter().enumerate() {
+            let mut n = (sp.len / h).round().max(1.0);
+            if let Some(r) = sp.radius() {
+                n = n.max((sp.len / r / MAX_ARC_STEP).ceil());
+            }
+            let n = n as usize;
+            for m in 1..=n {
+                s.push(if m == n {
+                    sp.s0 + sp.len
+                } else {
+                    sp.s0 + sp.len * m as f64 / n as f64
+                });
+                span.push(i);
+            }
+        }
+        let k_int = s.len() - 1;
+        let mut vcap = vec![f64::INFINITY; k_int + 1];
+        let mut rows = Vec::new();
+        let mut row_start = Vec::with_capacity(k_int + 1);
+        for k in 0..k_int {
+            row_start.push(rows.len());
+            let is_line = path.spans()[span[k]].is_line();
+            for (end, sk) in [(0usize, s[k]), (1, s[k + 1])] {
+                let p = path.eval_in(span[k], sk);
+                for j in 0..limits.len() {
+                    let dq = p.dq[j];
+                    if dq != 0.0 {
+                        let cap = (limits.vmax[j] / dq).powi(2);
+                        vcap[k + end] = vcap[k + end].min(cap);
+                    }
+                }
+                if end == 1 && is_line {
+                    continue;
+                }
+                for j in 0..limits.len() {
+                    let (dq, ddq) = (p.dq[j] / limits.amax[j], p.ddq[j] / limits.amax[j]);
+                    if dq == 0.0 && ddq == 0.0 {
+                        continue;
+                    }
+                    for sign in [1.0, -1.0] {
+                        let (cb0, cb1) = if end == 0 { (ddq, 0.0) } else { (0.0, ddq) };
+                        rows.push(Row {
+                            b0: sign * cb0,
+                            b1: sign * cb1,
+                            a: sign * dq,
+                            ub: 1.0,
+                        });
+                    }
+                }
+            }
+        }
+        row_start.push(rows.len());
+        vcap[0] = 0.0;
+        vcap[k_int] = 0.0;
+        for &stop in path.stops() {
+            let k = s.partition_point(|&x| x < stop - 1e-12 * len.max(1.0));
+            if let Some(v) = vcap.get_mut(k) {
+                *v = 0.0;
+            }
+        }
+        Ok(Self {
+            s,
+            span,
+            vcap,
+            rows,
+            row_start,
+        })
+    }
+}
