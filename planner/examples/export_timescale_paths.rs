@@ -3,7 +3,9 @@
 //!
 //! Run: `cargo run --release -p duet-planner --example export_timescale_paths -- OUT.json`
 
-use duet_planner::timescale::{JointPath, Limits, Options, Span, time_optimal};
+use duet_planner::timescale::{
+    JointPath, Limits, Options, Span, time_optimal, time_optimal_reachability,
+};
 use std::time::Instant;
 
 #[path = "../benches/iiwa_paths.rs"]
@@ -15,6 +17,8 @@ struct Solve {
     actual_points: usize,
     duration: f64,
     median_solve_ms: f64,
+    reachability_duration: f64,
+    median_reachability_ms: f64,
 }
 
 #[derive(serde::Serialize)]
@@ -48,11 +52,21 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             }
             times.sort_by(f64::total_cmp);
             let s = last.ok_or("no solve")?;
+            let mut rtimes = Vec::new();
+            let mut rdur = 0.0;
+            for _ in 0..21 {
+                let t0 = Instant::now();
+                rdur = time_optimal_reachability(&path, &limits, &o)?.duration();
+                rtimes.push(t0.elapsed().as_secs_f64() * 1e3);
+            }
+            rtimes.sort_by(f64::total_cmp);
             duet.push(Solve {
                 grid_points: n,
                 actual_points: s.grid_len(),
                 duration: s.duration(),
                 median_solve_ms: times[times.len() / 2],
+                reachability_duration: rdur,
+                median_reachability_ms: rtimes[rtimes.len() / 2],
             });
         }
         all.push(Export {

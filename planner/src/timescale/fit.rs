@@ -16,7 +16,9 @@ pub enum FitMode {
 /// Relative slack below which an allotment equal to the optimum counts as equal.
 const EQUAL_REL: f64 = 1e-9;
 /// Re-solves with a tightened bound when certification overshoots the allotment.
-const RETRIES: usize = 2;
+const RETRIES: usize = 3;
+/// Extra relative tightening per retry, so a retry lands below the allotment.
+const RETRY_MARGIN: f64 = 1e-5;
 
 /// The smoothest scaling of `path` that takes the allotted `allotted` seconds (`Exact`) or
 /// at most that (`NoLaterThan`): least `∫ Σ_j (q̈_j/amax_j)² ds` (see the `socp` module
@@ -64,7 +66,10 @@ pub fn fit_to_duration(
                 .collect()
         })
         .collect();
-    let mut bound = allotted;
+    // The cone program bounds the uncertified time; certification then slows arcs down by
+    // about the optimum's own stretch, so aim that much lower from the start.
+    let raw_optimum = t_opt / optimal.stretch();
+    let mut bound = allotted / optimal.stretch();
     for _ in 0..=RETRIES {
         let objective = socp::Objective::Smooth {
             duration: bound,
@@ -77,7 +82,7 @@ pub fn fit_to_duration(
             return Ok(finish(s));
         }
         // Certification slowed it past the allotment: aim lower, but not below the optimum.
-        bound = (bound * allotted / d).max(t_opt);
+        bound = (bound * allotted / d * (1.0 - RETRY_MARGIN)).max(raw_optimum);
     }
     // Fall back to the certified optimum slowed down uniformly: always fits.
     Ok(finish(optimal))

@@ -8,8 +8,8 @@
 //! `b_{k+1} = b_k + 2 Δs_k a_k`. Constraints, written as rows
 //! `c_b0·b_k + c_b1·b_{k+1} + c_a·a_k ≤ ub` (scaled by `1/amax_j`):
 //!
-//! - `|q′_j a_k + q″_j b| ≤ amax_j` at both ends of the interval (one end on a line, where
-//!   it is the same constraint);
+//! - `|q′_j a_k + q″_j b| ≤ amax_j` at both ends of the interval (on a line, where it is the
+//!   same constraint at both ends, only the tightest joint's row is kept);
 //! - `b_k ≤ min_j vmax_j² / q′_j²` at every grid point;
 //! - `b = 0` at the start, the end and every sharp corner.
 
@@ -107,7 +107,21 @@ impl Grid {
                         vcap[k + end] = vcap[k + end].min(cap);
                     }
                 }
-                if end == 1 && is_line {
+                if is_line {
+                    // q″ = 0: the joints' rows are parallel; only the tightest matters.
+                    if end == 0 {
+                        let c = (0..limits.len())
+                            .map(|j| (p.dq[j] / limits.amax[j]).abs())
+                            .fold(0.0, f64::max);
+                        for sign in [1.0, -1.0] {
+                            rows.push(Row {
+                                b0: 0.0,
+                                b1: 0.0,
+                                a: sign * c,
+                                ub: 1.0,
+                            });
+                        }
+                    }
                     continue;
                 }
                 for j in 0..limits.len() {

@@ -1,8 +1,9 @@
 //! The second-order cone program of Verscheure et al. (2009), assembled for clarabel.
 //!
-//! Variables `x = [b_0..b_K, a_0..a_{K−1}, c_0..c_K, d_0..d_{K−1}]`:
+//! Variables `x = [b_0..b_K, c_0..c_K, d_0..d_{K−1}]`; the path acceleration is
+//! eliminated, `a_k = (b_{k+1} − b_k)/(2Δs_k)`, which keeps the KKT system small:
 //!
-//! - zero cone: `b_{k+1} − b_k − 2Δs_k a_k = 0`, and `b_k = 0` where the motion rests;
+//! - zero cone: `b_k = 0` where the motion rests;
 //! - nonnegative cone: `b_k ≤ vcap_k`, the acceleration rows of [`Grid`], and for slot
 //!   fitting `Σ 2Δs_k d_k ≤ T`;
 //! - second-order cones `‖(2c_k, b_k − 1)‖ ≤ b_k + 1` (i.e. `c_k² ≤ b_k`) and
@@ -57,20 +58,13 @@ impl Triplets {
 pub(crate) fn solve(grid: &Grid, objective: &Objective<'_>) -> Result<Vec<f64>, TimescaleError> {
     let kk = grid.intervals();
     let nb = kk + 1;
-    let (ib, ia, ic, id) = (0, nb, nb + kk, 2 * nb + kk);
-    let n = 2 * nb + 2 * kk;
+    let (ib, ic, id) = (0, nb, 2 * nb);
+    let n = 2 * nb + kk;
     let mut t = Triplets::default();
     let mut cones = Vec::new();
 
     // Zero cone.
     let zero_start = t.rhs.len();
-    for k in 0..kk {
-        let ds = grid.ds(k);
-        t.row(
-            &[(ib + k + 1, 1.0), (ib + k, -1.0), (ia + k, -2.0 * ds)],
-            0.0,
-        );
-    }
     for k in 0..nb {
         if grid.vcap[k] == 0.0 {
             t.row(&[(ib + k, 1.0)], 0.0);
@@ -87,8 +81,12 @@ pub(crate) fn solve(grid: &Grid, objective: &Objective<'_>) -> Result<Vec<f64>, 
         }
     }
     for k in 0..kk {
+        let inv = 1.0 / (2.0 * grid.ds(k));
         for r in grid.rows_of(k) {
-            t.row(&[(ib + k, r.b0), (ib + k + 1, r.b1), (ia + k, r.a)], r.ub);
+            t.row(
+                &[(ib + k, r.b0 - r.a * inv), (ib + k + 1, r.b1 + r.a * inv)],
+                r.ub,
+            );
         }
     }
     if let Objective::Smooth { duration, .. } = objective {
@@ -126,21 +124,19 @@ pub(crate) fn solve(grid: &Grid, objective: &Objective<'_>) -> Result<Vec<f64>, 
         Objective::Smooth { derivs, .. } => {
             for (k, per_joint) in derivs.iter().enumerate().take(kk) {
                 let w = 2.0 * grid.ds(k);
-                let (mut aa, mut bb, mut ab) = (0.0, 0.0, 0.0);
+                let inv = 1.0 / (2.0 * grid.ds(k));
+                // q̈_j/amax_j = g0·b_k + g1·b_{k+1}; accumulate Σ_j g gᵀ.
+                let (mut p00, mut p01, mut p11) = (0.0, 0.0, 0.0);
                 for &(dq, ddq) in per_joint {
-                    aa += dq * dq;
-                    bb += ddq * ddq;
-                    ab += dq * ddq;
+                    let (g0, g1) = (ddq - dq * inv, dq * inv);
+                    p00 += g0 * g0;
+                    p01 += g0 * g1;
+                    p11 += g1 * g1;
                 }
-                // Upper triangle: b index < a index.
-                for (r, c, v) in [
-                    (ia + k, ia + k, aa),
-                    (ib + k, ib + k, bb),
-                    (ib + k, ia + k, ab),
-                ] {
+                for (r, c, v) in [(k, k, p00), (k, k + 1, p01), (k + 1, k + 1, p11)] {
                     if v != 0.0 {
-                        pi.push(r);
-                        pj.push(c);
+                        pi.push(ib + r);
+                        pj.push(ib + c);
                         pv.push(w * v);
                     }
                 }
@@ -149,24 +145,37 @@ pub(crate) fn solve(grid: &Grid, objective: &Objective<'_>) -> Result<Vec<f64>, 
         }
     };
     let p_mat = CscMatrix::new_from_triplets(n, n, pi, pj, pv);
-    let settings = DefaultSettings {
+    // Looser gaps than clarabel's defaults (1e-8) cut the iterations by a quarter; the
+    // profile is certified afterwards, so feasibility never rests on the tolerance.
+    let fast = DefaultSettings {
         verbose: false,
         max_iter: 200,
+        tol_gap_abs: 1e-6,
+        tol_gap_rel: 1e-6,
+        tol_feas: 1e-7,
+        iterative_refinement_enable: false,
         ..DefaultSettings::default()
     };
-    let mut solver =
-        DefaultSolver::new(&p_mat, &q, &a_mat, &t.rhs, &cones, settings).map_err(|e| {
-            TimescaleError::Solver {
-                problem,
-                status: format!("setup error {e}"),
-            }
-        })?;
-    solver.solve();
-    let status = solver.solution.status;
-    match status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => {
-            Ok(solver.solution.x[ib..ib + nb].to_vec())
+    let careful = DefaultSettings {
+        verbose: false,
+        ..DefaultSettings::default()
+    };
+    let mut status = SolverStatus::Unsolved;
+    for settings in [fast, careful] {
+        let mut solver =
+            DefaultSolver::new(&p_mat, &q, &a_mat, &t.rhs, &cones, settings).map_err(|e| {
+                TimescaleError::Solver {
+                    problem,
+                    status: format!("setup error {e}"),
+                }
+            })?;
+        solver.solve();
+        status = solver.solution.status;
+        if matches!(status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+            return Ok(solver.solution.x[ib..ib + nb].to_vec());
         }
+    }
+    match status {
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
             Err(TimescaleError::Infeasible {
                 reason: format!("clarabel: the {problem} problem is primal infeasible"),
