@@ -12,6 +12,7 @@ use duet_planner::timescale::{
     JointPath, Limits, Options, estimate_duration, time_optimal, time_optimal_reachability,
 };
 use std::hint::black_box;
+use std::time::Duration;
 
 #[path = "iiwa_paths.rs"]
 mod iiwa_paths;
@@ -43,7 +44,9 @@ fn bench(c: &mut Criterion) {
             eprintln!("{name} estimate_duration {e:.6} s");
         }
         let mut g = c.benchmark_group(format!("timescale/{name}"));
-        g.sample_size(20);
+        g.sample_size(20)
+            .warm_up_time(Duration::from_secs(1))
+            .measurement_time(Duration::from_secs(3));
         for n in GRIDS {
             let o = Options { grid_points: n };
             g.bench_with_input(BenchmarkId::new("clarabel", n), &o, |bch, o| {

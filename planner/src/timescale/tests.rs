@@ -227,3 +227,20 @@ fn estimate_is_conservative_and_close() {
     let w = vec![vec![0.0; 7], vec![0.5; 7]];
     assert!(duration_lower_bound(&w, &limits) <= est);
 }
+
+#[test]
+fn certified_scaling_respects_limits_between_grid_points() {
+    // Dense sampling probes inside the blend-arc intervals, where the grid constraints alone
+    // do not hold; certification must have slowed the motion enough.
+    let path = iiwa_path();
+    let limits = Limits::iiwa14("");
+    for grid_points in [20, 100] {
+        let o = Options { grid_points };
+        for s in [
+            time_optimal(&path, &limits, &o).unwrap(),
+            time_optimal_reachability(&path, &limits, &o).unwrap(),
+        ] {
+            validate(&s.trajectory(0.0, 0.0007).unwrap(), &limits);
+        }
+    }
+}
