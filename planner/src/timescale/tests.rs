@@ -244,3 +244,38 @@ fn certified_scaling_respects_limits_between_grid_points() {
         }
     }
 }
+
+#[test]
+fn random_paths_agree_validate_and_fit() {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let limits = Limits::iiwa14("");
+    let o = Options { grid_points: 60 };
+    for case in 0..12 {
+        let n = rng.random_range(2..=6);
+        let mut w: Vec<Vec<f64>> = (0..n)
+            .map(|_| (0..7).map(|_| rng.random_range(-1.5..1.5)).collect())
+            .collect();
+        if case % 4 == 0 {
+            // Include a reversal and a repeated point.
+            w.push(w[0].clone());
+            w.push(w[0].clone());
+        }
+        let tol = [0.0, 0.02, 0.1][case % 3];
+        let path = JointPath::new(w, tol).unwrap();
+        let opt = time_optimal(&path, &limits, &o).unwrap();
+        let chk = time_optimal_reachability(&path, &limits, &o).unwrap();
+        let rel = (opt.duration() - chk.duration()).abs() / chk.duration();
+        assert!(
+            rel < 1e-2,
+            "case {case}: {} vs {}",
+            opt.duration(),
+            chk.duration()
+        );
+        validate(&opt.trajectory(0.0, 0.01).unwrap(), &limits);
+        let fit =
+            fit_to_duration(&path, &limits, 1.3 * opt.duration(), FitMode::Exact, &o).unwrap();
+        assert!((fit.duration() - 1.3 * opt.duration()).abs() < 1e-9);
+        validate(&fit.trajectory(0.0, 0.01).unwrap(), &limits);
+    }
+}
