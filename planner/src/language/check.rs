@@ -1,0 +1,1 @@
+//! Problem validation (to come).

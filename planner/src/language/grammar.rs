@@ -1,0 +1,404 @@
+//! The context-free grammar (loaded from `grammar.cfg`) and its Earley chart parser.
+//!
+//! Earley's algorithm parses any CFG in O(n³) time (O(n²) for unambiguous grammars), unlike
+//! the recursive-descent parser of the paper, which is exponential on ambiguous prefixes.
+//! Terminals are word classes: each token carries a bit mask of the terminals it may be
+//! (`place` is both a verb and a noun), so the grammar has at most 64 terminals.
+//!
+//! The tree is read back from the chart top-down; where a span has several derivations the
+//! alternative written first in the grammar file wins, which makes the result deterministic.
+
+use std::collections::HashMap;
+
+use super::error::LanguageError;
+
+/// A grammar symbol id: terminals first (`0..terminals.len()`), then nonterminals.
+pub type Sym = u16;
+
+/// A context-free grammar with an Earley parser.
+#[derive(Debug, Clone)]
+pub struct Grammar {
+    terminals: Vec<String>,
+    nonterminals: Vec<String>,
+    index: HashMap<String, Sym>,
+    rules: Vec<Rule>,
+    rules_of: Vec<Vec<u16>>,
+    /// Dotted-rule id of (rule, dot 0).
+    dotted_base: Vec<u32>,
+    dotted_count: usize,
+    start: Sym,
+}
+
+#[derive(Debug, Clone)]
+struct Rule {
+    lhs: Sym,
+    rhs: Vec<Sym>,
+}
+
+/// A parse tree.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Tree {
+    /// A token (its index in the token list) matched as a terminal.
+    Leaf(usize),
+    /// A nonterminal and its children.
+    Node(Sym, Vec<Tree>),
+}
+
+/// Why a sentence did not parse: the first token no parse could continue with (or the end).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParseFailure {
+    /// Index of the token where every parse stopped (`len` for "sentence ended too early").
+    pub at: usize,
+    /// Terminals that could have come there.
+    pub expected: Vec<String>,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Item {
+    rule: u16,
+    dot: u8,
+    origin: u16,
+}
+
+impl Grammar {
+    /// Reads a grammar: lines `LHS -> A B | C`, `#` comments. The first rule's left-hand
+    /// side is the start symbol. Symbols never on a left-hand side are terminals.
+    pub fn parse(text: &str) -> Result<Grammar, LanguageError> {
+        let err = |line: usize, message: String| LanguageError::Grammar { line, message };
+        let mut raw: Vec<(usize, String, Vec<String>)> = Vec::new();
+        for (i, line) in text.lines().enumerate() {
+            let line_no = i + 1;
+            let line = line.split('#').next().unwrap_or("").trim();
+            if line.is_empty() {
+                continue;
+            }
+            let (lhs, rhs) = line
+                .split_once("->")
+                .ok_or_else(|| err(line_no, "expected `LHS -> symbols`".into()))?;
+            let lhs = lhs.trim();
+            if lhs.is_empty() || lhs.contains(char::is_whitespace) {
+                return Err(err(line_no, format!("bad left-hand side `{lhs}`")));
+            }
+            for alt in rhs.split('|') {
+                let syms: Vec<String> = alt.split_whitespace().map(str::to_string).collect();
+                if syms.is_empty() {
+                    return Err(err(line_no, format!("empty alternative for {lhs}")));
+                }
+                raw.push((line_no, lhs.to_string(), syms));
+            }
+        }
+        let Some(first) = raw.first() else {
+            return Err(err(0, "the grammar has no rules".into()));
+        };
+        let start_name = first.1.clone();
+        let mut nonterminals: Vec<String> = Vec::new();
+        for (_, lhs, _) in &raw {
+            if !nonterminals.contains(lhs) {
+                nonterminals.push(lhs.clone());
+            }
+        }
+        let mut terminals: Vec<String> = Vec::new();
+        for (_, _, rhs) in &raw {
+            for s in rhs {
+                if !nonterminals.contains(s) && !terminals.contains(s) {
+                    terminals.push(s.clone());
+                }
+            }
+        }
+        if terminals.len() > 64 {
+            return Err(err(0, format!("{} terminals; at most 64", terminals.len())));
+        }
+        let mut index = HashMap::new();
+        for (i, t) in terminals.iter().enumerate() {
+            index.insert(t.clone(), i as Sym);
+        }
+        for (i, n) in nonterminals.iter().enumerate() {
+            index.insert(n.clone(), (terminals.len() + i) as Sym);
+        }
+        let mut rules = Vec::new();
+        let mut rules_of = vec![Vec::new(); nonterminals.len()];
+        let mut dotted_base = Vec::new();
+        let mut dotted_count = 0usize;
+        for (_, lhs, rhs) in &raw {
+            let lhs = index[lhs];
+            let rhs: Vec<Sym> = rhs.iter().map(|s| index[s]).collect();
+            rules_of[lhs as usize - terminals.len()].push(rules.len() as u16);
+            dotted_base.push(dotted_count as u32);
+            dotted_count += rhs.len() + 1;
+            rules.push(Rule { lhs, rhs });
+        }
+        let start = index[&start_name];
+        Ok(Grammar {
+            terminals,
+            nonterminals,
+            index,
+            rules,
+            rules_of,
+            dotted_base,
+            dotted_count,
+            start,
+        })
+    }
+
+    /// The terminal names, in id order (bit `i` of a token mask is terminal `i`).
+    pub fn terminals(&self) -> &[String] {
+        &self.terminals
+    }
+
+    /// The id of a symbol by name.
+    pub fn symbol(&self, name: &str) -> Option<Sym> {
+        self.index.get(name).copied()
+    }
+
+    /// The name of a symbol.
+    pub fn name(&self, sym: Sym) -> &str {
+        let t = self.terminals.len();
+        if (sym as usize) < t {
+            &self.terminals[sym as usize]
+        } else {
+            &self.nonterminals[sym as usize - t]
+        }
+    }
+
+    fn is_terminal(&self, sym: Sym) -> bool {
+        (sym as usize) < self.terminals.len()
+    }
+
+    /// Parses tokens given as terminal masks; returns the tree of the start symbol.
+    pub fn parse_masks(&self, masks: &[u64]) -> Result<Tree, ParseFailure> {
+        let n = masks.len();
+        let mut chart: Vec<Vec<Item>> = vec![Vec::new(); n + 1];
+        // seen[k] bit (dotted * (n+1) + origin)
+        let stride = self.dotted_count * (n + 1);
+        let mut seen = vec![0u64; (stride * (n + 1)).div_ceil(64)];
+        let nt = self.nonterminals.len();
+        let mut predicted = vec![false; nt * (n + 1)];
+        let add = |chart: &mut Vec<Vec<Item>>, seen: &mut Vec<u64>, k: usize, it: Item| {
+            let d = self.dotted_base[it.rule as usize] as usize + it.dot as usize;
+            let bit = k * stride + d * (n + 1) + it.origin as usize;
+            let (w, b) = (bit / 64, bit % 64);
+            if seen[w] & (1 << b) == 0 {
+                seen[w] |= 1 << b;
+                chart[k].push(it);
+            }
+        };
+        for &r in &self.rules_of[self.start as usize - self.terminals.len()] {
+            add(
+                &mut chart,
+                &mut seen,
+                0,
+                Item {
+                    rule: r,
+                    dot: 0,
+                    origin: 0,
+                },
+            );
+        }
+        predicted[(self.start as usize - self.terminals.len()) * (n + 1)] = true;
+        let mut last_nonempty = 0;
+        for k in 0..=n {
+            if chart[k].is_empty() {
+                break;
+            }
+            last_nonempty = k;
+            let mut i = 0;
+            while i < chart[k].len() {
+                let it = chart[k][i];
+                i += 1;
+                let rule = &self.rules[it.rule as usize];
+                if (it.dot as usize) < rule.rhs.len() {
+                    let next = rule.rhs[it.dot as usize];
+                    if self.is_terminal(next) {
+                        if k < n && masks[k] & (1u64 << next) != 0 {
+                            let adv = Item {
+                                dot: it.dot + 1,
+                                ..it
+                            };
+                            add(&mut chart, &mut seen, k + 1, adv);
+                        }
+                    } else {
+                        let ni = next as usize - self.terminals.len();
+                        if !predicted[ni * (n + 1) + k] {
+                            predicted[ni * (n + 1) + k] = true;
+                            for &r in &self.rules_of[ni] {
+                                add(
+                                    &mut chart,
+                                    &mut seen,
+                                    k,
+                                    Item {
+                                        rule: r,
+                                        dot: 0,
+                                        origin: k as u16,
+                                    },
+                                );
+                            }
+                        }
+                    }
+                } else {
+                    // Completion: advance every item in the origin set waiting for lhs.
+                    let origin = it.origin as usize;
+                    let lhs = rule.lhs;
+                    let mut j = 0;
+                    while j < chart[origin].len() {
+                        let w = chart[origin][j];
+                        j += 1;
+                        let wr = &self.rules[w.rule as usize];
+                        if (w.dot as usize) < wr.rhs.len() && wr.rhs[w.dot as usize] == lhs {
+                            add(
+                                &mut chart,
+                                &mut seen,
+                                k,
+                                Item {
+                                    dot: w.dot + 1,
+                                    ..w
+                                },
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        // Spans of completed nonterminals: ends_from[i] = (sym, end).
+        let mut done: Vec<Vec<(Sym, usize)>> = vec![Vec::new(); n + 1];
+        for (k, set) in chart.iter().enumerate() {
+            for it in set {
+                let rule = &self.rules[it.rule as usize];
+                if it.dot as usize == rule.rhs.len()
+                    && !done[it.origin as usize].contains(&(rule.lhs, k))
+                {
+                    done[it.origin as usize].push((rule.lhs, k));
+                }
+            }
+        }
+        if done[0].contains(&(self.start, n)) {
+            if let Some(tree) = self.build(self.start, 0, n, masks, &done) {
+                return Ok(tree);
+            }
+        }
+        let at = if chart[n].is_empty() {
+            last_nonempty
+        } else {
+            n
+        };
+        let mut expected: Vec<String> = chart[at]
+            .iter()
+            .filter_map(|it| {
+                let rule = &self.rules[it.rule as usize];
+                rule.rhs.get(it.dot as usize).copied()
+            })
+            .filter(|&s| self.is_terminal(s))
+            .map(|s| self.name(s).to_string())
+            .collect();
+        expected.sort();
+        expected.dedup();
+        Err(ParseFailure { at, expected })
+    }
+
+    /// The derivation of `sym` over `i..j`, first alternative first.
+    fn build(
+        &self,
+        sym: Sym,
+        i: usize,
+        j: usize,
+        masks: &[u64],
+        done: &[Vec<(Sym, usize)>],
+    ) -> Option<Tree> {
+        let nt = sym as usize - self.terminals.len();
+        for &r in &self.rules_of[nt] {
+            let rhs = &self.rules[r as usize].rhs;
+            let mut children = Vec::with_capacity(rhs.len());
+            if self.build_seq(rhs, i, j, masks, done, &mut children) {
+                return Some(Tree::Node(sym, children));
+            }
+        }
+        None
+    }
+
+    fn build_seq(
+        &self,
+        rhs: &[Sym],
+        i: usize,
+        j: usize,
+        masks: &[u64],
+        done: &[Vec<(Sym, usize)>],
+        out: &mut Vec<Tree>,
+    ) -> bool {
+        let Some((&first, rest)) = rhs.split_first() else {
+            return i == j;
+        };
+        if self.is_terminal(first) {
+            if i < j && masks[i] & (1u64 << first) != 0 {
+                out.push(Tree::Leaf(i));
+                if self.build_seq(rest, i + 1, j, masks, done, out) {
+                    return true;
+                }
+                out.pop();
+            }
+            return false;
+        }
+        for &(s, e) in &done[i] {
+            if s != first || e > j || (rest.is_empty() && e != j) {
+                continue;
+            }
+            if rest.len() > j - e {
+                continue;
+            }
+            let mut tail = Vec::with_capacity(rest.len());
+            if !self.build_seq(rest, e, j, masks, done, &mut tail) {
+                continue;
+            }
+            if let Some(sub) = self.build(first, i, e, masks, done) {
+                out.push(sub);
+                out.extend(tail);
+                return true;
+            }
+        }
+        false
+    }
+}
+
+impl Tree {
+    /// The children of a node (none for a leaf).
+    pub fn children(&self) -> &[Tree] {
+        match self {
+            Tree::Leaf(_) => &[],
+            Tree::Node(_, c) => c,
+        }
+    }
+
+    /// Renders the tree with symbol names, e.g. `(S (SPEC ...))`, leaves as token texts.
+    pub fn render(&self, grammar: &Grammar, words: &[String]) -> String {
+        match self {
+            Tree::Leaf(i) => words.get(*i).cloned().unwrap_or_default(),
+            Tree::Node(s, c) => {
+                let inner: Vec<String> = c.iter().map(|t| t.render(grammar, words)).collect();
+                format!("({} {})", grammar.name(*s), inner.join(" "))
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_left_recursive_and_ambiguous_grammars() {
+        let g = Grammar::parse("S -> S P S | a\nP -> p").unwrap();
+        let a = 1u64 << g.symbol("a").unwrap();
+        let p = 1u64 << g.symbol("p").unwrap();
+        let tree = g.parse_masks(&[a, p, a, p, a]).unwrap();
+        assert!(matches!(tree, Tree::Node(_, ref c) if c.len() == 3));
+        let fail = g.parse_masks(&[a, p, p]).unwrap_err();
+        assert_eq!(fail.at, 2);
+        assert_eq!(fail.expected, vec!["a".to_string()]);
+        let end = g.parse_masks(&[a, p]).unwrap_err();
+        assert_eq!(end.at, 2);
+    }
+
+    #[test]
+    fn rejects_bad_grammar_lines_with_their_line() {
+        let e = Grammar::parse("S -> a\nnonsense\n").unwrap_err();
+        assert!(matches!(e, LanguageError::Grammar { line: 2, .. }), "{e}");
+    }
+}

@@ -1,0 +1,1 @@
+//! The `.ovc` text form (to come).

@@ -1,0 +1,1 @@
+//! Showcases (to come).
