@@ -6,6 +6,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod compile;
 mod record;
 
 /// Teach a dual-arm robot by talking and pointing; plan and execute it anywhere in the fleet.
@@ -21,6 +22,12 @@ enum Command {
     /// Inspect and convert demonstration recordings (JSONL, MCAP).
     #[command(subcommand)]
     Record(record::RecordCommand),
+    /// Compile a demonstration recording (speech + poses) into an OVC problem.
+    Compile(compile::CompileArgs),
+    /// Validate a problem file (`.ovc` or JSON); errors name line:column.
+    Check(compile::CheckArgs),
+    /// Write one of the paper's four showcases as a recording.
+    Showcase(compile::ShowcaseArgs),
 }
 
 /// An error with the exit code it deserves.
@@ -63,6 +70,9 @@ pub fn run() -> ExitCode {
         .init();
     let result = match cli.command {
         Command::Record(cmd) => record::run(cmd),
+        Command::Compile(args) => compile::compile(args),
+        Command::Check(args) => compile::check(args),
+        Command::Showcase(args) => compile::showcase(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -217,10 +217,15 @@ impl Builder<'_, '_> {
                     "frame {frame:?} is not connected to the reference frame"
                 ))
             })?;
-        let frame_from_tool = reference_from_frame
+        let exact = reference_from_frame
             .inverse()
             .compose(&reference_from_tool)
             .normalized();
+        // Micrometres and nine-digit quaternions: far below any tracker's noise, and readable.
+        let frame_from_tool = Pose {
+            p: exact.p.map(round6),
+            q: exact.q.map(|v| (v * 1e9).round() / 1e9),
+        };
         let name = self.st.fresh_loc();
         self.st.problem.locations.insert(
             name.clone(),

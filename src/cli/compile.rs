@@ -1,0 +1,162 @@
+//! `duet compile`, `duet check` and `duet showcase`: the teaching language on files.
+//!
+//! Bad input (an unreadable recording, an utterance that does not compile, an invalid
+//! problem file) exits with code 2, the error on stderr and nothing written.
+
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::Context as _;
+use clap::{Args, ValueEnum};
+use duet_planner::language::{Language, SessionOptions, compile_with, ovc_text, showcases};
+
+use super::{CliError, CliResult};
+
+/// Output format of `duet compile`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    /// The problem JSON of CONTRACTS §2.
+    Json,
+    /// The editable `.ovc` text form.
+    Ovc,
+}
+
+/// `duet compile REC`.
+#[derive(Debug, Args)]
+pub struct CompileArgs {
+    /// A `.jsonl` or `.mcap` demonstration recording.
+    pub recording: PathBuf,
+    /// Output format.
+    #[arg(long, value_enum, default_value = "json")]
+    pub format: Format,
+    /// Write here (atomically) instead of standard output.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// A directory with `lexicon.toml` and `grammar.cfg` to use instead of the built-in ones.
+    #[arg(long)]
+    pub lexicon: Option<PathBuf>,
+}
+
+/// `duet check FILE`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// A problem as `.ovc` text or JSON.
+    pub file: PathBuf,
+}
+
+/// `duet showcase N`.
+#[derive(Debug, Args)]
+pub struct ShowcaseArgs {
+    /// Which of the paper's showcases (1–4).
+    #[arg(value_parser = clap::value_parser!(u32).range(1..=4))]
+    pub number: u32,
+    /// The recording to write (`.jsonl` or `.mcap`).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+/// Runs `duet compile`.
+pub fn compile(args: CompileArgs) -> CliResult {
+    let lang = match &args.lexicon {
+        Some(dir) => Language::load(dir).map_err(CliError::input)?,
+        None => Language::builtin(),
+    };
+    let rec = duet_edge::read_recording(&args.recording).map_err(CliError::input)?;
+    let session = compile_with(&rec, Arc::new(lang), SessionOptions::default()).map_err(|e| {
+        CliError::input(anyhow::Error::new(e).context(args.recording.display().to_string()))
+    })?;
+    let problem = session.problem();
+    let text = match args.format {
+        Format::Json => {
+            serde_json::to_string_pretty(&problem).context("serialising the problem")? + "\n"
+        }
+        Format::Ovc => ovc_text::to_text(&problem),
+    };
+    match &args.out {
+        Some(path) => write_atomically(path, text.as_bytes())?,
+        None => std::io::stdout()
+            .write_all(text.as_bytes())
+            .context("writing standard output")?,
+    }
+    Ok(())
+}
+
+/// Runs `duet check`.
+pub fn check(args: CheckArgs) -> CliResult {
+    let file = args.file.display().to_string();
+    let text = std::fs::read_to_string(&args.file)
+        .with_context(|| format!("reading {file}"))
+        .map_err(CliError::input)?;
+    let p = ovc_text::read_checked(&text, &file).map_err(CliError::input)?;
+    println!(
+        "{file}: ok ({} OVCs, {} constraints, {} locations, {} storages, {} templates)",
+        p.ovcs.len(),
+        p.constraints.len(),
+        p.locations.len(),
+        p.storages.len(),
+        p.templates.len()
+    );
+    Ok(())
+}
+
+/// Runs `duet showcase`.
+pub fn showcase(args: ShowcaseArgs) -> CliResult {
+    duet_edge::recording::Format::of(&args.out).map_err(CliError::input)?;
+    let rec = showcases::showcase(args.number);
+    duet_edge::write_recording(&rec, &args.out)
+        .map_err(|e| CliError::from(anyhow::Error::new(e)))?;
+    println!(
+        "showcase {} → {} ({:.1} s, {} records)",
+        args.number,
+        args.out.display(),
+        rec.duration(),
+        rec.records.len() + 1
+    );
+    Ok(())
+}
+
+fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    let result = std::fs::write(&tmp, bytes).and_then(|()| std::fs::rename(&tmp, path));
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(CliError::from(
+            anyhow::Error::new(e).context(format!("writing {}", path.display())),
+        ));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn committed_showcases_regenerate_byte_for_byte() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("recordings");
+        for n in 1..=4 {
+            let path = root.join(format!("showcase{n}.jsonl"));
+            let committed =
+                std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+            let mut fresh = Vec::new();
+            duet_edge::recording::write_jsonl_to(&showcases::showcase(n), &mut fresh).unwrap();
+            assert!(
+                committed == fresh,
+                "{} differs from `duet showcase {n}`",
+                path.display()
+            );
+            // and it reads back to the same recording
+            let back = duet_edge::read_jsonl(&path).unwrap();
+            assert_eq!(back, showcases::showcase(n));
+        }
+    }
+}
