@@ -27,6 +27,9 @@ pub struct Grammar {
     dotted_base: Vec<u32>,
     dotted_count: usize,
     start: Sym,
+    /// Terminals that can begin each rule / each nonterminal.
+    first_of_rule: Vec<u64>,
+    first_of_nt: Vec<u64>,
 }
 
 #[derive(Debug, Clone)]
@@ -128,7 +131,41 @@ impl Grammar {
             rules.push(Rule { lhs, rhs });
         }
         let start = index[&start_name];
+        let tn = terminals.len();
+        let mut first_of_nt = vec![0u64; nonterminals.len()];
+        loop {
+            let mut changed = false;
+            for r in &rules {
+                let f = r.rhs[0] as usize;
+                let m = if f < tn {
+                    1u64 << f
+                } else {
+                    first_of_nt[f - tn]
+                };
+                let slot = &mut first_of_nt[r.lhs as usize - tn];
+                if *slot | m != *slot {
+                    *slot |= m;
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let first_of_rule = rules
+            .iter()
+            .map(|r| {
+                let f = r.rhs[0] as usize;
+                if f < tn {
+                    1u64 << f
+                } else {
+                    first_of_nt[f - tn]
+                }
+            })
+            .collect();
         Ok(Grammar {
+            first_of_rule,
+            first_of_nt,
             terminals,
             nonterminals,
             index,
@@ -167,8 +204,11 @@ impl Grammar {
     /// Parses tokens given as terminal masks; returns the tree of the start symbol.
     pub fn parse_masks(&self, masks: &[u64]) -> Result<Tree, ParseFailure> {
         let n = masks.len();
+        let t = self.terminals.len();
         let mut chart: Vec<Vec<Item>> = vec![Vec::new(); n + 1];
-        // seen[k] bit (dotted * (n+1) + origin)
+        // Items waiting for a nonterminal, per finished set, sorted by that nonterminal.
+        let mut waiting: Vec<Vec<(Sym, Item)>> = vec![Vec::new(); n + 1];
+        // seen: bit (k, dotted rule, origin)
         let stride = self.dotted_count * (n + 1);
         let mut seen = vec![0u64; (stride * (n + 1)).div_ceil(64)];
         let nt = self.nonterminals.len();
@@ -182,19 +222,39 @@ impl Grammar {
                 chart[k].push(it);
             }
         };
-        for &r in &self.rules_of[self.start as usize - self.terminals.len()] {
-            add(
-                &mut chart,
-                &mut seen,
-                0,
-                Item {
-                    rule: r,
-                    dot: 0,
-                    origin: 0,
-                },
-            );
-        }
-        predicted[(self.start as usize - self.terminals.len()) * (n + 1)] = true;
+        // Prediction with one token of lookahead: a rule is only worth adding when its
+        // FIRST set contains the next token (the grammar has no empty rules).
+        let predict = |chart: &mut Vec<Vec<Item>>,
+                       seen: &mut Vec<u64>,
+                       predicted: &mut Vec<bool>,
+                       ni: usize,
+                       k: usize| {
+            if predicted[ni * (n + 1) + k] || k >= n {
+                return;
+            }
+            predicted[ni * (n + 1) + k] = true;
+            for &r in &self.rules_of[ni] {
+                if self.first_of_rule[r as usize] & masks[k] != 0 {
+                    add(
+                        chart,
+                        seen,
+                        k,
+                        Item {
+                            rule: r,
+                            dot: 0,
+                            origin: k as u16,
+                        },
+                    );
+                }
+            }
+        };
+        predict(
+            &mut chart,
+            &mut seen,
+            &mut predicted,
+            self.start as usize - t,
+            0,
+        );
         let mut last_nonempty = 0;
         for k in 0..=n {
             if chart[k].is_empty() {
@@ -210,63 +270,64 @@ impl Grammar {
                     let next = rule.rhs[it.dot as usize];
                     if self.is_terminal(next) {
                         if k < n && masks[k] & (1u64 << next) != 0 {
-                            let adv = Item {
-                                dot: it.dot + 1,
-                                ..it
-                            };
-                            add(&mut chart, &mut seen, k + 1, adv);
-                        }
-                    } else {
-                        let ni = next as usize - self.terminals.len();
-                        if !predicted[ni * (n + 1) + k] {
-                            predicted[ni * (n + 1) + k] = true;
-                            for &r in &self.rules_of[ni] {
-                                add(
-                                    &mut chart,
-                                    &mut seen,
-                                    k,
-                                    Item {
-                                        rule: r,
-                                        dot: 0,
-                                        origin: k as u16,
-                                    },
-                                );
-                            }
-                        }
-                    }
-                } else {
-                    // Completion: advance every item in the origin set waiting for lhs.
-                    let origin = it.origin as usize;
-                    let lhs = rule.lhs;
-                    let mut j = 0;
-                    while j < chart[origin].len() {
-                        let w = chart[origin][j];
-                        j += 1;
-                        let wr = &self.rules[w.rule as usize];
-                        if (w.dot as usize) < wr.rhs.len() && wr.rhs[w.dot as usize] == lhs {
                             add(
                                 &mut chart,
                                 &mut seen,
-                                k,
+                                k + 1,
                                 Item {
-                                    dot: w.dot + 1,
-                                    ..w
+                                    dot: it.dot + 1,
+                                    ..it
                                 },
                             );
                         }
+                    } else {
+                        predict(&mut chart, &mut seen, &mut predicted, next as usize - t, k);
+                    }
+                } else {
+                    // Completion: advance the items of the (finished) origin set waiting for lhs.
+                    let w = &waiting[it.origin as usize];
+                    let lhs = rule.lhs;
+                    let from = w.partition_point(|(s, _)| *s < lhs);
+                    for &(s, wi) in &w[from..] {
+                        if s != lhs {
+                            break;
+                        }
+                        add(
+                            &mut chart,
+                            &mut seen,
+                            k,
+                            Item {
+                                dot: wi.dot + 1,
+                                ..wi
+                            },
+                        );
                     }
                 }
             }
+            let mut wk: Vec<(Sym, Item)> = chart[k]
+                .iter()
+                .filter_map(|it| {
+                    let next = *self.rules[it.rule as usize].rhs.get(it.dot as usize)?;
+                    (!self.is_terminal(next)).then_some((next, *it))
+                })
+                .collect();
+            wk.sort_by_key(|(s, _)| *s);
+            waiting[k] = wk;
         }
-        // Spans of completed nonterminals: ends_from[i] = (sym, end).
+        // Spans of completed nonterminals: done[i] = (sym, end), deduplicated.
         let mut done: Vec<Vec<(Sym, usize)>> = vec![Vec::new(); n + 1];
+        let syms = t + nt;
+        let mut have = vec![false; (n + 1) * syms * (n + 1)];
         for (k, set) in chart.iter().enumerate() {
             for it in set {
                 let rule = &self.rules[it.rule as usize];
-                if it.dot as usize == rule.rhs.len()
-                    && !done[it.origin as usize].contains(&(rule.lhs, k))
-                {
-                    done[it.origin as usize].push((rule.lhs, k));
+                if it.dot as usize == rule.rhs.len() {
+                    let o = it.origin as usize;
+                    let key = (o * syms + rule.lhs as usize) * (n + 1) + k;
+                    if !have[key] {
+                        have[key] = true;
+                        done[o].push((rule.lhs, k));
+                    }
                 }
             }
         }
@@ -286,8 +347,15 @@ impl Grammar {
                 let rule = &self.rules[it.rule as usize];
                 rule.rhs.get(it.dot as usize).copied()
             })
-            .filter(|&s| self.is_terminal(s))
-            .map(|s| self.name(s).to_string())
+            .flat_map(|s| {
+                let mask = if self.is_terminal(s) {
+                    1u64 << s
+                } else {
+                    self.first_of_nt[s as usize - self.terminals.len()]
+                };
+                (0..self.terminals.len()).filter(move |&b| mask & (1u64 << b) != 0)
+            })
+            .map(|b| self.terminals[b].clone())
             .collect();
         expected.sort();
         expected.dedup();
@@ -368,11 +436,22 @@ impl Tree {
 
     /// Renders the tree with symbol names, e.g. `(S (SPEC ...))`, leaves as token texts.
     pub fn render(&self, grammar: &Grammar, words: &[String]) -> String {
+        let mut out = String::with_capacity(256);
+        self.render_into(grammar, words, &mut out);
+        out
+    }
+
+    fn render_into(&self, grammar: &Grammar, words: &[String], out: &mut String) {
         match self {
-            Tree::Leaf(i) => words.get(*i).cloned().unwrap_or_default(),
+            Tree::Leaf(i) => out.push_str(words.get(*i).map_or("", String::as_str)),
             Tree::Node(s, c) => {
-                let inner: Vec<String> = c.iter().map(|t| t.render(grammar, words)).collect();
-                format!("({} {})", grammar.name(*s), inner.join(" "))
+                out.push('(');
+                out.push_str(grammar.name(*s));
+                for t in c {
+                    out.push(' ');
+                    t.render_into(grammar, words, out);
+                }
+                out.push(')');
             }
         }
     }
