@@ -11,7 +11,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use duet_planner::language::{Language, Session, compile, showcases::showcase};
+use duet_planner::language::{Language, Session, compile, showcases::showcase, speech, tokenize};
 use duet_protocol::Pose;
 
 const SENTENCES: &str = include_str!("sentences.txt");
@@ -62,6 +62,14 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             for (s, _) in &sentences {
                 black_box(lang.parse_text(s).unwrap());
+            }
+        })
+    });
+    g.bench_function("tokenize_only", |b| {
+        b.iter(|| {
+            for (s, _) in &sentences {
+                let sp = speech(0.0, s, 0.3);
+                black_box(tokenize(&lang, s, &sp.words, &[]).unwrap());
             }
         })
     });

@@ -398,6 +398,17 @@ fn a_rejected_utterance_changes_nothing() {
         "{err}"
     );
     assert_eq!(s.problem(), before);
+    let e = say(&mut s, "glue a point here then glue a point here and here");
+    assert_eq!(
+        e.ovcs,
+        vec!["o2", "o3", "o4"],
+        "names continue as if the failures never happened"
+    );
+    assert_eq!(e.locations, vec!["loc_16", "loc_17", "loc_18"]);
+    assert_eq!(
+        s.problem_ref().groups.keys().collect::<Vec<_>>(),
+        vec!["g1"]
+    );
 }
 
 #[test]

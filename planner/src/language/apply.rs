@@ -149,6 +149,8 @@ struct Builder<'s, 'c> {
     heres: Vec<String>,
     /// token index of each `here` → its demonstration index
     here_index: BTreeMap<usize, usize>,
+    /// Groups created by this sentence (removed again if it fails).
+    new_groups: Vec<String>,
 }
 
 /// Applies a sentence to `st`.
@@ -171,10 +173,37 @@ pub fn apply(
         effect: UtteranceEffect::default(),
         heres: Vec::new(),
         here_index,
+        new_groups: Vec::new(),
     };
     match sentence {
         Sentence::Spec(elem) => {
-            b.elem(elem)?;
+            // Specifications only append, so a failure is undone by truncating (cheaper
+            // than the copy of the whole state the other sentence kinds are applied to).
+            let mark = (
+                b.st.problem.ovcs.len(),
+                b.st.problem.constraints.len(),
+                b.st.lifo.len(),
+            );
+            let counters = (
+                b.st.next_loc,
+                b.st.next_ovc,
+                b.st.next_group,
+                b.st.last_object.clone(),
+            );
+            if let Err(e) = b.elem(elem) {
+                let st = &mut *b.st;
+                st.problem.ovcs.truncate(mark.0);
+                st.problem.constraints.truncate(mark.1);
+                st.lifo.truncate(mark.2);
+                for l in &b.effect.locations {
+                    st.problem.locations.remove(l);
+                }
+                for g in &b.new_groups {
+                    st.problem.groups.remove(g);
+                }
+                (st.next_loc, st.next_ovc, st.next_group, st.last_object) = counters;
+                return Err(e);
+            }
             if !b.effect.ovcs.is_empty() {
                 b.st.last = Some(LastTasks {
                     ovcs: b.effect.ovcs.clone(),
@@ -404,6 +433,7 @@ impl Builder<'_, '_> {
             self.st.next_group += 1;
             if !self.st.problem.groups.contains_key(&n) && self.st.problem.ovc(&n).is_none() {
                 self.st.problem.groups.insert(n.clone(), ovcs.to_vec());
+                self.new_groups.push(n.clone());
                 self.effect
                     .notes
                     .push(format!("group {n}: {}", ovcs.join(", ")));

@@ -8,6 +8,7 @@
 //! The tree is read back from the chart top-down; where a span has several derivations the
 //! alternative written first in the grammar file wins, which makes the result deterministic.
 
+use std::cell::RefCell;
 use std::collections::HashMap;
 
 use super::error::LanguageError;
@@ -203,17 +204,39 @@ impl Grammar {
 
     /// Parses tokens given as terminal masks; returns the tree of the start symbol.
     pub fn parse_masks(&self, masks: &[u64]) -> Result<Tree, ParseFailure> {
+        thread_local! {
+            static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+        }
+        SCRATCH.with(|cell| {
+            let mut sc = cell.take();
+            let result = self.parse_with(masks, &mut sc);
+            *cell.borrow_mut() = sc;
+            result
+        })
+    }
+
+    fn parse_with(&self, masks: &[u64], sc: &mut Scratch) -> Result<Tree, ParseFailure> {
         let n = masks.len();
         let t = self.terminals.len();
-        let mut chart: Vec<Vec<Item>> = vec![Vec::new(); n + 1];
+        if sc.chart.len() < n + 1 {
+            sc.chart.resize_with(n + 1, Vec::new);
+            sc.waiting.resize_with(n + 1, Vec::new);
+            sc.done.resize_with(n + 1, Vec::new);
+        }
+        let chart = &mut sc.chart[..=n];
+        chart.iter_mut().for_each(Vec::clear);
         // Items waiting for a nonterminal, per finished set, sorted by that nonterminal.
-        let mut waiting: Vec<Vec<(Sym, Item)>> = vec![Vec::new(); n + 1];
+        let waiting = &mut sc.waiting[..=n];
         // seen: bit (k, dotted rule, origin)
         let stride = self.dotted_count * (n + 1);
-        let mut seen = vec![0u64; (stride * (n + 1)).div_ceil(64)];
+        sc.seen.clear();
+        sc.seen.resize((stride * (n + 1)).div_ceil(64), 0);
+        let seen = &mut sc.seen;
         let nt = self.nonterminals.len();
-        let mut predicted = vec![false; nt * (n + 1)];
-        let add = |chart: &mut Vec<Vec<Item>>, seen: &mut Vec<u64>, k: usize, it: Item| {
+        sc.predicted.clear();
+        sc.predicted.resize(nt * (n + 1), false);
+        let predicted = &mut sc.predicted;
+        let add = |chart: &mut [Vec<Item>], seen: &mut Vec<u64>, k: usize, it: Item| {
             let d = self.dotted_base[it.rule as usize] as usize + it.dot as usize;
             let bit = k * stride + d * (n + 1) + it.origin as usize;
             let (w, b) = (bit / 64, bit % 64);
@@ -224,7 +247,7 @@ impl Grammar {
         };
         // Prediction with one token of lookahead: a rule is only worth adding when its
         // FIRST set contains the next token (the grammar has no empty rules).
-        let predict = |chart: &mut Vec<Vec<Item>>,
+        let predict = |chart: &mut [Vec<Item>],
                        seen: &mut Vec<u64>,
                        predicted: &mut Vec<bool>,
                        ni: usize,
@@ -248,13 +271,7 @@ impl Grammar {
                 }
             }
         };
-        predict(
-            &mut chart,
-            &mut seen,
-            &mut predicted,
-            self.start as usize - t,
-            0,
-        );
+        predict(chart, seen, predicted, self.start as usize - t, 0);
         let mut last_nonempty = 0;
         for k in 0..=n {
             if chart[k].is_empty() {
@@ -271,8 +288,8 @@ impl Grammar {
                     if self.is_terminal(next) {
                         if k < n && masks[k] & (1u64 << next) != 0 {
                             add(
-                                &mut chart,
-                                &mut seen,
+                                chart,
+                                seen,
                                 k + 1,
                                 Item {
                                     dot: it.dot + 1,
@@ -281,7 +298,7 @@ impl Grammar {
                             );
                         }
                     } else {
-                        predict(&mut chart, &mut seen, &mut predicted, next as usize - t, k);
+                        predict(chart, seen, predicted, next as usize - t, k);
                     }
                 } else {
                     // Completion: advance the items of the (finished) origin set waiting for lhs.
@@ -293,8 +310,8 @@ impl Grammar {
                             break;
                         }
                         add(
-                            &mut chart,
-                            &mut seen,
+                            chart,
+                            seen,
                             k,
                             Item {
                                 dot: wi.dot + 1,
@@ -304,35 +321,43 @@ impl Grammar {
                     }
                 }
             }
-            let mut wk: Vec<(Sym, Item)> = chart[k]
-                .iter()
-                .filter_map(|it| {
-                    let next = *self.rules[it.rule as usize].rhs.get(it.dot as usize)?;
-                    (!self.is_terminal(next)).then_some((next, *it))
-                })
-                .collect();
+            let wk = &mut waiting[k];
+            wk.clear();
+            wk.extend(chart[k].iter().filter_map(|it| {
+                let next = *self.rules[it.rule as usize].rhs.get(it.dot as usize)?;
+                (!self.is_terminal(next)).then_some((next, *it))
+            }));
             wk.sort_by_key(|(s, _)| *s);
-            waiting[k] = wk;
         }
         // Spans of completed nonterminals: done[i] = (sym, end), deduplicated.
-        let mut done: Vec<Vec<(Sym, usize)>> = vec![Vec::new(); n + 1];
+        let done = &mut sc.done[..=n];
+        done.iter_mut().for_each(Vec::clear);
         let syms = t + nt;
-        let mut have = vec![false; (n + 1) * syms * (n + 1)];
+        sc.have.clear();
+        sc.have.resize(((n + 1) * syms * (n + 1)).div_ceil(64), 0);
+        let have = &mut sc.have;
         for (k, set) in chart.iter().enumerate() {
             for it in set {
                 let rule = &self.rules[it.rule as usize];
                 if it.dot as usize == rule.rhs.len() {
                     let o = it.origin as usize;
                     let key = (o * syms + rule.lhs as usize) * (n + 1) + k;
-                    if !have[key] {
-                        have[key] = true;
+                    if have[key / 64] & (1 << (key % 64)) == 0 {
+                        have[key / 64] |= 1 << (key % 64);
                         done[o].push((rule.lhs, k));
                     }
                 }
             }
         }
-        if done[0].contains(&(self.start, n)) {
-            if let Some(tree) = self.build(self.start, 0, n, masks, &done) {
+        let spans = Spans {
+            done,
+            have,
+            syms,
+            n,
+            masks,
+        };
+        if spans.has(self.start, 0, n) {
+            if let Some(tree) = self.build(&spans, self.start, 0, n) {
                 return Ok(tree);
             }
         }
@@ -363,65 +388,80 @@ impl Grammar {
     }
 
     /// The derivation of `sym` over `i..j`, first alternative first.
-    fn build(
-        &self,
-        sym: Sym,
-        i: usize,
-        j: usize,
-        masks: &[u64],
-        done: &[Vec<(Sym, usize)>],
-    ) -> Option<Tree> {
+    fn build(&self, sp: &Spans<'_>, sym: Sym, i: usize, j: usize) -> Option<Tree> {
         let nt = sym as usize - self.terminals.len();
-        for &r in &self.rules_of[nt] {
-            let rhs = &self.rules[r as usize].rhs;
-            let mut children = Vec::with_capacity(rhs.len());
-            if self.build_seq(rhs, i, j, masks, done, &mut children) {
-                return Some(Tree::Node(sym, children));
+        let rhs = self.rules_of[nt]
+            .iter()
+            .map(|&r| self.rules[r as usize].rhs.as_slice())
+            .find(|rhs| self.derives(sp, rhs, i, j))?;
+        let mut children = Vec::with_capacity(rhs.len());
+        let mut pos = i;
+        for (k, &s) in rhs.iter().enumerate() {
+            if self.is_terminal(s) {
+                children.push(Tree::Leaf(pos));
+                pos += 1;
+                continue;
             }
+            let rest = &rhs[k + 1..];
+            let end = if rest.is_empty() {
+                j
+            } else {
+                sp.done[pos]
+                    .iter()
+                    .find(|&&(s2, e)| s2 == s && e < j && self.derives(sp, rest, e, j))?
+                    .1
+            };
+            children.push(self.build(sp, s, pos, end)?);
+            pos = end;
         }
-        None
+        Some(Tree::Node(sym, children))
     }
 
-    fn build_seq(
-        &self,
-        rhs: &[Sym],
-        i: usize,
-        j: usize,
-        masks: &[u64],
-        done: &[Vec<(Sym, usize)>],
-        out: &mut Vec<Tree>,
-    ) -> bool {
+    /// Whether the symbols `rhs` derive exactly the tokens `i..j` (using the chart's spans).
+    fn derives(&self, sp: &Spans<'_>, rhs: &[Sym], i: usize, j: usize) -> bool {
         let Some((&first, rest)) = rhs.split_first() else {
             return i == j;
         };
-        if self.is_terminal(first) {
-            if i < j && masks[i] & (1u64 << first) != 0 {
-                out.push(Tree::Leaf(i));
-                if self.build_seq(rest, i + 1, j, masks, done, out) {
-                    return true;
-                }
-                out.pop();
-            }
+        if rhs.len() > j.saturating_sub(i) {
             return false;
         }
-        for &(s, e) in &done[i] {
-            if s != first || e > j || (rest.is_empty() && e != j) {
-                continue;
-            }
-            if rest.len() > j - e {
-                continue;
-            }
-            let mut tail = Vec::with_capacity(rest.len());
-            if !self.build_seq(rest, e, j, masks, done, &mut tail) {
-                continue;
-            }
-            if let Some(sub) = self.build(first, i, e, masks, done) {
-                out.push(sub);
-                out.extend(tail);
-                return true;
-            }
+        if self.is_terminal(first) {
+            return sp.masks[i] & (1u64 << first) != 0 && self.derives(sp, rest, i + 1, j);
         }
-        false
+        if rest.is_empty() {
+            return sp.has(first, i, j);
+        }
+        sp.done[i]
+            .iter()
+            .any(|&(s, e)| s == first && e < j && self.derives(sp, rest, e, j))
+    }
+}
+
+/// Buffers reused from parse to parse (per thread), so parsing allocates little.
+#[derive(Debug, Default)]
+struct Scratch {
+    chart: Vec<Vec<Item>>,
+    waiting: Vec<Vec<(Sym, Item)>>,
+    seen: Vec<u64>,
+    predicted: Vec<bool>,
+    done: Vec<Vec<(Sym, usize)>>,
+    have: Vec<u64>,
+}
+
+/// Completed spans of a parse: `done[i]` lists `(symbol, end)`; `have` answers "does
+/// `symbol` span `i..e`" in O(1).
+struct Spans<'a> {
+    done: &'a [Vec<(Sym, usize)>],
+    have: &'a [u64],
+    syms: usize,
+    n: usize,
+    masks: &'a [u64],
+}
+
+impl Spans<'_> {
+    fn has(&self, sym: Sym, i: usize, e: usize) -> bool {
+        let key = (i * self.syms + sym as usize) * (self.n + 1) + e;
+        self.have[key / 64] & (1 << (key % 64)) != 0
     }
 }
 

@@ -3,6 +3,7 @@
 //! (grammar terminals) each word may be.
 
 use std::collections::{BTreeMap, HashMap, HashSet};
+use std::hash::{BuildHasherDefault, Hasher};
 
 use serde::Deserialize;
 
@@ -40,6 +41,32 @@ struct WordList {
     words: Vec<String>,
 }
 
+/// FNV-1a: a fast hash for short words (the maps are built from trusted lexicon files).
+#[derive(Debug, Clone, Copy)]
+pub struct Fnv(u64);
+
+impl Default for Fnv {
+    fn default() -> Self {
+        Fnv(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Hasher for Fnv {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+}
+
+/// A hash map keyed by words.
+pub type WordMap<V> = HashMap<String, V, BuildHasherDefault<Fnv>>;
+/// A set of words.
+pub type WordSet = HashSet<String, BuildHasherDefault<Fnv>>;
+
 /// What the lexicon says about one word.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Entry {
@@ -51,17 +78,19 @@ pub struct Entry {
     pub number: Option<f64>,
     /// Seconds of a time unit.
     pub seconds: Option<f64>,
+    /// The grammar terminals as a token mask (set when the language is assembled).
+    pub mask: u64,
 }
 
 /// A loaded lexicon.
 #[derive(Debug, Clone)]
 pub struct Lexicon {
-    pub(crate) homophones: HashMap<String, String>,
-    pub(crate) fillers: HashSet<String>,
+    pub(crate) homophones: WordMap<String>,
+    pub(crate) fillers: WordSet,
     /// Phrases (as word lists) and their replacements, longest phrase first.
     pub(crate) synonyms: Vec<(Vec<String>, Vec<String>)>,
-    pub(crate) articles: HashSet<String>,
-    pub(crate) entries: HashMap<String, Entry>,
+    pub(crate) articles: WordSet,
+    pub(crate) entries: WordMap<Entry>,
 }
 
 /// Terminal names the lexicon's tables produce (besides the `[keywords]` keys).
@@ -78,7 +107,7 @@ impl Lexicon {
             file: file.to_string(),
             message: e.to_string().trim().to_string(),
         })?;
-        let mut entries: HashMap<String, Entry> = HashMap::new();
+        let mut entries: WordMap<Entry> = WordMap::default();
         let mut add = |word: &str, terminal: &str, canonical: Option<&str>| {
             let e = entries.entry(word.to_string()).or_insert_with(|| Entry {
                 canonical: word.to_string(),

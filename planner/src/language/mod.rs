@@ -84,7 +84,7 @@ impl Language {
         lexicon_file: &str,
         grammar: &str,
     ) -> Result<Language, LanguageError> {
-        let lexicon = Lexicon::parse(lexicon, lexicon_file)?;
+        let mut lexicon = Lexicon::parse(lexicon, lexicon_file)?;
         let grammar = Grammar::parse(grammar)?;
         for (word, e) in &lexicon.entries {
             if let Some(t) = e.terminals.iter().find(|t| grammar.symbol(t).is_none()) {
@@ -104,7 +104,15 @@ impl Language {
                 });
             }
         }
-        Ok(Language { lexicon, grammar })
+        let mut lang = Language {
+            lexicon: lexicon.clone(),
+            grammar,
+        };
+        for e in lexicon.entries.values_mut() {
+            e.mask = lang.mask_of(&e.terminals);
+        }
+        lang.lexicon = lexicon;
+        Ok(lang)
     }
 
     /// Loads `dir/lexicon.toml` and `dir/grammar.cfg`.

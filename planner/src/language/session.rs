@@ -277,7 +277,6 @@ impl Session {
                 demonstrations: demos.len(),
             });
         }
-        let mut next = self.state.clone();
         let ctx = apply::Ctx {
             utterance: text,
             tokens: &tokens,
@@ -286,10 +285,17 @@ impl Session {
             options: &self.options,
             here_mask,
         };
-        let mut effect = apply::apply(&mut next, &ctx, &sentence)?;
+        let mut effect = if matches!(sentence, semantics::Sentence::Spec(_)) {
+            // applied in place; `apply` undoes a failed specification itself
+            apply::apply(&mut self.state, &ctx, &sentence)?
+        } else {
+            let mut next = self.state.clone();
+            let effect = apply::apply(&mut next, &ctx, &sentence)?;
+            self.state = next;
+            effect
+        };
         let words: Vec<String> = tokens.iter().map(|t| t.text.clone()).collect();
         effect.tree = tree.render(&lang.grammar, &words);
-        self.state = next;
         Ok(effect)
     }
 

@@ -303,7 +303,7 @@ fn flush(
                 }
             }
         }
-        let mut mask = entry.map(|e| lang.mask_of(&e.terminals)).unwrap_or(0);
+        let mut mask = entry.map_or(0, |e| e.mask);
         if number.is_some() {
             mask |= lang.terminal_mask("NUM");
         }
