@@ -1,3 +1,4 @@
+#![allow(clippy::unwrap_used, missing_docs)]
 //! Teaching-language throughput.
 //!
 //! - `sentences`: 8 sentences of 15–25 words, tokenized, parsed (Earley) and compiled into a

@@ -1,3 +1,4 @@
+#![allow(clippy::unwrap_used)]
 //! The paper's authors' own 66 test sentences (`tests/data/imitrob_test_sentences.txt`):
 //! every in-domain one compiles to the right tasks; every other one is rejected with an
 //! error naming the word (or name) it does not know.

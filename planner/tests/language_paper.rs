@@ -1,3 +1,4 @@
+#![allow(clippy::unwrap_used)]
 //! Every example sentence quoted in the paper (Sections IV and VI) compiles to the tasks and
 //! constraints it describes.
 

@@ -1,3 +1,4 @@
+#![allow(clippy::unwrap_used)]
 //! The incremental session API the planner service uses: fleet templates in, taught
 //! templates out, a user-extended lexicon, live demonstration streams.
 

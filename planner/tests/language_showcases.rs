@@ -1,3 +1,4 @@
+#![allow(clippy::unwrap_used)]
 //! The paper's four showcases compile to the right tasks and constraints; the `.ovc` text
 //! and the JSON round-trip; a bench without a trigger (dwells) gives the same problem.
 

@@ -479,22 +479,24 @@ pub fn parse(text: &str, file: &str) -> Result<(Problem, Positions), LanguageErr
     Ok((p, pos))
 }
 
+/// Finds an item's line and column in the file it came from.
+type Locate = Box<dyn Fn(&Item) -> (usize, usize)>;
+
 /// Reads a problem from `.ovc` text or JSON (detected by a leading `{`) and checks it;
 /// the first finding is an error with line:column.
 pub fn read_checked(text: &str, file: &str) -> Result<Problem, LanguageError> {
-    let (p, place): (Problem, Box<dyn Fn(&Item) -> (usize, usize)>) =
-        if text.trim_start().starts_with('{') {
-            let p: Problem = serde_json::from_str(text)
-                .map_err(|e| perr(file, e.line(), e.column(), &e.to_string()))?;
-            let text = text.to_string();
-            (p, Box::new(move |item: &Item| json_position(&text, item)))
-        } else {
-            let (p, pos) = parse(text, file)?;
-            (
-                p,
-                Box::new(move |item: &Item| pos.get(item).copied().unwrap_or((0, 0))),
-            )
-        };
+    let (p, place): (Problem, Locate) = if text.trim_start().starts_with('{') {
+        let p: Problem = serde_json::from_str(text)
+            .map_err(|e| perr(file, e.line(), e.column(), &e.to_string()))?;
+        let text = text.to_string();
+        (p, Box::new(move |item: &Item| json_position(&text, item)))
+    } else {
+        let (p, pos) = parse(text, file)?;
+        (
+            p,
+            Box::new(move |item: &Item| pos.get(item).copied().unwrap_or((0, 0))),
+        )
+    };
     if let Some(f) = check::check(&p).into_iter().next() {
         let (line, column) = place(&f.item);
         return Err(perr(

@@ -294,8 +294,8 @@ pub fn showcase(n: u32) -> Recording {
             let s = ((tk - a.leave) / (b.arrive - a.leave).max(1e-6)).clamp(0.0, 1.0);
             let lift = 0.04 * (std::f64::consts::PI * s).sin();
             let mut p = [0.0; 3];
-            for i in 0..3 {
-                p[i] = a.pos[i] + s * (b.pos[i] - a.pos[i]) + 0.0005 * (rng.random::<f64>() - 0.5);
+            for (i, pi) in p.iter_mut().enumerate() {
+                *pi = a.pos[i] + s * (b.pos[i] - a.pos[i]) + 0.0005 * (rng.random::<f64>() - 0.5);
             }
             p[2] += lift;
             p
