@@ -159,4 +159,46 @@ mod tests {
             assert_eq!(back, showcases::showcase(n));
         }
     }
+
+    #[test]
+    fn a_bad_utterance_exits_2_and_writes_nothing() {
+        let dir = std::env::temp_dir().join(format!("duet-compile-test-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let rec = dir.join("bad.jsonl");
+        std::fs::write(
+            &rec,
+            "{\"type\":\"header\",\"version\":1,\"bench\":\"b\",\"reference_frame\":\"bench\"}\n\
+             {\"type\":\"speech\",\"t\":1.0,\"text\":\"weld a seam here\"}\n",
+        )
+        .unwrap();
+        let out = dir.join("out.json");
+        let err = compile(CompileArgs {
+            recording: rec,
+            format: Format::Json,
+            out: Some(out.clone()),
+            lexicon: None,
+        })
+        .unwrap_err();
+        assert_eq!(err.code, 2);
+        assert!(
+            format!("{:#}", err.error).contains("unknown word \"weld\""),
+            "{:#}",
+            err.error
+        );
+        assert!(!out.exists());
+        let bad = dir.join("bad.ovc");
+        std::fs::write(
+            &bad,
+            "version 1\novc o1 arms any\n  action glue point locations loc_9\n",
+        )
+        .unwrap();
+        let err = check(CheckArgs { file: bad }).unwrap_err();
+        assert_eq!(err.code, 2);
+        assert!(
+            format!("{:#}", err.error).contains("bad.ovc:2:1"),
+            "{:#}",
+            err.error
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }
