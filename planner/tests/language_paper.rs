@@ -327,6 +327,13 @@ fn showcase_four_sentence_and_figure_eight() {
         ),
         (o[2], o[3])
     );
+    assert_eq!(
+        e.constraint_texts()[1],
+        format!(
+            "{} starts after {} ends (within 20 s)",
+            o[2], e.constraints[1].first
+        )
+    );
 
     let e = say(
         &mut s,

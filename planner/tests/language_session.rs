@@ -168,3 +168,35 @@ fn live_streams_align_presses_with_heres() {
     };
     assert!(s.add_pose(&bad).is_err());
 }
+
+#[test]
+fn a_live_stream_compiles_like_the_whole_recording() {
+    use duet_planner::language::{compile, showcases::showcase};
+    use duet_protocol::Record;
+    for n in [2, 4] {
+        let rec = showcase(n);
+        let mut s = Session::new("bench");
+        let mut queue: Vec<duet_protocol::recording::SpeechRecord> = Vec::new();
+        for r in &rec.records {
+            while let Some(u) = queue.first() {
+                if s.ready_at(u) > r.t() {
+                    break;
+                }
+                let u = queue.remove(0);
+                s.utterance(&u).unwrap();
+            }
+            match r {
+                Record::Frame(f) => s.add_frame(f).unwrap(),
+                Record::Pose(p) => s.add_pose(p).unwrap(),
+                Record::Button(b) => s.add_button(b),
+                Record::Speech(u) => queue.push(u.clone()),
+                Record::Header(_) => {}
+            }
+        }
+        for u in queue {
+            s.utterance(&u).unwrap();
+        }
+        assert_eq!(s.problem(), compile(&rec).unwrap(), "showcase {n}");
+        assert_eq!(s.taught_templates().len(), if n == 4 { 2 } else { 0 });
+    }
+}

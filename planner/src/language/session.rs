@@ -71,6 +71,22 @@ pub struct UtteranceEffect {
     pub taught: Option<String>,
 }
 
+impl UtteranceEffect {
+    /// The constraints as text for feedback: `o2 starts after o1 ends (within 20 s)`.
+    pub fn constraint_texts(&self) -> Vec<String> {
+        self.constraints
+            .iter()
+            .map(|c| {
+                let gap = c
+                    .max_gap
+                    .map(|g| format!(" (within {g} s)"))
+                    .unwrap_or_default();
+                format!("{} starts after {} ends{gap}", c.then, c.first)
+            })
+            .collect()
+    }
+}
+
 /// A template taught in this session, with the locations it refers to.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TaughtTemplate {
@@ -208,8 +224,15 @@ impl Session {
         }
     }
 
+    /// The stream time a live caller should wait for before [`Session::utterance`]: the
+    /// utterance's last word plus `slack` (presses up to then belong to it).
+    pub fn ready_at(&self, s: &SpeechRecord) -> f64 {
+        let s = s.with_word_times(self.options.seconds_per_word);
+        s.words.last().map_or(s.t, |w| w.t1) + self.options.slack
+    }
+
     /// Compiles one utterance; its demonstrations are those since the previous utterance up
-    /// to `slack` seconds after its last word.
+    /// to `slack` seconds after its last word (see [`Session::ready_at`]).
     pub fn utterance(&mut self, s: &SpeechRecord) -> Result<UtteranceEffect, LanguageError> {
         let s = s.with_word_times(self.options.seconds_per_word);
         let end = s.words.last().map_or(s.t, |w| w.t1);
