@@ -39,6 +39,7 @@ mod align;
 mod apply;
 pub mod check;
 mod compile;
+mod define;
 mod error;
 mod grammar;
 mod lexicon;

@@ -341,7 +341,7 @@ impl Session {
         locations: &BTreeMap<String, LocationDef>,
     ) -> Result<(), LanguageError> {
         let mut next = self.state.clone();
-        apply::seed_template(&mut next, name, template, locations, &self.reference_frame)?;
+        super::define::seed_template(&mut next, name, template, locations, &self.reference_frame)?;
         self.state = next;
         Ok(())
     }
