@@ -200,3 +200,32 @@ fn a_live_stream_compiles_like_the_whole_recording() {
         assert_eq!(s.taught_templates().len(), if n == 4 { 2 } else { 0 });
     }
 }
+
+#[test]
+fn the_committed_data_files_load_from_disk() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("lexicon");
+    let lang = Language::load(&dir).unwrap();
+    assert!(
+        lang.parse_text("first glue a point here then glue a point here")
+            .unwrap()
+            .starts_with("(S (SPEC (CHAIN")
+    );
+    let missing = Language::load(std::path::Path::new("/nonexistent")).unwrap_err();
+    assert!(
+        missing.to_string().contains("/nonexistent/lexicon.toml"),
+        "{missing}"
+    );
+}
+
+#[test]
+fn a_time_between_pick_and_place_of_one_object_is_refused() {
+    let mut s = Session::new("bench");
+    let err = s
+        .utterance_with_locations(
+            "pick a bolt from here then within 5 seconds place it here",
+            &[p(0.1), p(0.2)],
+        )
+        .unwrap_err();
+    assert!(err.to_string().contains("one task"), "{err}");
+    assert!(s.problem().ovcs.is_empty());
+}
