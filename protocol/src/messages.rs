@@ -381,7 +381,7 @@ mod tests {
     fn config() -> Config {
         Config {
             cases: 64,
-            rng_seed: RngSeed::Fixed(0x00D0_E7),
+            rng_seed: RngSeed::Fixed(0xD0E7),
             failure_persistence: None,
             ..Config::default()
         }
