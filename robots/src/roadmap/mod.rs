@@ -1,0 +1,151 @@
+//! Roadmaps per arm and the collision table between two arms.
+//!
+//! # Roadmap
+//! Vertices: the home configuration; for every [`Target`], up to
+//! [`RoadmapOptions::solutions_per_target`] collision-free IK solutions (spread over the arm
+//! angle) and, for each, the nearest solution of its *approach pose*
+//! ([`RoadmapOptions::approach_distance`] back along the tool z axis), joined by an edge; then
+//! seeded random in-limit configurations that are free of self- and environment collision,
+//! up to [`RoadmapOptions::vertices_per_arm`]. Edges: each vertex to its
+//! [`RoadmapOptions::neighbors`] nearest (by travel time), when the straight joint-space segment
+//! passes [`crate::Workcell::motion_free`] and no point of the arm moves more than
+//! [`RoadmapOptions::max_edge_displacement`] along it. Edge weight = [`crate::Arm::travel_time`]
+//! (rest to rest at the joint velocity and acceleration limits); shortest paths by Dijkstra.
+//!
+//! # Collision table (sound for motions, not only for dwells)
+//! Each vertex `u` gets a padding per body `b`: `pad_b(u) = max over edges (u, w) of
+//! bound_b((q_w − q_u) / 2)`, where `bound_b(Δq) = Σ_{j<b} reach(j, b)·|Δq_j|` bounds how far
+//! any point of body `b` moves under a linear joint move `Δq`
+//! ([`crate::Arm::body_displacement_bound`]). `clash(u, v)` is set when some body `b` of arm A
+//! at `u` and body `c` of arm B at `v` are within `pad_b(u) + pad_c(v)` of each other.
+//!
+//! *Claim.* If arm A dwells at or moves along roadmap edges through vertices `U` and, at the
+//! same time, arm B dwells at or moves along edges through vertices `V`, and no pair in `U × V`
+//! clashes, the arms never touch. *Argument.* Every configuration on an edge `(u, w)` is at
+//! most half the edge from one of its ends, say `u`; there every point of body `b` is within
+//! `bound_b(Δq/2) ≤ pad_b(u)` of where it is at `u`, so body `b` stays inside its shape at `u`
+//! grown by `pad_b(u)`. The same holds for B, and grown shapes more than `pad_b(u) + pad_c(v)`
+//! apart do not meet. Dwelling is the special case of no motion. So the scheduler may treat
+//! "path vs path" and "path vs dwell" as "any vertex pair of the two clashes"
+//! ([`CollisionTable::paths_clash`]). The converse does not hold (the table is conservative).
+//!
+//! # Cache
+//! [`Roadmaps::build_cached`] stores the result (bincode) under
+//! `roadmaps-<key>.bin`, `key` = BLAKE3 of the workcell's sources, the targets and the options.
+
+mod build;
+mod cache;
+mod graph;
+mod table;
+
+use nalgebra::Isometry3;
+use serde::{Deserialize, Serialize};
+
+pub use graph::Path;
+pub use table::CollisionTable;
+
+/// A pose the arms must be able to reach (a grounded problem location).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Target {
+    /// Location name.
+    pub name: String,
+    /// TCP pose in the world.
+    pub world_from_tcp: Isometry3<f64>,
+}
+
+/// What a roadmap vertex is.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub enum VertexKind {
+    /// The arm's home configuration.
+    Home,
+    /// An IK solution of `targets[target]` (`approach: false`) or of its approach pose.
+    Target {
+        /// Index into the targets given to the builder.
+        target: usize,
+        /// Whether this is the approach pose.
+        approach: bool,
+    },
+    /// A random sample.
+    Sample,
+}
+
+/// Build parameters (the defaults are what the benchmarks measure).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RoadmapOptions {
+    /// Vertices per arm in total (home and target vertices included).
+    pub vertices_per_arm: usize,
+    /// Nearest neighbours each vertex tries to connect to.
+    pub neighbors: usize,
+    /// Longest allowed edge: bound on any arm point's displacement along it (m).
+    pub max_edge_displacement: f64,
+    /// IK solutions kept per target.
+    pub solutions_per_target: usize,
+    /// Approach pose distance back along the tool z axis (m); 0 disables approach vertices.
+    pub approach_distance: f64,
+    /// RNG seed for the samples.
+    pub seed: u64,
+}
+
+impl Default for RoadmapOptions {
+    fn default() -> Self {
+        RoadmapOptions {
+            vertices_per_arm: 500,
+            neighbors: 10,
+            max_edge_displacement: 0.5,
+            solutions_per_target: 4,
+            approach_distance: 0.05,
+            seed: 7,
+        }
+    }
+}
+
+/// The roadmap of one arm.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Roadmap {
+    /// Arm name.
+    pub arm: String,
+    /// Vertex configurations.
+    pub vertices: Vec<Vec<f64>>,
+    /// What each vertex is.
+    pub kinds: Vec<VertexKind>,
+    /// Edges `(u, v, travel time s)` with `u < v`.
+    pub edges: Vec<(u32, u32, f64)>,
+    /// `padding[u][b]`: collision-table padding of body `b` at vertex `u` (m).
+    pub padding: Vec<Vec<f64>>,
+    adjacency: Vec<Vec<(u32, f64)>>,
+}
+
+/// Roadmaps for every arm of a workcell and the collision table between arms 0 and 1.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Roadmaps {
+    /// Hex cache key (BLAKE3 of workcell sources, targets, options).
+    pub key: String,
+    /// Target names, in the order given.
+    pub targets: Vec<String>,
+    /// One roadmap per arm, in workcell order.
+    pub roadmaps: Vec<Roadmap>,
+    /// Clashes between arm 0's and arm 1's vertices (`None` for a one-arm workcell).
+    pub table: Option<CollisionTable>,
+}
+
+impl Roadmap {
+    /// Vertices that reach `target` (not its approach), in roadmap order.
+    pub fn target_vertices(&self, target: usize) -> Vec<usize> {
+        self.kinds
+            .iter()
+            .enumerate()
+            .filter(|(_, k)| {
+                **k == VertexKind::Target {
+                    target,
+                    approach: false,
+                }
+            })
+            .map(|(i, _)| i)
+            .collect()
+    }
+
+    /// Neighbours of `u` with edge travel times.
+    pub fn neighbors(&self, u: usize) -> &[(u32, f64)] {
+        &self.adjacency[u]
+    }
+}
