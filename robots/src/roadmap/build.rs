@@ -83,18 +83,87 @@ pub fn build_roadmap(
         }
     }
 
-    // Random samples: drawn sequentially (deterministic), checked in parallel batches.
+    // Chains: the straight joint-space line from home to the approach of each target's first
+    // solution, cut into pieces of at most `chain_spacing` displacement, when it is free.
+    let first_entries: Vec<usize> = (0..targets.len())
+        .filter_map(|ti| {
+            let first = kinds.iter().position(|k| {
+                *k == VertexKind::Target {
+                    target: ti,
+                    approach: false,
+                }
+            })?;
+            Some(
+                if kinds.get(first + 1)
+                    == Some(&VertexKind::Target {
+                        target: ti,
+                        approach: true,
+                    })
+                {
+                    first + 1
+                } else {
+                    first
+                },
+            )
+        })
+        .collect();
+    let chains: Vec<Option<Vec<Vec<f64>>>> = first_entries
+        .par_iter()
+        .map(|&e| {
+            let (q0, q1) = (&vertices[0], &vertices[e]);
+            let dq: Vec<f64> = q1.iter().zip(q0).map(|(a, b)| a - b).collect();
+            let pieces = (arm.displacement_bound(&dq) / options.chain_spacing)
+                .ceil()
+                .max(1.0) as usize;
+            if !cell.motion_free(arm_index, q0, q1) {
+                return None;
+            }
+            Some(
+                (1..pieces)
+                    .map(|k| {
+                        q0.iter()
+                            .zip(&dq)
+                            .map(|(a, d)| a + d * k as f64 / pieces as f64)
+                            .collect()
+                    })
+                    .collect(),
+            )
+        })
+        .collect();
+    for (e, chain) in first_entries.iter().zip(chains) {
+        let Some(chain) = chain else { continue };
+        if vertices.len() + chain.len() > options.vertices_per_arm {
+            break;
+        }
+        let mut prev = 0;
+        for q in chain {
+            vertices.push(q);
+            kinds.push(VertexKind::Sample);
+            forced_edges.push((prev.min(vertices.len() - 1), prev.max(vertices.len() - 1)));
+            prev = vertices.len() - 1;
+        }
+        forced_edges.push((prev.min(*e), prev.max(*e)));
+    }
+
+    // Random samples: perturbations of randomly chosen existing vertices (expansive sampling:
+    // the roadmap grows where the task is, and neighbours are close enough to connect), drawn
+    // sequentially for determinism and checked in parallel batches.
     let mut rng = ChaCha8Rng::seed_from_u64(
         options.seed ^ (arm_index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15),
     );
     let limits = arm.limits();
     let mut attempts = 0usize;
     while vertices.len() < options.vertices_per_arm && attempts < options.vertices_per_arm * 200 {
-        let batch: Vec<Vec<f64>> = (0..256)
+        let batch: Vec<Vec<f64>> = (0..128)
             .map(|_| {
+                let base = &vertices[rng.random_range(0..vertices.len())];
                 limits
                     .iter()
-                    .map(|l| rng.random_range(l.lower..=l.upper))
+                    .zip(base)
+                    .map(|(l, b)| {
+                        (b + rng.random_range(-options.sample_step..=options.sample_step))
+                            .clamp(l.lower, l.upper)
+                    })
                     .collect()
             })
             .collect();

@@ -4,9 +4,13 @@
 //! Vertices: the home configuration; for every [`Target`], up to
 //! [`RoadmapOptions::solutions_per_target`] collision-free IK solutions (spread over the arm
 //! angle) and, for each, the nearest solution of its *approach pose*
-//! ([`RoadmapOptions::approach_distance`] back along the tool z axis), joined by an edge; then
-//! seeded random in-limit configurations that are free of self- and environment collision,
-//! up to [`RoadmapOptions::vertices_per_arm`]. Edges: each vertex to its
+//! ([`RoadmapOptions::approach_distance`] back along the tool z axis), joined by an edge; a
+//! chain of vertices along the straight joint-space line from home to each target's first
+//! approach (pieces of at most [`RoadmapOptions::chain_spacing`]) when that line is free; then
+//! seeded random samples grown from existing vertices (each joint offset by at most
+//! [`RoadmapOptions::sample_step`]) that are free of self- and environment collision, up to
+//! [`RoadmapOptions::vertices_per_arm`]. (Uniform samples are useless here: 500 points in a
+//! 7-D joint box lie ~2 rad apart, too far for short edges.) Edges: each vertex to its
 //! [`RoadmapOptions::neighbors`] nearest (by travel time), when the straight joint-space segment
 //! passes [`crate::Workcell::motion_free`] and no point of the arm moves more than
 //! [`RoadmapOptions::max_edge_displacement`] along it. Edge weight = [`crate::Arm::travel_time`]
@@ -84,6 +88,10 @@ pub struct RoadmapOptions {
     pub approach_distance: f64,
     /// RNG seed for the samples.
     pub seed: u64,
+    /// Largest per-joint offset (rad) of a random sample from the vertex it grows from.
+    pub sample_step: f64,
+    /// Home-to-target chains are cut into pieces of at most this displacement bound (m).
+    pub chain_spacing: f64,
 }
 
 impl Default for RoadmapOptions {
@@ -91,10 +99,12 @@ impl Default for RoadmapOptions {
         RoadmapOptions {
             vertices_per_arm: 500,
             neighbors: 10,
-            max_edge_displacement: 0.5,
+            max_edge_displacement: 0.4,
             solutions_per_target: 4,
             approach_distance: 0.05,
             seed: 7,
+            sample_step: 0.12,
+            chain_spacing: 0.25,
         }
     }
 }
