@@ -287,6 +287,10 @@ impl Arm {
         let base_from_flange =
             self.world_from_base.inverse() * world_from_tcp * self.tool.flange_from_tcp.inverse();
         let mut sols: Vec<Vec<f64>> = Vec::new();
+        let exact = |q: &[f64]| {
+            let e = pose_error(&self.chain.base_from_flange(q), &base_from_flange);
+            e.fixed_rows::<3>(0).norm() < 1e-7 && e.fixed_rows::<3>(3).norm() < 1e-7
+        };
         if let Some(srs) = &self.srs {
             for samples in [opt.arm_angle_samples, opt.fine_arm_angle_samples] {
                 let mut psis: Vec<f64> = (0..samples)
@@ -300,8 +304,9 @@ impl Arm {
                 }
                 let mut cands = Vec::with_capacity(psis.len() * 8);
                 srs.solve(&base_from_flange, &psis, &mut cands);
-                for q in cands {
-                    if self.chain.within_limits(&q, 0.0) {
+                for (q, singular) in cands {
+                    // Closed-form solutions are exact; near singularities verify by FK.
+                    if self.chain.within_limits(&q, 0.0) && (!singular || exact(&q)) {
                         push_distinct(&mut sols, q.to_vec(), opt.distinct_tolerance);
                     }
                 }
@@ -324,14 +329,11 @@ impl Arm {
                 opt.tolerance,
                 opt.max_solutions.min(8),
             ) {
-                push_distinct(&mut sols, q, opt.distinct_tolerance);
+                if exact(&q) {
+                    push_distinct(&mut sols, q, opt.distinct_tolerance);
+                }
             }
         }
-        // Polish closed-form results are exact already; verify all against FK.
-        sols.retain(|q| {
-            let e = pose_error(&self.chain.base_from_flange(q), &base_from_flange);
-            e.fixed_rows::<3>(0).norm() < 1e-7 && e.fixed_rows::<3>(3).norm() < 1e-7
-        });
         let dist = |q: &Vec<f64>| -> f64 {
             if seed.len() != q.len() {
                 return 0.0;

@@ -193,6 +193,8 @@ pub enum PosedShape {
 pub struct PosedArm {
     /// Per body: bounding-sphere centre (world) and radius.
     pub spheres: Vec<(Point3<f64>, f64)>,
+    /// Axis-aligned box around all body spheres (min, max corners).
+    aabb: (Point3<f64>, Point3<f64>),
     shapes: Vec<PosedShape>,
     ranges: Vec<Range<usize>>,
 }
@@ -226,6 +228,29 @@ impl PosedArm {
                 .extend(body.shapes.iter().map(|s| s.posed(pose)));
             self.ranges.push(start..self.shapes.len());
         }
+        let mut lo = Point3::new(f64::INFINITY, f64::INFINITY, f64::INFINITY);
+        let mut hi = Point3::new(f64::NEG_INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for ((c, r), range) in self.spheres.iter().zip(&self.ranges) {
+            if range.is_empty() {
+                continue;
+            }
+            for k in 0..3 {
+                lo[k] = lo[k].min(c[k] - r);
+                hi[k] = hi[k].max(c[k] + r);
+            }
+        }
+        self.aabb = (lo, hi);
+    }
+
+    /// Squared distance from `p` to this arm's bounding box.
+    fn box_distance_squared(&self, p: &Point3<f64>) -> f64 {
+        let (lo, hi) = &self.aabb;
+        let mut d = 0.0;
+        for k in 0..3 {
+            let e = (lo[k] - p[k]).max(0.0).max(p[k] - hi[k]);
+            d += e * e;
+        }
+        d
     }
 
     /// Number of bodies.
@@ -270,8 +295,15 @@ impl PosedArm {
         other: &PosedArm,
         margins_other: &[f64],
     ) -> bool {
+        let other_max = margins_other.iter().copied().fold(0.0, f64::max);
         for i in 0..self.body_count() {
             let mi = margins_self.get(i).copied().unwrap_or(0.0);
+            // Broad phase: this body's sphere against the other arm's box.
+            let (ci, ri) = self.spheres[i];
+            let reach = ri + mi + other_max;
+            if self.ranges[i].is_empty() || other.box_distance_squared(&ci) > reach * reach {
+                continue;
+            }
             for j in 0..other.body_count() {
                 let mj = margins_other.get(j).copied().unwrap_or(0.0);
                 if self.bodies_within(i, other, j, mi + mj) {

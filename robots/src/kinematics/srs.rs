@@ -45,6 +45,7 @@ fn ry(t: f64) -> Matrix3<f64> {
 }
 
 /// Z-Y-Z decomposition `r = Rz(a) Ry(b) Rz(c)`, branch `sign = ±1` (sign of sin b).
+/// Nearly singular cases (|sin b| < 1e-10) are reported by [`is_singular`].
 fn zyz(r: &Matrix3<f64>, sign: f64) -> [f64; 3] {
     let sb = (r[(0, 2)] * r[(0, 2)] + r[(1, 2)] * r[(1, 2)]).sqrt();
     let b = (sign * sb).atan2(r[(2, 2)]);
@@ -155,12 +156,14 @@ impl SrsGeometry {
     }
 
     /// All closed-form solutions for `base_from_flange` at the given arm angles (radians),
-    /// unfiltered by limits (angles wrapped to (−π, π]). Pushes 7-vectors into `out`.
+    /// unfiltered by limits (angles wrapped to (−π, π]). Pushes 7-vectors into `out`, each
+    /// with a flag set when a shoulder or wrist singularity made it approximate (callers verify
+    /// those by forward kinematics).
     pub fn solve(
         &self,
         base_from_flange: &Isometry3<f64>,
         arm_angles: &[f64],
-        out: &mut Vec<[f64; 7]>,
+        out: &mut Vec<([f64; 7], bool)>,
     ) {
         let c_from_base = self.base_from_c.transpose();
         let r_target = c_from_base * base_from_flange.rotation.to_rotation_matrix().matrix();
@@ -185,6 +188,7 @@ impl SrsGeometry {
             for &psi in arm_angles {
                 let r03 = Rotation3::from_axis_angle(&u, psi).matrix() * r03_ref;
                 let r47 = (r03 * ry4).transpose() * r_all;
+                let singular = is_singular(&r03) || is_singular(&r47);
                 for s1 in [1.0, -1.0] {
                     let [t1, t2, t3] = zyz(&r03, s1);
                     for s2 in [1.0, -1.0] {
@@ -194,12 +198,16 @@ impl SrsGeometry {
                         for i in 0..7 {
                             q[i] = wrap(self.signs[i] * th[i]);
                         }
-                        out.push(q);
+                        out.push((q, singular));
                     }
                 }
             }
         }
     }
+}
+
+fn is_singular(r: &Matrix3<f64>) -> bool {
+    r[(0, 2)] * r[(0, 2)] + r[(1, 2)] * r[(1, 2)] < 1e-16
 }
 
 fn wrap(a: f64) -> f64 {

@@ -98,13 +98,13 @@ impl Default for RoadmapOptions {
     fn default() -> Self {
         RoadmapOptions {
             vertices_per_arm: 500,
-            neighbors: 10,
-            max_edge_displacement: 0.4,
+            neighbors: 12,
+            max_edge_displacement: 0.2,
             solutions_per_target: 4,
             approach_distance: 0.05,
             seed: 7,
-            sample_step: 0.12,
-            chain_spacing: 0.25,
+            sample_step: 0.06,
+            chain_spacing: 0.12,
         }
     }
 }
