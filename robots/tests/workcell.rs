@@ -185,3 +185,56 @@ fn from_text_and_load_agree() {
     assert_eq!(a.source_hash(), b.source_hash());
     assert_eq!(a.arms()[1].fk(&[0.1; 7]), b.arms()[1].fk(&[0.1; 7]));
 }
+
+#[test]
+fn urdf_meshes_become_convex_hulls_relative_to_the_urdf() {
+    let urdf = r#"<?xml version="1.0"?>
+<robot name="stick" version="1.2">
+  <link name="base"/>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="arm"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="1" velocity="1" acceleration="2"/>
+  </joint>
+  <link name="arm">
+    <collision><origin xyz="0 0 0.25" rpy="0 0 0"/>
+      <geometry><mesh filename="meshes/cube.obj" scale="0.1 0.1 0.5"/></geometry></collision>
+  </link>
+</robot>"#;
+    let cube = "v -0.5 -0.5 -0.5\nv 0.5 -0.5 -0.5\nv -0.5 0.5 -0.5\nv 0.5 0.5 -0.5\nv -0.5 -0.5 0.5\nv 0.5 -0.5 0.5\nv -0.5 0.5 0.5\nv 0.5 0.5 0.5\nf 1 2 3\n";
+    let text = r#"
+name = "mesh"
+world_frame = "world"
+[[arms]]
+name = "stick"
+urdf = "robots/stick.urdf"
+world_from_base = { p = [0.0, 0.0, 0.0] }
+home = [0.0]
+[arms.tool]
+name = "none"
+flange_from_tcp = { p = [0.0, 0.0, 0.0] }
+capabilities = []
+[[obstacles]]
+name = "post"
+box = [0.1, 0.1, 0.1]
+pose = { p = [0.4, 0.0, 0.1] }
+"#;
+    let resolver = |name: &str| -> Result<Vec<u8>, String> {
+        match name {
+            "robots/stick.urdf" => Ok(urdf.as_bytes().to_vec()),
+            "robots/meshes/cube.obj" => Ok(cube.as_bytes().to_vec()),
+            other => Err(format!("no file {other}")),
+        }
+    };
+    let cell = Workcell::from_toml_str(text, "mesh.toml", &resolver).expect("loads");
+    let arm = &cell.arms()[0];
+    assert!(matches!(
+        arm.bodies()[1].shapes[0],
+        duet_robots::collision::CollisionShape::Parry { .. }
+    ));
+    // Upright: the 0.5 m stick (0.1 .. 0.6 high) is clear of the post at x = 0.4.
+    assert!(cell.config_free(0, &[0.0]));
+    // Tipped 80° towards +x: it lies across the post.
+    assert!(cell.environment_collides(0, &[80f64.to_radians()]));
+    assert!(cell.clearance(0, &[0.0]) > 0.25);
+}
