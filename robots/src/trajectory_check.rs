@@ -25,7 +25,7 @@ const SPACING_SLACK: f64 = 1e-9;
 
 /// Per-joint limits of one arm, in the order of its joints (rad, rad/s, rad/s²).
 #[derive(Debug, Clone, PartialEq)]
-pub struct JointLimits {
+pub struct TrajectoryLimits {
     /// Joint names, in order.
     pub names: Vec<String>,
     /// Lower position limits (rad).
@@ -147,7 +147,7 @@ pub enum TrajectoryError {
     },
 }
 
-impl JointLimits {
+impl TrajectoryLimits {
     /// Number of joints.
     pub fn len(&self) -> usize {
         self.names.len()
@@ -197,7 +197,7 @@ impl JointLimits {
 /// Checks `trajectory` against `limits` (see the module docs for the rules).
 pub fn check_trajectory(
     trajectory: &Trajectory,
-    limits: &JointLimits,
+    limits: &TrajectoryLimits,
 ) -> Result<(), TrajectoryError> {
     limits.validate()?;
     if trajectory.joint_names != limits.names {
@@ -321,8 +321,8 @@ mod tests {
     use super::*;
     use duet_protocol::TrajectoryPoint;
 
-    fn limits() -> JointLimits {
-        JointLimits {
+    fn limits() -> TrajectoryLimits {
+        TrajectoryLimits {
             names: vec!["a1".into(), "a2".into()],
             lower: vec![-1.0, -2.0],
             upper: vec![1.0, 2.0],
@@ -441,5 +441,19 @@ mod tests {
         let mut no_acc = traj(vec![point(0.0, [0.0; 2], [0.0; 2], [0.0; 2])]);
         no_acc.points[0].qdd.clear();
         assert_eq!(check_trajectory(&no_acc, &l), Ok(()));
+    }
+}
+
+impl TrajectoryLimits {
+    /// The limits of one arm of a workcell, from its URDF joint limits.
+    pub fn of_arm(arm: &crate::Arm) -> TrajectoryLimits {
+        let limits = arm.limits();
+        TrajectoryLimits {
+            names: arm.joint_names(),
+            lower: limits.iter().map(|l| l.lower).collect(),
+            upper: limits.iter().map(|l| l.upper).collect(),
+            vmax: limits.iter().map(|l| l.velocity).collect(),
+            amax: limits.iter().map(|l| l.acceleration).collect(),
+        }
     }
 }

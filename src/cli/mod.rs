@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 mod compile;
 mod record;
+pub mod workcell;
 
 /// Teach a dual-arm robot by talking and pointing; plan and execute it anywhere in the fleet.
 #[derive(Debug, Parser)]
@@ -28,6 +29,9 @@ enum Command {
     Check(compile::CheckArgs),
     /// Write one of the paper's four showcases as a recording.
     Showcase(compile::ShowcaseArgs),
+    /// Workcell descriptions: check a file, see what its arms reach.
+    #[command(subcommand)]
+    Workcell(workcell::WorkcellCommand),
 }
 
 /// An error with the exit code it deserves.
@@ -73,6 +77,10 @@ pub fn run() -> ExitCode {
         Command::Compile(args) => compile::compile(args),
         Command::Check(args) => compile::check(args),
         Command::Showcase(args) => compile::showcase(args),
+        Command::Workcell(cmd) => match workcell::run(cmd) {
+            Ok(code) => return code,
+            Err(e) => Err(CliError::input(e)),
+        },
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

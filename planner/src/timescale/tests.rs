@@ -2,7 +2,7 @@
 
 use super::*;
 use duet_protocol::Trajectory;
-use duet_robots::trajectory_check::{JointLimits, MAX_SAMPLE_SPACING, check_trajectory};
+use duet_robots::trajectory_check::{MAX_SAMPLE_SPACING, TrajectoryLimits, check_trajectory};
 
 fn iiwa_path() -> JointPath {
     let w = vec![
@@ -14,8 +14,8 @@ fn iiwa_path() -> JointPath {
     JointPath::new(w, 0.05).unwrap()
 }
 
-fn check_limits(l: &Limits) -> JointLimits {
-    JointLimits {
+fn check_limits(l: &Limits) -> TrajectoryLimits {
+    TrajectoryLimits {
         names: l.joint_names.clone(),
         lower: vec![-3.0; l.len()],
         upper: vec![3.0; l.len()],
