@@ -315,6 +315,19 @@ fn check_lengths(
     Ok(())
 }
 
+impl TrajectoryLimits {
+    /// The limits of one arm of a workcell, from its URDF joint limits.
+    pub fn of_arm(arm: &crate::Arm) -> TrajectoryLimits {
+        let limits = arm.limits();
+        TrajectoryLimits {
+            names: arm.joint_names(),
+            lower: limits.iter().map(|l| l.lower).collect(),
+            upper: limits.iter().map(|l| l.upper).collect(),
+            vmax: limits.iter().map(|l| l.velocity).collect(),
+            amax: limits.iter().map(|l| l.acceleration).collect(),
+        }
+    }
+}
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
@@ -441,19 +454,5 @@ mod tests {
         let mut no_acc = traj(vec![point(0.0, [0.0; 2], [0.0; 2], [0.0; 2])]);
         no_acc.points[0].qdd.clear();
         assert_eq!(check_trajectory(&no_acc, &l), Ok(()));
-    }
-}
-
-impl TrajectoryLimits {
-    /// The limits of one arm of a workcell, from its URDF joint limits.
-    pub fn of_arm(arm: &crate::Arm) -> TrajectoryLimits {
-        let limits = arm.limits();
-        TrajectoryLimits {
-            names: arm.joint_names(),
-            lower: limits.iter().map(|l| l.lower).collect(),
-            upper: limits.iter().map(|l| l.upper).collect(),
-            vmax: limits.iter().map(|l| l.velocity).collect(),
-            amax: limits.iter().map(|l| l.acceleration).collect(),
-        }
     }
 }
