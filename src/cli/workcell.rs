@@ -126,8 +126,10 @@ fn shape_kind(g: &duet_robots::model::ShapeGeometry) -> &'static str {
     }
 }
 
-/// Which problem locations each arm reaches; returns the report and the number of locations
-/// no arm reaches. Errors name the location that cannot be grounded.
+/// Which problem locations each arm reaches; returns the report and the number of visited
+/// locations (those an action may use) no arm reaches. Storage corners only define their
+/// storage's frame and are never visited, so they are listed but not counted.
+/// Errors name the location that cannot be grounded.
 pub fn reachability(
     cell: &Workcell,
     problem: &duet_protocol::Problem,
@@ -135,6 +137,19 @@ pub fn reachability(
     let mut s = format!("locations ({}):\n", problem.locations.len());
     let mut per_arm = vec![0usize; cell.arms().len()];
     let mut unreachable = 0;
+    let visited: std::collections::BTreeSet<&str> = problem
+        .ovcs
+        .iter()
+        .flat_map(|o| o.actions.iter())
+        .chain(
+            problem
+                .templates
+                .values()
+                .flat_map(|t| t.ovcs.iter())
+                .flat_map(|o| o.actions.iter()),
+        )
+        .flat_map(|a| a.locations.iter().map(String::as_str))
+        .collect();
     for name in problem.locations.keys() {
         let world_from_location = cell.ground_location(problem, name)?;
         let mut line = format!("  {name}: {}", fmt_pose(&world_from_location));
@@ -160,7 +175,9 @@ pub fn reachability(
                 );
             }
         }
-        if !any {
+        if !visited.contains(name.as_str()) {
+            line += "  (not visited: a storage corner or an unused location)";
+        } else if !any {
             unreachable += 1;
             line += "  <- reachable by no arm";
         }
@@ -171,7 +188,7 @@ pub fn reachability(
     for (arm, count) in cell.arms().iter().zip(&per_arm) {
         s += &format!("{} reaches {count}/{n}\n", arm.name());
     }
-    s += &format!("reachable by no arm: {unreachable}\n");
+    s += &format!("visited locations reachable by no arm: {unreachable}\n");
     Ok((s, unreachable))
 }
 
@@ -196,6 +213,17 @@ mod tests {
         let big = text.find("  big bolt storage:").expect("frame");
         let wp = text.find("  workpiece:").expect("frame");
         assert!(big < wp, "frames sorted");
+    }
+
+    #[test]
+    fn showcase_4_is_reachable_at_both_workcells() {
+        let rec = duet_edge::read_jsonl(root().join("recordings/showcase4.jsonl")).expect("reads");
+        let problem = duet_planner::compile(&rec).expect("compiles");
+        for file in ["workcells/bench.toml", "workcells/cell-b.toml"] {
+            let cell = Workcell::load(root().join(file)).expect("loads");
+            let (report, unreachable) = reachability(&cell, &problem).expect("grounds");
+            assert_eq!(unreachable, 0, "{file}: {report}");
+        }
     }
 
     #[test]
