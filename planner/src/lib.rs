@@ -1,1 +1,7 @@
 //! duet-planner (see ARCHITECTURE.md).
+
+pub mod staams;
+
+pub use staams::{
+    Instance, InstanceBuilder, Outcome, Schedule, SolveOptions, StaamsError, solve, validate,
+};

@@ -1,0 +1,46 @@
+//! Development probe: solve one generated board and print the solver's statistics.
+//!
+//! `cargo run --release -p duet-planner --example staams_probe -- N SEED SECONDS CLEARANCE BOLT_SHARE IK`
+
+use std::time::Duration;
+
+use duet_planner::staams::{GeneratorConfig, SolveOptions, generate, solve, validate};
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let a: Vec<String> = std::env::args().skip(1).collect();
+    let n: usize = a.first().map_or(Ok(10), |s| s.parse())?;
+    let seed: u64 = a.get(1).map_or(Ok(1), |s| s.parse())?;
+    let secs: f64 = a.get(2).map_or(Ok(1.0), |s| s.parse())?;
+    let clearance: f64 = a.get(3).map_or(Ok(0.06), |s| s.parse())?;
+    let bolt_share: f64 = a.get(4).map_or(Ok(0.4), |s| s.parse())?;
+    let ik_solutions: usize = a.get(5).map_or(Ok(2), |s| s.parse())?;
+    let g = generate(&GeneratorConfig {
+        tasks: n,
+        seed,
+        clearance,
+        bolt_share,
+        ik_solutions,
+        ..GeneratorConfig::default()
+    })?;
+    let opts = SolveOptions {
+        time_limit: Duration::from_secs_f64(secs),
+        ..SolveOptions::default()
+    };
+    let out = solve(&g.instance, &opts, &mut |p| {
+        eprintln!("{:8.4}s incumbent {:?} bound {:.3}", p.elapsed, p.incumbent, p.lower_bound)
+    })?;
+    validate(&g.instance, &out.schedule)?;
+    println!(
+        "n={n} makespan {:.3} lb {:.3} gap {:.1}% optimal {} method {:?} nodes {} moves {} complete {} time {:.3}",
+        out.makespan,
+        out.lower_bound,
+        100.0 * out.gap(),
+        out.optimal,
+        out.method,
+        out.nodes,
+        out.moves,
+        out.exact_complete,
+        out.solve_time
+    );
+    Ok(())
+}

@@ -1,0 +1,199 @@
+//! Lower bounds on the optimal makespan, valid for the full problem (they relax clashes
+//! and `max_gap`s, never add anything).
+//!
+//! - *Processing*: per task and arm, the least time of its actions plus the travels between
+//!   them (a small shortest path over the candidate stations).
+//! - *Critical path*: along the precedences, earliest heads (travel from home) plus the
+//!   least processing and return home after the last task.
+//! - *Load*: every task is entered by one travel (from home or another task's last
+//!   station), so the arms' total busy time is at least the sum over tasks of the least
+//!   entry-travel-plus-processing, plus one return home; the makespan is at least that
+//!   divided by the number of arms, and at least each arm's forced work.
+
+use super::explain::topo_order;
+use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
+
+/// Precomputed per-task quantities and the static bound.
+#[derive(Debug, Clone)]
+pub struct Bounds {
+    /// `[t][a]` least processing (durations + internal travel); infinite if arm can't.
+    pub proc_time: Vec<Vec<f64>>,
+    /// `[t][a]` `(first station, least processing from it)`.
+    pub from_first: Vec<Vec<Vec<(StationId, f64)>>>,
+    /// `[t][a]` least entry travel + processing.
+    pub cost: Vec<Vec<f64>>,
+    /// `[t][a]` least travel from a last station of `t` home.
+    pub exit: Vec<Vec<f64>>,
+    /// `[t]` least time from the start of `t` until the makespan.
+    pub tail: Vec<f64>,
+    /// `[t]` successors.
+    pub succs: Vec<Vec<TaskId>>,
+    /// Tasks in topological order.
+    pub topo: Vec<TaskId>,
+    /// `[a]` least return home from any task's last station.
+    pub ret_min: Vec<f64>,
+    /// The static lower bound.
+    pub lower_bound: f64,
+}
+
+fn chain(inst: &Instance, t: TaskId, a: ArmId, entry: &dyn Fn(StationId) -> f64) -> Vec<(StationId, f64, f64)> {
+    // Returns, per last station, (last station, best total, unused); total includes entry.
+    let acts = inst.tasks[t].actions.len();
+    let arm = &inst.arms[a];
+    let mut cur: Vec<(StationId, f64)> = inst
+        .stations(t, a, 0)
+        .iter()
+        .map(|&s| (s, entry(s) + inst.duration(t, 0)))
+        .collect();
+    for k in 1..acts {
+        cur = inst
+            .stations(t, a, k)
+            .iter()
+            .map(|&s| {
+                let best = cur
+                    .iter()
+                    .map(|&(p, c)| c + arm.travel(p, s))
+                    .fold(f64::INFINITY, f64::min);
+                (s, best + inst.duration(t, k))
+            })
+            .collect();
+    }
+    cur.into_iter().map(|(s, c)| (s, c, 0.0)).collect()
+}
+
+impl Bounds {
+    /// Precomputes the bounds of `inst` (which must pass [`super::explain::check`]).
+    pub fn new(inst: &Instance) -> Bounds {
+        let n = inst.tasks.len();
+        let na = inst.arms.len();
+        let inf = f64::INFINITY;
+        let topo = topo_order(inst).unwrap_or_else(|_| (0..n).collect());
+        let mut succs = vec![Vec::new(); n];
+        for t in 0..n {
+            for &p in inst.preds(t) {
+                succs[p].push(t);
+            }
+        }
+        let mut proc_time = vec![vec![inf; na]; n];
+        let mut from_first = vec![vec![Vec::new(); na]; n];
+        let mut cost = vec![vec![inf; na]; n];
+        let mut exit = vec![vec![inf; na]; n];
+        let mut ret_min = vec![inf; na];
+        for a in 0..na {
+            // Possible predecessor stations on arm a: home and every task's last stations.
+            let mut lasts: Vec<(TaskId, StationId)> = vec![(usize::MAX, HOME)];
+            for t in 0..n {
+                if inst.can_do(t, a) {
+                    let k = inst.tasks[t].actions.len().saturating_sub(1);
+                    for &s in inst.stations(t, a, k) {
+                        lasts.push((t, s));
+                    }
+                }
+            }
+            let arm = &inst.arms[a];
+            for t in 0..n {
+                if !inst.can_do(t, a) || inst.tasks[t].actions.is_empty() {
+                    if inst.tasks[t].actions.is_empty() {
+                        proc_time[t][a] = 0.0;
+                        cost[t][a] = 0.0;
+                        exit[t][a] = 0.0;
+                    }
+                    continue;
+                }
+                let zero = |_: StationId| 0.0;
+                let ends = chain(inst, t, a, &zero);
+                proc_time[t][a] = ends.iter().map(|e| e.1).fold(inf, f64::min);
+                exit[t][a] = ends
+                    .iter()
+                    .map(|e| arm.travel(e.0, HOME))
+                    .fold(inf, f64::min);
+                ret_min[a] = ret_min[a].min(exit[t][a]);
+                let entry = |s: StationId| {
+                    lasts
+                        .iter()
+                        .filter(|(u, _)| *u != t)
+                        .map(|&(_, p)| arm.travel(p, s))
+                        .fold(inf, f64::min)
+                };
+                let ends = chain(inst, t, a, &entry);
+                cost[t][a] = ends.iter().map(|e| e.1).fold(inf, f64::min);
+                from_first[t][a] = inst
+                    .stations(t, a, 0)
+                    .iter()
+                    .map(|&s0| {
+                        let only = |s: StationId| if s == s0 { 0.0 } else { inf };
+                        let c = chain(inst, t, a, &only)
+                            .iter()
+                            .map(|e| e.1)
+                            .fold(inf, f64::min);
+                        (s0, c)
+                    })
+                    .collect();
+            }
+        }
+        let pmin: Vec<f64> = proc_time.iter().map(|r| r.iter().copied().fold(inf, f64::min)).collect();
+        let exit_min: Vec<f64> = exit.iter().map(|r| r.iter().copied().fold(inf, f64::min)).collect();
+        let mut tail = vec![0.0; n];
+        for &t in topo.iter().rev() {
+            let after = succs[t].iter().map(|&s| tail[s]).fold(exit_min[t], f64::max);
+            tail[t] = pmin[t] + after;
+        }
+        let mut head = vec![0.0f64; n];
+        let mut lb: f64 = 0.0;
+        for &t in &topo {
+            let reach = (0..na)
+                .filter(|&a| inst.can_do(t, a))
+                .flat_map(|a| {
+                    inst.stations(t, a, 0)
+                        .iter()
+                        .map(move |&s| inst.arms[a].travel(HOME, s))
+                })
+                .fold(inf, f64::min);
+            let reach = if reach.is_finite() { reach } else { 0.0 };
+            let h = inst
+                .preds(t)
+                .iter()
+                .map(|&p| head[p] + pmin[p])
+                .fold(reach, f64::max);
+            head[t] = h;
+            lb = lb.max(h + tail[t]);
+        }
+        // Load.
+        if n > 0 {
+            let mut total = 0.0;
+            let mut forced = vec![0.0; na];
+            let mut has_forced = vec![false; na];
+            for t in 0..n {
+                let arms = inst.capable_arms(t);
+                let c = arms.iter().map(|&a| cost[t][a]).fold(inf, f64::min);
+                if c.is_finite() {
+                    total += c;
+                }
+                if let [a] = arms.as_slice() {
+                    forced[*a] += cost[t][*a];
+                    has_forced[*a] = true;
+                }
+            }
+            let ret = ret_min.iter().copied().fold(inf, f64::min);
+            let ret = if ret.is_finite() { ret } else { 0.0 };
+            let used = (0..na).filter(|&a| (0..n).any(|t| inst.can_do(t, a))).count().max(1);
+            lb = lb.max((total + ret) / used as f64);
+            for a in 0..na {
+                if has_forced[a] {
+                    lb = lb.max(forced[a] + ret_min[a]);
+                }
+            }
+        }
+        Bounds {
+            proc_time,
+            from_first,
+            cost,
+            exit,
+            tail,
+            succs,
+            topo,
+            ret_min,
+            lower_bound: lb,
+        }
+    }
+}

@@ -1,0 +1,231 @@
+//! Arm-versus-arm clash oracles.
+//!
+//! At any instant each arm *occupies* either a station (dwelling there: working or waiting)
+//! or the roadmap path between two stations (travelling). A [`ClashOracle`] says whether an
+//! occupancy of arm 0 and one of arm 1 may not overlap in time. [`VertexClash`] is the
+//! conservative rule used with roadmaps: two occupancies clash when any roadmap vertex of one
+//! clashes with any vertex of the other in a vertex-level collision table. [`PlanarClash`] is
+//! the synthetic 2-D geometry of the random-instance generator.
+
+use super::instance::StationId;
+
+/// What an arm occupies during an interval.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Occupancy {
+    /// Dwelling (working or waiting) at a station.
+    Dwell(StationId),
+    /// Travelling along the path from the first station to the second.
+    Travel(StationId, StationId),
+}
+
+/// Whether simultaneous occupancies of the two arms collide.
+pub trait ClashOracle: Send + Sync {
+    /// True when arm 0 occupying `arm0` and arm 1 occupying `arm1` at the same time collide.
+    fn clash(&self, arm0: Occupancy, arm1: Occupancy) -> bool;
+}
+
+/// Arms that never collide (also the oracle of single-arm instances).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoClash;
+
+impl ClashOracle for NoClash {
+    fn clash(&self, _: Occupancy, _: Occupancy) -> bool {
+        false
+    }
+}
+
+/// A fixed-width bit set over roadmap vertices.
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Bits(Vec<u64>);
+
+impl Bits {
+    fn new(n: usize) -> Self {
+        Bits(vec![0; n.div_ceil(64)])
+    }
+    fn set(&mut self, i: usize) {
+        self.0[i / 64] |= 1 << (i % 64);
+    }
+    fn or(&mut self, other: &Bits) {
+        for (a, b) in self.0.iter_mut().zip(&other.0) {
+            *a |= b;
+        }
+    }
+    fn meets(&self, other: &Bits) -> bool {
+        self.0.iter().zip(&other.0).any(|(a, b)| a & b != 0)
+    }
+}
+
+/// Conservative clash rule from a vertex-level collision table between the arms' roadmaps.
+///
+/// Each station is a roadmap vertex; each travel is the vertex list of its roadmap path
+/// (inclusive of both ends). Arm 0's occupancies are stored as the set of arm-1 vertices
+/// they clash with, arm 1's as their own vertex sets, so a query is a few word ANDs.
+#[derive(Debug, Clone)]
+pub struct VertexClash {
+    n0: usize,
+    n1: usize,
+    /// arm 0: per dwell station, arm-1 vertices it clashes with.
+    dwell0: Vec<Bits>,
+    /// arm 0: per travel `from * n0 + to`, arm-1 vertices it clashes with.
+    travel0: Vec<Bits>,
+    /// arm 1: per dwell station, its vertex.
+    dwell1: Vec<Bits>,
+    /// arm 1: per travel, its vertices.
+    travel1: Vec<Bits>,
+}
+
+impl VertexClash {
+    /// Builds the oracle.
+    ///
+    /// - `vertices[a]`: number of roadmap vertices of arm `a`;
+    /// - `station_vertex[a][s]`: the roadmap vertex of station `s` of arm `a`;
+    /// - `path(a, from, to)`: the vertices of arm `a`'s roadmap path between two stations;
+    /// - `clashing(v0, v1)`: the vertex-level collision table (arm-0 vertex, arm-1 vertex).
+    pub fn new(
+        vertices: [usize; 2],
+        station_vertex: [&[usize]; 2],
+        path: impl Fn(usize, StationId, StationId) -> Vec<usize>,
+        clashing: impl Fn(usize, usize) -> bool,
+    ) -> Self {
+        let rows: Vec<Bits> = (0..vertices[0])
+            .map(|v0| {
+                let mut b = Bits::new(vertices[1]);
+                for v1 in 0..vertices[1] {
+                    if clashing(v0, v1) {
+                        b.set(v1);
+                    }
+                }
+                b
+            })
+            .collect();
+        let (n0, n1) = (station_vertex[0].len(), station_vertex[1].len());
+        let row_union = |vs: &[usize]| {
+            let mut b = Bits::new(vertices[1]);
+            for &v in vs {
+                if let Some(r) = rows.get(v) {
+                    b.or(r);
+                }
+            }
+            b
+        };
+        let own = |vs: &[usize]| {
+            let mut b = Bits::new(vertices[1]);
+            for &v in vs {
+                if v < vertices[1] {
+                    b.set(v);
+                }
+            }
+            b
+        };
+        let dwell0 = station_vertex[0].iter().map(|&v| row_union(&[v])).collect();
+        let dwell1 = station_vertex[1].iter().map(|&v| own(&[v])).collect();
+        let mut travel0 = Vec::with_capacity(n0 * n0);
+        for f in 0..n0 {
+            for t in 0..n0 {
+                travel0.push(row_union(&path(0, f, t)));
+            }
+        }
+        let mut travel1 = Vec::with_capacity(n1 * n1);
+        for f in 0..n1 {
+            for t in 0..n1 {
+                travel1.push(own(&path(1, f, t)));
+            }
+        }
+        VertexClash {
+            n0,
+            n1,
+            dwell0,
+            travel0,
+            dwell1,
+            travel1,
+        }
+    }
+}
+
+impl ClashOracle for VertexClash {
+    fn clash(&self, arm0: Occupancy, arm1: Occupancy) -> bool {
+        let a = match arm0 {
+            Occupancy::Dwell(s) => self.dwell0.get(s),
+            Occupancy::Travel(f, t) => self.travel0.get(f * self.n0 + t),
+        };
+        let b = match arm1 {
+            Occupancy::Dwell(s) => self.dwell1.get(s),
+            Occupancy::Travel(f, t) => self.travel1.get(f * self.n1 + t),
+        };
+        match (a, b) {
+            (Some(a), Some(b)) => a.meets(b),
+            // Unknown stations: be conservative.
+            _ => true,
+        }
+    }
+}
+
+/// Synthetic 2-D clash geometry: arm `a` is the segment from its base to its tool point.
+/// A dwell occupies that segment; a travel from `p` to `q` occupies the triangle it sweeps
+/// (approximated by its three sides). Two occupancies clash when they come closer than
+/// `threshold`.
+#[derive(Debug, Clone)]
+pub struct PlanarClash {
+    /// Base position per arm.
+    pub bases: [[f64; 2]; 2],
+    /// Station positions per arm (index = station id).
+    pub points: [Vec<[f64; 2]>; 2],
+    /// Minimum clearance.
+    pub threshold: f64,
+}
+
+type Seg = ([f64; 2], [f64; 2]);
+
+fn shape(base: [f64; 2], points: &[[f64; 2]], o: Occupancy) -> ([Seg; 3], usize) {
+    let p = |s: usize| points.get(s).copied().unwrap_or([f64::NAN, f64::NAN]);
+    match o {
+        Occupancy::Dwell(s) => ([(base, p(s)); 3], 1),
+        Occupancy::Travel(f, t) => ([(base, p(f)), (base, p(t)), (p(f), p(t))], 3),
+    }
+}
+
+/// Distance between two 2-D segments (points are degenerate segments).
+pub fn segment_distance(a: ([f64; 2], [f64; 2]), b: ([f64; 2], [f64; 2])) -> f64 {
+    fn point_seg(p: [f64; 2], s: ([f64; 2], [f64; 2])) -> f64 {
+        let d = [s.1[0] - s.0[0], s.1[1] - s.0[1]];
+        let len2 = d[0] * d[0] + d[1] * d[1];
+        let u = if len2 <= 0.0 {
+            0.0
+        } else {
+            (((p[0] - s.0[0]) * d[0] + (p[1] - s.0[1]) * d[1]) / len2).clamp(0.0, 1.0)
+        };
+        let q = [s.0[0] + u * d[0], s.0[1] + u * d[1]];
+        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+    }
+    fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    }
+    let (p1, p2, q1, q2) = (a.0, a.1, b.0, b.1);
+    let d1 = cross(q1, q2, p1);
+    let d2 = cross(q1, q2, p2);
+    let d3 = cross(p1, p2, q1);
+    let d4 = cross(p1, p2, q2);
+    if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
+        return 0.0;
+    }
+    point_seg(p1, b)
+        .min(point_seg(p2, b))
+        .min(point_seg(q1, a))
+        .min(point_seg(q2, a))
+}
+
+impl ClashOracle for PlanarClash {
+    fn clash(&self, arm0: Occupancy, arm1: Occupancy) -> bool {
+        let (a, na) = shape(self.bases[0], &self.points[0], arm0);
+        let (b, nb) = shape(self.bases[1], &self.points[1], arm1);
+        for x in &a[..na] {
+            for y in &b[..nb] {
+                // NaN (unknown station) compares false: treat as a clash.
+                if !(segment_distance(*x, *y) >= self.threshold) {
+                    return true;
+                }
+            }
+        }
+        false
+    }
+}

@@ -1,0 +1,325 @@
+//! The timing engine: decisions ([`Sequences`]) → a clash-free timed [`Schedule`].
+//!
+//! Tasks are placed chronologically (the ready task with the earliest estimated start goes
+//! next). Each arm's timeline ends in an *open* dwell at its current station (until further
+//! notice); a new segment must not clash with anything the other arm has committed,
+//! including its open dwell, so both arms' timelines stay clash-free as they grow. The arm
+//! departs just in time (it waits at the station it is at, never at the next one) unless a
+//! clash forbids it. When the other arm's open dwell blocks a move for good, the other arm is
+//! first sent home. A `max_gap` missed by the earliest timing is repaired by delaying the
+//! last-ending task of `first`; what cannot be repaired is returned as `violation`.
+
+use super::clash::Occupancy;
+use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
+use super::schedule::{Entry, Schedule, Segment, Sequences};
+
+const EPS: f64 = 1e-9;
+
+/// Why decisions could not be timed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DecodeError {
+    /// The arm sequences contradict the precedences (each arm waits for the other).
+    Deadlock,
+    /// A move stays blocked by the other arm even after sending it home.
+    Blocked(String),
+}
+
+/// A decoded schedule and its total `max_gap` excess (0 when feasible).
+#[derive(Debug, Clone)]
+pub struct Evaluation {
+    /// The schedule.
+    pub schedule: Schedule,
+    /// Sum over `max_gap` constraints of the seconds by which they are missed.
+    pub violation: f64,
+}
+
+impl Evaluation {
+    /// Search cost: makespan plus a heavy penalty per second of missed `max_gap`.
+    pub fn cost(&self) -> f64 {
+        self.schedule.makespan + 1000.0 * self.violation
+    }
+    /// True when every constraint holds.
+    pub fn feasible(&self) -> bool {
+        self.violation <= 1e-6
+    }
+}
+
+struct ArmState {
+    station: StationId,
+    free: f64,
+    segs: Vec<Segment>,
+}
+
+fn occ_clash(inst: &Instance, x: ArmId, a: Occupancy, b: Occupancy) -> bool {
+    inst.clashes(x, a, b)
+}
+
+/// Earliest departure `d >= lo` of arm `x` from `p` to `q` (travel `t`), or `None` if blocked.
+fn earliest_departure(
+    inst: &Instance,
+    x: ArmId,
+    other: Option<&ArmState>,
+    p: StationId,
+    q: StationId,
+    t: f64,
+    lo: f64,
+    want: f64,
+) -> Option<f64> {
+    let Some(other) = other else {
+        return Some(lo.max(want));
+    };
+    let first = other.segs.partition_point(|s| s.end <= lo);
+    let mut dlb = lo;
+    let mut forbidden: Vec<(f64, f64)> = Vec::new();
+    for y in &other.segs[first..] {
+        if occ_clash(inst, x, Occupancy::Dwell(q), y.occupancy) {
+            dlb = dlb.max(y.end - t);
+        }
+        if t > 0.0 && occ_clash(inst, x, Occupancy::Travel(p, q), y.occupancy) {
+            forbidden.push((y.start - t, y.end));
+        }
+    }
+    if !dlb.is_finite() {
+        return None;
+    }
+    let ok = |d: f64| forbidden.iter().all(|&(a, b)| !(d > a + EPS && d < b - EPS));
+    if want > dlb && ok(want) {
+        return Some(want);
+    }
+    let mut d = dlb;
+    loop {
+        let mut moved = false;
+        for &(a, b) in &forbidden {
+            if d > a + EPS && d < b - EPS {
+                d = b;
+                moved = true;
+            }
+        }
+        if !d.is_finite() {
+            return None;
+        }
+        if !moved {
+            return Some(d);
+        }
+    }
+}
+
+/// Moves arm `x` to `q` and does an action of `dur` starting no earlier than `release`.
+/// Returns the action's (start, end).
+fn place(
+    inst: &Instance,
+    arms: &mut [ArmState],
+    x: ArmId,
+    q: StationId,
+    dur: f64,
+    release: f64,
+) -> Option<(f64, f64)> {
+    let (p, free) = (arms[x].station, arms[x].free);
+    if p == q {
+        let s = free.max(release);
+        arms[x].free = s + dur;
+        return Some((s, s + dur));
+    }
+    let t = inst.arms[x].travel(p, q);
+    let other = if arms.len() == 2 {
+        Some(&arms[1 - x])
+    } else {
+        None
+    };
+    let d = earliest_departure(inst, x, other, p, q, t, free, release - t)?;
+    let me = &mut arms[x];
+    if let Some(last) = me.segs.last_mut() {
+        last.end = d;
+    }
+    if t > 0.0 {
+        me.segs.push(Segment {
+            occupancy: Occupancy::Travel(p, q),
+            start: d,
+            end: d + t,
+        });
+    }
+    me.segs.push(Segment {
+        occupancy: Occupancy::Dwell(q),
+        start: d + t,
+        end: f64::INFINITY,
+    });
+    let s = (d + t).max(release);
+    me.station = q;
+    me.free = s + dur;
+    Some((s, s + dur))
+}
+
+/// Places with one repair: if blocked, send the other arm home first.
+fn place_or_evacuate(
+    inst: &Instance,
+    arms: &mut [ArmState],
+    x: ArmId,
+    q: StationId,
+    dur: f64,
+    release: f64,
+) -> Result<(f64, f64), DecodeError> {
+    if let Some(r) = place(inst, arms, x, q, dur, release) {
+        return Ok(r);
+    }
+    if arms.len() == 2 && arms[1 - x].station != HOME {
+        let y = 1 - x;
+        if place(inst, arms, y, HOME, 0.0, 0.0).is_some()
+            && let Some(r) = place(inst, arms, x, q, dur, release)
+        {
+            return Ok(r);
+        }
+    }
+    Err(DecodeError::Blocked(format!(
+        "arm `{}` cannot reach station {q} without a clash",
+        inst.arms[x].name
+    )))
+}
+
+/// Times `seqs` with extra per-task release times (earliest starts).
+pub fn decode_with(
+    inst: &Instance,
+    seqs: &Sequences,
+    release: &[f64],
+) -> Result<Schedule, DecodeError> {
+    let n_arms = inst.arms.len();
+    let n = inst.tasks.len();
+    let mut arms: Vec<ArmState> = (0..n_arms)
+        .map(|_| ArmState {
+            station: HOME,
+            free: 0.0,
+            segs: vec![Segment {
+                occupancy: Occupancy::Dwell(HOME),
+                start: 0.0,
+                end: f64::INFINITY,
+            }],
+        })
+        .collect();
+    let mut done = vec![false; n];
+    let mut end = vec![0.0f64; n];
+    let mut ptr = vec![0usize; n_arms];
+    let mut entries = Vec::new();
+    loop {
+        let mut best: Option<(f64, ArmId, f64)> = None;
+        let mut remaining = false;
+        for a in 0..n_arms {
+            let Some(v) = seqs.arms.get(a).and_then(|s| s.get(ptr[a])) else {
+                continue;
+            };
+            remaining = true;
+            let preds = inst.preds(v.task);
+            if !preds.iter().all(|&p| done[p]) {
+                continue;
+            }
+            let r = preds
+                .iter()
+                .map(|&p| end[p])
+                .fold(release.get(v.task).copied().unwrap_or(0.0), f64::max);
+            let s0 = v.stations.first().copied().unwrap_or(HOME);
+            let est = (arms[a].free + inst.arms[a].travel(arms[a].station, s0)).max(r);
+            if best.is_none_or(|(e, _, _)| est < e - EPS) {
+                best = Some((est, a, r));
+            }
+        }
+        let Some((_, a, r)) = best else {
+            if remaining {
+                return Err(DecodeError::Deadlock);
+            }
+            break;
+        };
+        let v = &seqs.arms[a][ptr[a]];
+        let mut rel = r;
+        for (k, &q) in v.stations.iter().enumerate() {
+            let dur = inst.duration(v.task, k);
+            let (s, e) = place_or_evacuate(inst, &mut arms, a, q, dur, rel)?;
+            entries.push(Entry {
+                task: v.task,
+                action: k,
+                arm: a,
+                station: q,
+                location: inst.location_of(a, q).unwrap_or(usize::MAX),
+                start: s,
+                end: e,
+            });
+            rel = e;
+        }
+        done[v.task] = true;
+        end[v.task] = rel;
+        ptr[a] += 1;
+    }
+    let mut order: Vec<ArmId> = (0..n_arms).collect();
+    order.sort_by(|&a, &b| arms[a].free.total_cmp(&arms[b].free));
+    for a in order {
+        if arms[a].station != HOME {
+            place_or_evacuate(inst, &mut arms, a, HOME, 0.0, 0.0)?;
+        }
+    }
+    let makespan = arms
+        .iter()
+        .map(|s| s.segs.last().map_or(0.0, |l| l.start))
+        .fold(0.0, f64::max);
+    let timelines = arms
+        .into_iter()
+        .map(|mut s| {
+            if let Some(l) = s.segs.last_mut() {
+                l.end = makespan;
+            }
+            s.segs.retain(|g| g.end > g.start || g.end == makespan);
+            s.segs
+        })
+        .collect();
+    entries.sort_by(|a, b| a.start.total_cmp(&b.start).then(a.arm.cmp(&b.arm)));
+    Ok(Schedule {
+        makespan,
+        entries,
+        timelines,
+        sequences: seqs.clone(),
+    })
+}
+
+/// Latest end of `first` and earliest start of `then` in a schedule.
+pub fn gap_of(starts: &[f64], ends: &[f64], first: &[TaskId], then: &[TaskId]) -> (f64, f64) {
+    let fe = first.iter().map(|&t| ends[t]).fold(f64::NEG_INFINITY, f64::max);
+    let ts = then.iter().map(|&t| starts[t]).fold(f64::INFINITY, f64::min);
+    (fe, ts)
+}
+
+/// Decodes `seqs`, repairing missed `max_gap`s by delaying tasks (a few rounds).
+pub fn evaluate(inst: &Instance, seqs: &Sequences) -> Result<Evaluation, DecodeError> {
+    let n = inst.tasks.len();
+    let mut release = vec![0.0; n];
+    let mut last = None;
+    for _round in 0..12 {
+        let sched = decode_with(inst, seqs, &release)?;
+        let mut starts = vec![f64::INFINITY; n];
+        let mut ends = vec![f64::NEG_INFINITY; n];
+        for e in &sched.entries {
+            starts[e.task] = starts[e.task].min(e.start);
+            ends[e.task] = ends[e.task].max(e.end);
+        }
+        let mut violation = 0.0;
+        for p in &inst.precedences {
+            let Some(g) = p.max_gap else { continue };
+            let (fe, ts) = gap_of(&starts, &ends, &p.first, &p.then);
+            let v = ts - fe - g;
+            if v > 1e-9 {
+                violation += v;
+                if let Some(&i) = p
+                    .first
+                    .iter()
+                    .max_by(|&&a, &&b| ends[a].total_cmp(&ends[b]))
+                {
+                    release[i] = release[i].max(starts[i] + v);
+                }
+            }
+        }
+        let done = violation <= 1e-9;
+        last = Some(Evaluation {
+            schedule: sched,
+            violation,
+        });
+        if done {
+            break;
+        }
+    }
+    last.ok_or(DecodeError::Deadlock)
+}

@@ -1,0 +1,367 @@
+//! Branch and bound over allocation, order and stations, for small instances.
+//!
+//! Tasks are appended one at a time, to either arm, in non-decreasing order of their
+//! start time on relaxed timing (clashes and `max_gap`s dropped). Every pair of arm
+//! sequences has exactly one such append order, so the tree holds each leaf once. A node is
+//! pruned when its bound reaches the incumbent: the arms' return home, the critical path of
+//! the remaining tasks (which all start no earlier than the last appended one), and the
+//! remaining load split over the arms that can take it. A leaf's relaxed makespan bounds
+//! every real timing of its sequences; the decoder times it for real, and when that is
+//! slower the leaf's relaxed value stays in the proven bound.
+
+use std::time::Instant;
+
+use super::bounds::Bounds;
+use super::decode::{Evaluation, evaluate};
+use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
+use super::schedule::{Sequences, Visit};
+
+const EPS: f64 = 1e-9;
+
+/// What the branch and bound achieved.
+#[derive(Debug, Clone)]
+pub struct ExactResult {
+    /// Best feasible plan (the incumbent passed in, or better).
+    pub best: Option<Evaluation>,
+    /// Proven lower bound on the optimal makespan.
+    pub lower_bound: f64,
+    /// True when the search finished (not cut by the deadline).
+    pub complete: bool,
+    /// Nodes expanded.
+    pub nodes: u64,
+}
+
+struct Search<'a> {
+    inst: &'a Instance,
+    b: &'a Bounds,
+    pmin: Vec<f64>,
+    cmin: Vec<f64>,
+    station: Vec<StationId>,
+    time: Vec<f64>,
+    end: Vec<f64>,
+    done: Vec<bool>,
+    used: Vec<bool>,
+    seqs: Sequences,
+    best: Option<Evaluation>,
+    ub: f64,
+    unresolved: f64,
+    open: f64,
+    deadline: Instant,
+    timed_out: bool,
+    nodes: u64,
+    progress: &'a mut dyn FnMut(f64, f64),
+}
+
+struct Child {
+    task: TaskId,
+    arm: ArmId,
+    stations: Vec<StationId>,
+    start: f64,
+    end: f64,
+    lb: f64,
+}
+
+impl Search<'_> {
+    fn chains(&self, t: TaskId, a: ArmId) -> Vec<Vec<StationId>> {
+        let mut out: Vec<Vec<StationId>> = vec![Vec::new()];
+        for k in 0..self.inst.tasks[t].actions.len() {
+            let mut next = Vec::new();
+            for c in &out {
+                for &s in self.inst.stations(t, a, k) {
+                    if let Some(l) = self.inst.location_of(a, s)
+                        && self.inst.locations[l].storage.is_some()
+                        && (self.used[l]
+                            || c.iter().any(|&x| self.inst.location_of(a, x) == Some(l)))
+                    {
+                        continue;
+                    }
+                    let mut c2 = c.clone();
+                    c2.push(s);
+                    next.push(c2);
+                }
+            }
+            out = next;
+        }
+        out
+    }
+
+    fn timing(&self, t: TaskId, a: ArmId, chain: &[StationId]) -> (f64, f64) {
+        let arm = &self.inst.arms[a];
+        let release = self.inst.preds(t).iter().map(|&p| self.end[p]).fold(0.0, f64::max);
+        let mut at = self.station[a];
+        let mut time = self.time[a];
+        let mut start = 0.0;
+        for (k, &s) in chain.iter().enumerate() {
+            time += arm.travel(at, s);
+            if k == 0 {
+                time = time.max(release);
+                start = time;
+            }
+            time += self.inst.duration(t, k);
+            at = s;
+        }
+        (start, time)
+    }
+
+    /// Bound of the current state; all remaining tasks start at or after `floor`.
+    fn bound(&self, floor: f64) -> f64 {
+        let inst = self.inst;
+        let na = inst.arms.len();
+        let mut lb: f64 = 0.0;
+        for a in 0..na {
+            lb = lb.max(self.time[a] + inst.arms[a].travel(self.station[a], HOME));
+        }
+        let n = inst.tasks.len();
+        let mut head = vec![0.0f64; n];
+        let mut load = 0.0;
+        let mut forced = vec![0.0; na];
+        let mut capable = vec![false; na];
+        let mut any = false;
+        for &t in &self.b.topo {
+            if self.done[t] {
+                continue;
+            }
+            any = true;
+            let mut reach = f64::INFINITY;
+            let mut cap = 0;
+            let mut only = 0;
+            for a in 0..na {
+                if !inst.can_do(t, a) {
+                    continue;
+                }
+                cap += 1;
+                only = a;
+                capable[a] = true;
+                let arm = &inst.arms[a];
+                for &(s0, _) in &self.b.from_first[t][a] {
+                    reach = reach.min(self.time[a] + arm.travel(self.station[a], s0));
+                }
+            }
+            let mut h = reach.max(floor);
+            for &p in inst.preds(t) {
+                h = h.max(if self.done[p] {
+                    self.end[p]
+                } else {
+                    head[p] + self.pmin[p]
+                });
+            }
+            head[t] = h;
+            lb = lb.max(h + self.b.tail[t]);
+            load += self.cmin[t];
+            if cap == 1 {
+                forced[only] += self.b.cost[t][only];
+            }
+        }
+        if any {
+            let mut sum = load;
+            let mut k = 0;
+            for a in 0..na {
+                if capable[a] {
+                    k += 1;
+                    sum += self.time[a];
+                    if forced[a] > 0.0 {
+                        lb = lb.max(self.time[a] + forced[a] + self.b.ret_min[a]);
+                    }
+                }
+            }
+            // At least one arm still returns home after its last task.
+            let ret = (0..na)
+                .filter(|&a| capable[a])
+                .map(|a| self.b.ret_min[a])
+                .fold(f64::INFINITY, f64::min);
+            if k > 0 {
+                lb = lb.max((sum + ret) / k as f64);
+            }
+        }
+        lb
+    }
+
+    fn leaf(&mut self) {
+        let relaxed = (0..self.inst.arms.len())
+            .map(|a| self.time[a] + self.inst.arms[a].travel(self.station[a], HOME))
+            .fold(0.0, f64::max);
+        if relaxed >= self.ub - EPS {
+            return;
+        }
+        match evaluate(self.inst, &self.seqs) {
+            Ok(ev) if ev.feasible() => {
+                let m = ev.schedule.makespan;
+                if m > relaxed + 1e-7 {
+                    self.unresolved = self.unresolved.min(relaxed);
+                }
+                if m < self.ub - EPS {
+                    self.ub = m;
+                    self.best = Some(ev);
+                    let lb = self.unresolved.min(self.ub);
+                    (self.progress)(self.ub, lb);
+                }
+            }
+            _ => self.unresolved = self.unresolved.min(relaxed),
+        }
+    }
+
+    fn dfs(&mut self, remaining: usize, last: (f64, ArmId)) {
+        self.nodes += 1;
+        if self.nodes % 256 == 0 && Instant::now() >= self.deadline {
+            self.timed_out = true;
+        }
+        if remaining == 0 {
+            self.leaf();
+            return;
+        }
+        let inst = self.inst;
+        let mut kids: Vec<Child> = Vec::new();
+        for t in 0..inst.tasks.len() {
+            if self.done[t] || !inst.preds(t).iter().all(|&p| self.done[p]) {
+                continue;
+            }
+            for a in 0..inst.arms.len() {
+                if !inst.can_do(t, a) {
+                    continue;
+                }
+                let mut seen: Vec<(StationId, f64)> = Vec::new();
+                for chain in self.chains(t, a) {
+                    let (s, e) = self.timing(t, a, &chain);
+                    if s < last.0 - EPS || (s <= last.0 + EPS && a < last.1) {
+                        continue;
+                    }
+                    // A storage-free chain is dominated by one ending at the same station sooner.
+                    let free = chain.iter().all(|&x| {
+                        inst.location_of(a, x)
+                            .is_none_or(|l| inst.locations[l].storage.is_none())
+                    });
+                    let lastst = *chain.last().unwrap_or(&HOME);
+                    if free {
+                        if let Some(p) = seen.iter_mut().find(|p| p.0 == lastst) {
+                            if p.1 <= e {
+                                continue;
+                            }
+                            p.1 = e;
+                        } else {
+                            seen.push((lastst, e));
+                        }
+                    }
+                    kids.push(Child {
+                        task: t,
+                        arm: a,
+                        stations: chain,
+                        start: s,
+                        end: e,
+                        lb: 0.0,
+                    });
+                }
+            }
+        }
+        for k in &mut kids {
+            let undo = self.apply(k);
+            k.lb = self.bound(k.start);
+            self.revert(k, undo);
+        }
+        kids.sort_by(|x, y| x.lb.total_cmp(&y.lb).then(x.end.total_cmp(&y.end)));
+        for (i, k) in kids.iter().enumerate() {
+            if k.lb >= self.ub - EPS {
+                break;
+            }
+            if self.timed_out {
+                for r in &kids[i..] {
+                    self.open = self.open.min(r.lb);
+                }
+                return;
+            }
+            let undo = self.apply(k);
+            self.dfs(remaining - 1, (k.start, k.arm));
+            self.revert(k, undo);
+        }
+    }
+
+    fn apply(&mut self, k: &Child) -> (StationId, f64) {
+        let undo = (self.station[k.arm], self.time[k.arm]);
+        for &s in &k.stations {
+            if let Some(l) = self.inst.location_of(k.arm, s)
+                && self.inst.locations[l].storage.is_some()
+            {
+                self.used[l] = true;
+            }
+        }
+        self.station[k.arm] = *k.stations.last().unwrap_or(&HOME);
+        self.time[k.arm] = k.end;
+        self.end[k.task] = k.end;
+        self.done[k.task] = true;
+        self.seqs.arms[k.arm].push(Visit {
+            task: k.task,
+            stations: k.stations.clone(),
+        });
+        undo
+    }
+
+    fn revert(&mut self, k: &Child, undo: (StationId, f64)) {
+        for &s in &k.stations {
+            if let Some(l) = self.inst.location_of(k.arm, s)
+                && self.inst.locations[l].storage.is_some()
+            {
+                self.used[l] = false;
+            }
+        }
+        self.station[k.arm] = undo.0;
+        self.time[k.arm] = undo.1;
+        self.done[k.task] = false;
+        self.seqs.arms[k.arm].pop();
+    }
+}
+
+/// Runs the branch and bound until it finishes or `deadline`.
+pub fn branch_and_bound(
+    inst: &Instance,
+    bounds: &Bounds,
+    incumbent: Option<Evaluation>,
+    deadline: Instant,
+    progress: &mut dyn FnMut(f64, f64),
+) -> ExactResult {
+    let n = inst.tasks.len();
+    let na = inst.arms.len();
+    let ub = incumbent
+        .as_ref()
+        .filter(|e| e.feasible())
+        .map_or(f64::INFINITY, |e| e.schedule.makespan);
+    let pmin = bounds
+        .proc_time
+        .iter()
+        .map(|r| r.iter().copied().fold(f64::INFINITY, f64::min))
+        .collect();
+    let cmin = (0..n)
+        .map(|t| {
+            (0..na)
+                .filter(|&a| inst.can_do(t, a))
+                .map(|a| bounds.cost[t][a])
+                .fold(f64::INFINITY, f64::min)
+        })
+        .collect();
+    let mut s = Search {
+        inst,
+        b: bounds,
+        pmin,
+        cmin,
+        station: vec![HOME; na],
+        time: vec![0.0; na],
+        end: vec![0.0; n],
+        done: vec![false; n],
+        used: vec![false; inst.locations.len()],
+        seqs: Sequences::empty(na),
+        best: incumbent,
+        ub,
+        unresolved: f64::INFINITY,
+        open: f64::INFINITY,
+        deadline,
+        timed_out: false,
+        nodes: 0,
+        progress,
+    };
+    s.dfs(n, (0.0, 0));
+    let lb = s.ub.min(s.unresolved).min(s.open).max(bounds.lower_bound.min(s.ub));
+    ExactResult {
+        best: s.best,
+        lower_bound: lb,
+        complete: !s.timed_out,
+        nodes: s.nodes,
+    }
+}

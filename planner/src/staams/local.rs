@@ -1,0 +1,218 @@
+//! Local search over the decisions with a seeded RNG: relocate (also to the other arm),
+//! swap, reverse a run, move a block, change a station; every neighbour is timed by the
+//! full decoder, accepted by simulated annealing, the best kept.
+
+use std::collections::BTreeSet;
+use std::time::Instant;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::decode::{Evaluation, evaluate};
+use super::greedy::pick_stations;
+use super::instance::{ArmId, HOME, Instance, LocationId};
+use super::schedule::{Sequences, Visit};
+
+fn storage_used(inst: &Instance, seqs: &Sequences, skip: Option<(ArmId, usize)>) -> BTreeSet<LocationId> {
+    let mut used = BTreeSet::new();
+    for (a, seq) in seqs.arms.iter().enumerate() {
+        for (i, v) in seq.iter().enumerate() {
+            if skip == Some((a, i)) {
+                continue;
+            }
+            for &s in &v.stations {
+                if let Some(l) = inst.location_of(a, s)
+                    && inst.locations[l].storage.is_some()
+                {
+                    used.insert(l);
+                }
+            }
+        }
+    }
+    used
+}
+
+fn restation(inst: &Instance, seqs: &Sequences, a: ArmId, pos: usize, v: &Visit, skip: Option<(ArmId, usize)>) -> Option<Visit> {
+    let from = if pos == 0 {
+        HOME
+    } else {
+        *seqs.arms[a][pos - 1].stations.last()?
+    };
+    let used = storage_used(inst, seqs, skip);
+    let (stations, _) = pick_stations(inst, v.task, a, from, &used)?;
+    Some(Visit {
+        task: v.task,
+        stations,
+    })
+}
+
+/// One random neighbour of `s` (None when the move does not apply).
+fn neighbour(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) -> Option<Sequences> {
+    let na = s.arms.len();
+    let total: usize = s.arms.iter().map(Vec::len).sum();
+    if total == 0 {
+        return None;
+    }
+    let pick = |rng: &mut ChaCha8Rng| {
+        let mut k = rng.random_range(0..total);
+        for (a, seq) in s.arms.iter().enumerate() {
+            if k < seq.len() {
+                return (a, k);
+            }
+            k -= seq.len();
+        }
+        (0, 0)
+    };
+    let mut n = s.clone();
+    match rng.random_range(0..10) {
+        0..=3 => {
+            // Relocate, possibly to the other arm.
+            let (a, i) = pick(rng);
+            let v = n.arms[a].remove(i);
+            let b = if na == 2 && rng.random_bool(0.4) { 1 - a } else { a };
+            if !inst.can_do(v.task, b) {
+                return None;
+            }
+            let j = rng.random_range(0..=n.arms[b].len());
+            n.arms[b].insert(j, v.clone());
+            if b != a || rng.random_bool(0.3) {
+                n.arms[b][j] = restation(inst, &n, b, j, &v, Some((b, j)))?;
+            }
+        }
+        4..=5 => {
+            // Swap two visits.
+            let (a, i) = pick(rng);
+            let (b, j) = pick(rng);
+            if (a, i) == (b, j) {
+                return None;
+            }
+            if a == b {
+                n.arms[a].swap(i, j);
+            } else {
+                let (va, vb) = (n.arms[a][i].clone(), n.arms[b][j].clone());
+                if !inst.can_do(va.task, b) || !inst.can_do(vb.task, a) {
+                    return None;
+                }
+                n.arms[a][i] = vb.clone();
+                n.arms[b][j] = va.clone();
+                n.arms[a][i] = restation(inst, &n, a, i, &vb, Some((a, i)))?;
+                n.arms[b][j] = restation(inst, &n, b, j, &va, Some((b, j)))?;
+            }
+        }
+        6..=7 => {
+            // Reverse a run on one arm.
+            let (a, i) = pick(rng);
+            let len = n.arms[a].len();
+            let j = rng.random_range(0..len);
+            let (lo, hi) = (i.min(j), i.max(j));
+            if hi == lo {
+                return None;
+            }
+            n.arms[a][lo..=hi].reverse();
+        }
+        8 => {
+            // Move a block of 2-3 within an arm.
+            let (a, i) = pick(rng);
+            let len = n.arms[a].len();
+            let k = rng.random_range(2..=3).min(len - i);
+            if k < 2 {
+                return None;
+            }
+            let block: Vec<Visit> = n.arms[a].drain(i..i + k).collect();
+            let j = rng.random_range(0..=n.arms[a].len());
+            for (o, v) in block.into_iter().enumerate() {
+                n.arms[a].insert(j + o, v);
+            }
+        }
+        _ => {
+            // Change one action's station.
+            let (a, i) = pick(rng);
+            let v = &n.arms[a][i];
+            let k = rng.random_range(0..v.stations.len().max(1));
+            let cands = inst.stations(v.task, a, k);
+            if cands.len() < 2 {
+                return None;
+            }
+            let st = cands[rng.random_range(0..cands.len())];
+            let used = storage_used(inst, &n, Some((a, i)));
+            let mine: Vec<LocationId> = v
+                .stations
+                .iter()
+                .enumerate()
+                .filter(|(kk, _)| *kk != k)
+                .filter_map(|(_, &s)| inst.location_of(a, s))
+                .collect();
+            if let Some(l) = inst.location_of(a, st)
+                && inst.locations[l].storage.is_some()
+                && (used.contains(&l) || mine.contains(&l))
+            {
+                return None;
+            }
+            n.arms[a][i].stations[k] = st;
+        }
+    }
+    Some(n)
+}
+
+/// Improves `start` until `deadline`; calls `on_best` on every new best feasible plan.
+pub fn improve(
+    inst: &Instance,
+    start: Evaluation,
+    deadline: Instant,
+    move_limit: Option<u64>,
+    seed: u64,
+    stop_at: f64,
+    on_best: &mut dyn FnMut(&Evaluation),
+) -> (Evaluation, u64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut best = start.clone();
+    let mut cur = start;
+    let mut cur_cost = cur.cost();
+    let scale = best.schedule.makespan.max(1.0);
+    let t0 = 0.01 * scale;
+    let begin = Instant::now();
+    let span = deadline.saturating_duration_since(begin).as_secs_f64().max(1e-3);
+    let mut iters = 0u64;
+    let mut since_best = 0u64;
+    loop {
+        iters += 1;
+        if move_limit.is_some_and(|m| iters > m) {
+            break;
+        }
+        if move_limit.is_none() && iters % 64 == 0 && Instant::now() >= deadline {
+            break;
+        }
+        if best.feasible() && best.schedule.makespan <= stop_at + 1e-9 {
+            break;
+        }
+        let frac = match move_limit {
+            Some(m) => iters as f64 / m.max(1) as f64,
+            None => (begin.elapsed().as_secs_f64() / span).min(1.0),
+        };
+        let temp = t0 * (1.0 - frac).powi(2) + 1e-6 * scale;
+        let Some(n) = neighbour(inst, &cur.schedule.sequences, &mut rng) else {
+            continue;
+        };
+        let Ok(ev) = evaluate(inst, &n) else { continue };
+        let c = ev.cost();
+        let accept = c <= cur_cost || rng.random_bool(((cur_cost - c) / temp).exp().clamp(0.0, 1.0));
+        if accept {
+            cur = ev;
+            cur_cost = c;
+            if c < best.cost() - 1e-9 {
+                best = cur.clone();
+                since_best = 0;
+                if best.feasible() {
+                    on_best(&best);
+                }
+            }
+        }
+        since_best += 1;
+        if since_best > 20_000 {
+            cur = best.clone();
+            cur_cost = cur.cost();
+            since_best = 0;
+        }
+    }
+    (best, iters)
+}

@@ -1,0 +1,100 @@
+//! Decisions (per-arm task sequences with chosen stations) and the timed schedule they
+//! decode to. A [`Schedule`] becomes the `schedule` of a CONTRACTS §3 plan through
+//! [`Schedule::to_protocol`].
+
+use duet_protocol::ScheduledAction;
+
+use super::clash::Occupancy;
+use super::instance::{ArmId, Instance, LocationId, StationId, TaskId};
+
+/// One task on an arm, with the station chosen for each of its actions.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct Visit {
+    /// The task.
+    pub task: TaskId,
+    /// Station per action.
+    pub stations: Vec<StationId>,
+}
+
+/// The discrete decisions: per arm, its tasks in order.
+#[derive(Debug, Clone, Default, PartialEq, Eq, Hash)]
+pub struct Sequences {
+    /// `arms[a]`: arm `a`'s visits in order.
+    pub arms: Vec<Vec<Visit>>,
+}
+
+impl Sequences {
+    /// Empty sequences for `n` arms.
+    pub fn empty(n: usize) -> Self {
+        Sequences {
+            arms: vec![Vec::new(); n],
+        }
+    }
+}
+
+/// An interval during which an arm occupies a station or a path.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segment {
+    /// What it occupies.
+    pub occupancy: Occupancy,
+    /// Start (s).
+    pub start: f64,
+    /// End (s); the last segment of an arm (home) ends at the makespan.
+    pub end: f64,
+}
+
+/// When and where one action happens.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Entry {
+    /// Task.
+    pub task: TaskId,
+    /// Action index within the task.
+    pub action: usize,
+    /// Arm.
+    pub arm: ArmId,
+    /// Station of the arm.
+    pub station: StationId,
+    /// Location reached.
+    pub location: LocationId,
+    /// Start (s).
+    pub start: f64,
+    /// End (s).
+    pub end: f64,
+}
+
+/// A timed schedule: actions, each arm's complete timeline from 0 to the makespan (home
+/// dwell, travels, dwells, home dwell) and the decisions it came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Schedule {
+    /// Time until both arms are home again.
+    pub makespan: f64,
+    /// One entry per action, sorted by start.
+    pub entries: Vec<Entry>,
+    /// Per arm, contiguous segments covering `[0, makespan]`.
+    pub timelines: Vec<Vec<Segment>>,
+    /// The decisions.
+    pub sequences: Sequences,
+}
+
+impl Schedule {
+    /// The CONTRACTS §3 `schedule` entries (OVC and location names, arm names, action types).
+    pub fn to_protocol(&self, inst: &Instance) -> Vec<ScheduledAction> {
+        self.entries
+            .iter()
+            .map(|e| ScheduledAction {
+                ovc: inst.tasks[e.task].name.clone(),
+                action: e.action,
+                kind: inst.tasks[e.task].actions[e.action].kind.clone(),
+                arm: inst.arms[e.arm].name.clone(),
+                location: inst.locations[e.location].name.clone(),
+                start: e.start,
+                end: e.end,
+            })
+            .collect()
+    }
+
+    /// The entries of `task`, in action order.
+    pub fn task_entries(&self, task: TaskId) -> impl Iterator<Item = &Entry> {
+        self.entries.iter().filter(move |e| e.task == task)
+    }
+}

@@ -1,0 +1,242 @@
+//! The anytime solver: constructive first plan, then branch and bound (small instances,
+//! after a short local search for a good incumbent) or local search until the time limit.
+
+use std::time::{Duration, Instant};
+
+use super::bounds::Bounds;
+use super::decode::{Evaluation, evaluate};
+use super::error::StaamsError;
+use super::exact::branch_and_bound;
+use super::explain::check;
+use super::greedy::{Rule, construct};
+use super::instance::Instance;
+use super::local::improve;
+use super::schedule::Schedule;
+
+/// Solver settings.
+#[derive(Debug, Clone)]
+pub struct SolveOptions {
+    /// Wall-clock limit.
+    pub time_limit: Duration,
+    /// RNG seed of the local search.
+    pub seed: u64,
+    /// Instances with at most this many tasks get the branch and bound.
+    pub exact_up_to: usize,
+    /// Stop the local search after this many moves (deterministic runs); `None`: time only.
+    pub move_limit: Option<u64>,
+}
+
+impl Default for SolveOptions {
+    /// 10 s, seed 0, exact search up to 24 tasks.
+    fn default() -> Self {
+        SolveOptions {
+            time_limit: Duration::from_secs(10),
+            seed: 0,
+            exact_up_to: 24,
+            move_limit: None,
+        }
+    }
+}
+
+/// A progress report (for a progress bar).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Best feasible makespan so far.
+    pub incumbent: Option<f64>,
+    /// Proven lower bound so far.
+    pub lower_bound: f64,
+    /// Seconds since the start.
+    pub elapsed: f64,
+}
+
+/// The method that produced the final plan.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// List scheduling.
+    Constructive,
+    /// Local search.
+    LocalSearch,
+    /// Branch and bound.
+    BranchAndBound,
+}
+
+/// The solver's answer.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// The schedule.
+    pub schedule: Schedule,
+    /// Its makespan.
+    pub makespan: f64,
+    /// Proven lower bound on the optimal makespan.
+    pub lower_bound: f64,
+    /// `makespan == lower_bound` (within 1e-6): proven optimal.
+    pub optimal: bool,
+    /// Seconds to the first feasible plan.
+    pub time_to_first: f64,
+    /// Seconds used.
+    pub solve_time: f64,
+    /// What found the final plan.
+    pub method: Method,
+    /// Branch-and-bound nodes.
+    pub nodes: u64,
+    /// Local-search moves.
+    pub moves: u64,
+    /// True when the branch and bound ran to completion.
+    pub exact_complete: bool,
+}
+
+impl Outcome {
+    /// Relative gap `(makespan - lower_bound) / makespan`.
+    pub fn gap(&self) -> f64 {
+        if self.makespan <= 0.0 {
+            0.0
+        } else {
+            (self.makespan - self.lower_bound).max(0.0) / self.makespan
+        }
+    }
+}
+
+/// Missed `max_gap`s of an evaluation, as text.
+fn missed(inst: &Instance, ev: &Evaluation) -> String {
+    if ev.feasible() {
+        return String::new();
+    }
+    let s = &ev.schedule;
+    let n = inst.tasks.len();
+    let mut st = vec![f64::INFINITY; n];
+    let mut en = vec![f64::NEG_INFINITY; n];
+    for e in &s.entries {
+        st[e.task] = st[e.task].min(e.start);
+        en[e.task] = en[e.task].max(e.end);
+    }
+    inst.precedences
+        .iter()
+        .filter_map(|p| {
+            let g = p.max_gap?;
+            let (fe, ts) = super::decode::gap_of(&st, &en, &p.first, &p.then);
+            (ts - fe > g + 1e-6).then(|| {
+                format!("constraint `{}` needs {:.2} s > max_gap {g} s", p.label, ts - fe)
+            })
+        })
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// Solves `inst` for minimum makespan within `opts.time_limit`, reporting progress.
+pub fn solve(
+    inst: &Instance,
+    opts: &SolveOptions,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Outcome, StaamsError> {
+    let t0 = Instant::now();
+    let deadline = t0 + opts.time_limit;
+    check(inst)?;
+    let bounds = Bounds::new(inst);
+    let mut lb = bounds.lower_bound;
+    let mut best: Option<Evaluation> = None;
+    let mut reason = String::from("no arm sequence could be timed");
+    for rule in [Rule::EarliestCompletion, Rule::Taught] {
+        let Some(seqs) = construct(inst, rule, None) else {
+            continue;
+        };
+        match evaluate(inst, &seqs) {
+            Ok(ev) => {
+                if best.as_ref().is_none_or(|b| ev.cost() < b.cost()) {
+                    best = Some(ev);
+                }
+            }
+            Err(e) => reason = format!("{e:?}"),
+        }
+    }
+    let Some(mut best) = best else {
+        return Err(StaamsError::NoSolution {
+            seconds: t0.elapsed().as_secs_f64(),
+            reason,
+        });
+    };
+    let mut time_to_first = if best.feasible() {
+        Some(t0.elapsed().as_secs_f64())
+    } else {
+        None
+    };
+    let mut method = Method::Constructive;
+    let report = |inc: Option<f64>, lb: f64, progress: &mut dyn FnMut(&Progress)| {
+        progress(&Progress {
+            incumbent: inc,
+            lower_bound: lb,
+            elapsed: t0.elapsed().as_secs_f64(),
+        })
+    };
+    report(
+        best.feasible().then_some(best.schedule.makespan),
+        lb.min(best.schedule.makespan),
+        progress,
+    );
+    let small = inst.tasks.len() <= opts.exact_up_to;
+    let ls_deadline = if small {
+        (t0 + opts.time_limit.mul_f64(0.1).min(Duration::from_millis(100))).min(deadline)
+    } else {
+        deadline
+    };
+    let moves;
+    {
+        let mut first = time_to_first;
+        let mut on_best = |e: &Evaluation| {
+            if first.is_none() {
+                first = Some(t0.elapsed().as_secs_f64());
+            }
+            report(Some(e.schedule.makespan), lb, progress);
+        };
+        let (b, m) = improve(inst, best.clone(), ls_deadline, opts.move_limit, opts.seed, lb, &mut on_best);
+        moves = m;
+        time_to_first = first;
+        if b.cost() < best.cost() - 1e-9 {
+            best = b;
+            method = Method::LocalSearch;
+        }
+    }
+    let mut nodes = 0;
+    let mut exact_complete = false;
+    if small && !(best.feasible() && best.schedule.makespan <= lb + 1e-6) {
+        let mut on = |ub: f64, l: f64| {
+            progress(&Progress {
+                incumbent: Some(ub),
+                lower_bound: l,
+                elapsed: t0.elapsed().as_secs_f64(),
+            })
+        };
+        let r = branch_and_bound(inst, &bounds, Some(best.clone()), deadline, &mut on);
+        nodes = r.nodes;
+        exact_complete = r.complete;
+        if let Some(b) = r.best
+            && b.feasible()
+            && (!best.feasible() || b.schedule.makespan < best.schedule.makespan - 1e-9)
+        {
+            best = b;
+            method = Method::BranchAndBound;
+            time_to_first.get_or_insert(t0.elapsed().as_secs_f64());
+        }
+        lb = lb.max(r.lower_bound);
+    }
+    if !best.feasible() {
+        return Err(StaamsError::NoSolution {
+            seconds: t0.elapsed().as_secs_f64(),
+            reason: missed(inst, &best),
+        });
+    }
+    let makespan = best.schedule.makespan;
+    let lb = lb.min(makespan);
+    report(Some(makespan), lb, progress);
+    Ok(Outcome {
+        makespan,
+        lower_bound: lb,
+        optimal: makespan - lb <= 1e-6,
+        time_to_first: time_to_first.unwrap_or(t0.elapsed().as_secs_f64()),
+        solve_time: t0.elapsed().as_secs_f64(),
+        method,
+        nodes,
+        moves,
+        exact_complete,
+        schedule: best.schedule,
+    })
+}
