@@ -1,1 +1,75 @@
-fn main() {}
+//! Criterion benches of the STAAMS solver on generated boards (small sizes):
+//! `cargo bench -p duet-planner --bench staams`.
+//!
+//! - `first_feasible/N`: checks, bounds, constructive plan and its timing (no search);
+//! - `decode/N`: timing one plan (the inner loop of the local search);
+//! - `solve_exact/N`: the full solve of glue-only boards that the branch and bound closes.
+
+#![allow(missing_docs)] // criterion_group! generates an undocumented function
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use duet_planner::staams::{
+    Bounds, GeneratorConfig, Rule, SolveOptions, check, construct, evaluate, generate, solve,
+};
+
+fn benches(c: &mut Criterion) {
+    for n in [10, 25, 50] {
+        let g = generate(&GeneratorConfig {
+            tasks: n,
+            seed: 1,
+            ..GeneratorConfig::default()
+        })
+        .expect("generator");
+        let inst = g.instance;
+        c.bench_function(&format!("first_feasible/{n}"), |b| {
+            b.iter(|| {
+                check(&inst).expect("check");
+                let bounds = Bounds::new(&inst);
+                let s = construct(&inst, Rule::EarliestCompletion, None).expect("construct");
+                black_box((
+                    bounds.lower_bound,
+                    evaluate(&inst, &s).expect("decode").cost(),
+                ))
+            })
+        });
+        let s = construct(&inst, Rule::EarliestCompletion, None).expect("construct");
+        c.bench_function(&format!("decode/{n}"), |b| {
+            b.iter(|| black_box(evaluate(&inst, &s).expect("decode").cost()))
+        });
+    }
+    for n in [6, 8, 10] {
+        let g = generate(&GeneratorConfig {
+            tasks: n,
+            seed: 1,
+            bolt_share: 0.0,
+            ik_solutions: 1,
+            clearance: 0.0,
+            ..GeneratorConfig::default()
+        })
+        .expect("generator");
+        let opts = SolveOptions {
+            time_limit: Duration::from_secs(5),
+            move_limit: Some(500),
+            ..SolveOptions::default()
+        };
+        c.bench_function(&format!("solve_exact/{n}"), |b| {
+            b.iter(|| {
+                black_box(
+                    solve(&g.instance, &opts, &mut |_| {})
+                        .expect("solve")
+                        .makespan,
+                )
+            })
+        });
+    }
+}
+
+criterion_group! {
+    name = staams;
+    config = Criterion::default().sample_size(10).measurement_time(Duration::from_secs(3));
+    targets = benches
+}
+criterion_main!(staams);

@@ -27,7 +27,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..SolveOptions::default()
     };
     let out = solve(&g.instance, &opts, &mut |p| {
-        eprintln!("{:8.4}s incumbent {:?} bound {:.3}", p.elapsed, p.incumbent, p.lower_bound)
+        eprintln!(
+            "{:8.4}s incumbent {:?} bound {:.3}",
+            p.elapsed, p.incumbent, p.lower_bound
+        )
     })?;
     validate(&g.instance, &out.schedule)?;
     println!(

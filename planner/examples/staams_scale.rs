@@ -18,11 +18,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let secs: f64 = args.first().map_or(Ok(10.0), |s| s.parse())?;
     let sizes: Vec<usize> = if args.len() > 1 {
-        args[1..].iter().map(|s| s.parse()).collect::<Result<_, _>>()?
+        args[1..]
+            .iter()
+            .map(|s| s.parse())
+            .collect::<Result<_, _>>()?
     } else {
         vec![10, 25, 50, 100, 200]
     };
-    println!("| N | first feasible (s) | makespan (s) | lower bound (s) | gap | optimal | time (s) |");
+    println!(
+        "| N | first feasible (s) | makespan (s) | lower bound (s) | gap | optimal | time (s) |"
+    );
     println!("|---|---|---|---|---|---|---|");
     for n in sizes {
         let g = generate(&GeneratorConfig {

@@ -70,7 +70,9 @@ pub fn compare(inst: &Instance, opts: &SolveOptions) -> Result<Comparison, Staam
             single = Some(o);
         }
         if let Some(s) = taught(&only, Some(&[a]))
-            && single_taught.as_ref().is_none_or(|b| s.makespan < b.makespan)
+            && single_taught
+                .as_ref()
+                .is_none_or(|b| s.makespan < b.makespan)
         {
             single_taught = Some(s);
         }

@@ -32,11 +32,18 @@ pub struct Bounds {
     pub topo: Vec<TaskId>,
     /// `[a]` least return home from any task's last station.
     pub ret_min: Vec<f64>,
+    /// `[a][u][t]` least travel from a last station of `u` into `t` plus `t`'s processing.
+    pub edge: Vec<Vec<Vec<f64>>>,
     /// The static lower bound.
     pub lower_bound: f64,
 }
 
-fn chain(inst: &Instance, t: TaskId, a: ArmId, entry: &dyn Fn(StationId) -> f64) -> Vec<(StationId, f64, f64)> {
+fn chain(
+    inst: &Instance,
+    t: TaskId,
+    a: ArmId,
+    entry: &dyn Fn(StationId) -> f64,
+) -> Vec<(StationId, f64, f64)> {
     // Returns, per last station, (last station, best total, unused); total includes entry.
     let acts = inst.tasks[t].actions.len();
     let arm = &inst.arms[a];
@@ -63,6 +70,7 @@ fn chain(inst: &Instance, t: TaskId, a: ArmId, entry: &dyn Fn(StationId) -> f64)
 
 impl Bounds {
     /// Precomputes the bounds of `inst` (which must pass [`super::explain::check`]).
+    #[allow(clippy::needless_range_loop)]
     pub fn new(inst: &Instance) -> Bounds {
         let n = inst.tasks.len();
         let na = inst.arms.len();
@@ -131,11 +139,40 @@ impl Bounds {
                     .collect();
             }
         }
-        let pmin: Vec<f64> = proc_time.iter().map(|r| r.iter().copied().fold(inf, f64::min)).collect();
-        let exit_min: Vec<f64> = exit.iter().map(|r| r.iter().copied().fold(inf, f64::min)).collect();
+        let mut edge = vec![vec![vec![inf; n]; n]; na];
+        for a in 0..na {
+            let arm = &inst.arms[a];
+            for u in 0..n {
+                if !inst.can_do(u, a) || inst.tasks[u].actions.is_empty() {
+                    continue;
+                }
+                let k = inst.tasks[u].actions.len() - 1;
+                let lasts = inst.stations(u, a, k);
+                for t in 0..n {
+                    if t == u || !inst.can_do(t, a) {
+                        continue;
+                    }
+                    edge[a][u][t] = from_first[t][a]
+                        .iter()
+                        .flat_map(|&(s0, pf)| lasts.iter().map(move |&l| arm.travel(l, s0) + pf))
+                        .fold(inf, f64::min);
+                }
+            }
+        }
+        let pmin: Vec<f64> = proc_time
+            .iter()
+            .map(|r| r.iter().copied().fold(inf, f64::min))
+            .collect();
+        let exit_min: Vec<f64> = exit
+            .iter()
+            .map(|r| r.iter().copied().fold(inf, f64::min))
+            .collect();
         let mut tail = vec![0.0; n];
         for &t in topo.iter().rev() {
-            let after = succs[t].iter().map(|&s| tail[s]).fold(exit_min[t], f64::max);
+            let after = succs[t]
+                .iter()
+                .map(|&s| tail[s])
+                .fold(exit_min[t], f64::max);
             tail[t] = pmin[t] + after;
         }
         let mut head = vec![0.0f64; n];
@@ -158,30 +195,62 @@ impl Bounds {
             head[t] = h;
             lb = lb.max(h + tail[t]);
         }
-        // Load.
+        // Load, split by case: both arms work (two tasks are entered from home, two
+        // returns), or a single arm does everything.
         if n > 0 {
-            let mut total = 0.0;
-            let mut forced = vec![0.0; na];
-            let mut has_forced = vec![false; na];
-            for t in 0..n {
-                let arms = inst.capable_arms(t);
-                let c = arms.iter().map(|&a| cost[t][a]).fold(inf, f64::min);
-                if c.is_finite() {
-                    total += c;
+            let home_in = |t: TaskId, a: ArmId| {
+                let arm = &inst.arms[a];
+                from_first[t][a]
+                    .iter()
+                    .map(|&(s0, pf)| arm.travel(HOME, s0) + pf)
+                    .fold(inf, f64::min)
+            };
+            let base: Vec<f64> = (0..n)
+                .map(|t| {
+                    (0..na)
+                        .filter(|&a| inst.can_do(t, a))
+                        .map(|a| cost[t][a])
+                        .fold(inf, f64::min)
+                })
+                .collect();
+            let mut cases = inf;
+            if na == 2 && (0..na).all(|a| (0..n).any(|t| inst.can_do(t, a))) {
+                let mut extra: Vec<f64> = (0..n)
+                    .map(|t| {
+                        (0..na)
+                            .filter(|&a| inst.can_do(t, a))
+                            .map(|a| home_in(t, a))
+                            .fold(inf, f64::min)
+                            - base[t]
+                    })
+                    .collect();
+                extra.sort_by(f64::total_cmp);
+                let two: f64 = extra.iter().take(2).map(|x| x.max(0.0)).sum();
+                let total: f64 = base.iter().sum::<f64>() + two + ret_min.iter().sum::<f64>();
+                let mut both = total / 2.0;
+                // Each arm also carries at least its forced tasks.
+                for a in 0..na {
+                    let forced: Vec<TaskId> =
+                        (0..n).filter(|&t| inst.capable_arms(t) == [a]).collect();
+                    if !forced.is_empty() {
+                        let f: f64 = forced.iter().map(|&t| cost[t][a]).sum();
+                        both = both.max(f + ret_min[a]);
+                    }
                 }
-                if let [a] = arms.as_slice() {
-                    forced[*a] += cost[t][*a];
-                    has_forced[*a] = true;
+                cases = cases.min(both);
+            }
+            for a in 0..na {
+                if (0..n).all(|t| inst.can_do(t, a)) {
+                    let sum: f64 = (0..n).map(|t| cost[t][a]).sum();
+                    let first = (0..n)
+                        .map(|t| home_in(t, a) - cost[t][a])
+                        .fold(inf, f64::min)
+                        .max(0.0);
+                    cases = cases.min(sum + first + ret_min[a]);
                 }
             }
-            let ret = ret_min.iter().copied().fold(inf, f64::min);
-            let ret = if ret.is_finite() { ret } else { 0.0 };
-            let used = (0..na).filter(|&a| (0..n).any(|t| inst.can_do(t, a))).count().max(1);
-            lb = lb.max((total + ret) / used as f64);
-            for a in 0..na {
-                if has_forced[a] {
-                    lb = lb.max(forced[a] + ret_min[a]);
-                }
+            if cases.is_finite() {
+                lb = lb.max(cases);
             }
         }
         Bounds {
@@ -193,6 +262,7 @@ impl Bounds {
             succs,
             topo,
             ret_min,
+            edge,
             lower_bound: lb,
         }
     }

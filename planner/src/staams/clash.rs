@@ -220,8 +220,9 @@ impl ClashOracle for PlanarClash {
         let (b, nb) = shape(self.bases[1], &self.points[1], arm1);
         for x in &a[..na] {
             for y in &b[..nb] {
-                // NaN (unknown station) compares false: treat as a clash.
-                if !(segment_distance(*x, *y) >= self.threshold) {
+                // An unknown station (NaN) counts as a clash.
+                let d = segment_distance(*x, *y);
+                if d.is_nan() || d < self.threshold {
                     return true;
                 }
             }

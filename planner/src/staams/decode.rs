@@ -54,6 +54,7 @@ fn occ_clash(inst: &Instance, x: ArmId, a: Occupancy, b: Occupancy) -> bool {
     inst.clashes(x, a, b)
 }
 
+#[allow(clippy::too_many_arguments)]
 /// Earliest departure `d >= lo` of arm `x` from `p` to `q` (travel `t`), or `None` if blocked.
 fn earliest_departure(
     inst: &Instance,
@@ -82,7 +83,11 @@ fn earliest_departure(
     if !dlb.is_finite() {
         return None;
     }
-    let ok = |d: f64| forbidden.iter().all(|&(a, b)| !(d > a + EPS && d < b - EPS));
+    let ok = |d: f64| {
+        forbidden
+            .iter()
+            .all(|&(a, b)| !(d > a + EPS && d < b - EPS))
+    };
     if want > dlb && ok(want) {
         return Some(want);
     }
@@ -278,8 +283,14 @@ pub fn decode_with(
 
 /// Latest end of `first` and earliest start of `then` in a schedule.
 pub fn gap_of(starts: &[f64], ends: &[f64], first: &[TaskId], then: &[TaskId]) -> (f64, f64) {
-    let fe = first.iter().map(|&t| ends[t]).fold(f64::NEG_INFINITY, f64::max);
-    let ts = then.iter().map(|&t| starts[t]).fold(f64::INFINITY, f64::min);
+    let fe = first
+        .iter()
+        .map(|&t| ends[t])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let ts = then
+        .iter()
+        .map(|&t| starts[t])
+        .fold(f64::INFINITY, f64::min);
     (fe, ts)
 }
 

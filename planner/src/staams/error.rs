@@ -30,7 +30,9 @@ pub enum StaamsError {
         len: usize,
     },
     /// A travel time is negative or not finite.
-    #[error("arm `{arm}`: travel time {value} from station {from} to {to} is not a finite non-negative number")]
+    #[error(
+        "arm `{arm}`: travel time {value} from station {from} to {to} is not a finite non-negative number"
+    )]
     BadTravel {
         /// Arm name.
         arm: String,
@@ -68,7 +70,9 @@ pub enum StaamsError {
         cycle: Vec<String>,
     },
     /// A `max_gap` can never be met.
-    #[error("constraint `{constraint}`: max_gap {max_gap} s is shorter than the fastest move {needed} s from {from} to {to}")]
+    #[error(
+        "constraint `{constraint}`: max_gap {max_gap} s is shorter than the fastest move {needed} s from {from} to {to}"
+    )]
     MaxGapTooShort {
         /// The constraint, as `first -> then`.
         constraint: String,

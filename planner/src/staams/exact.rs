@@ -35,7 +35,6 @@ struct Search<'a> {
     inst: &'a Instance,
     b: &'a Bounds,
     pmin: Vec<f64>,
-    cmin: Vec<f64>,
     station: Vec<StationId>,
     time: Vec<f64>,
     end: Vec<f64>,
@@ -87,7 +86,12 @@ impl Search<'_> {
 
     fn timing(&self, t: TaskId, a: ArmId, chain: &[StationId]) -> (f64, f64) {
         let arm = &self.inst.arms[a];
-        let release = self.inst.preds(t).iter().map(|&p| self.end[p]).fold(0.0, f64::max);
+        let release = self
+            .inst
+            .preds(t)
+            .iter()
+            .map(|&p| self.end[p])
+            .fold(0.0, f64::max);
         let mut at = self.station[a];
         let mut time = self.time[a];
         let mut start = 0.0;
@@ -103,6 +107,7 @@ impl Search<'_> {
         (start, time)
     }
 
+    #[allow(clippy::needless_range_loop)]
     /// Bound of the current state; all remaining tasks start at or after `floor`.
     fn bound(&self, floor: f64) -> f64 {
         let inst = self.inst;
@@ -147,9 +152,29 @@ impl Search<'_> {
             }
             head[t] = h;
             lb = lb.max(h + self.b.tail[t]);
-            load += self.cmin[t];
+            // Least entry (from an arm's position or another remaining task) + processing.
+            let mut c = f64::INFINITY;
+            let mut c_only = f64::INFINITY;
+            for a in 0..na {
+                if !inst.can_do(t, a) {
+                    continue;
+                }
+                let arm = &inst.arms[a];
+                let mut ca = self.b.from_first[t][a]
+                    .iter()
+                    .map(|&(s0, pf)| arm.travel(self.station[a], s0) + pf)
+                    .fold(f64::INFINITY, f64::min);
+                for u in 0..n {
+                    if !self.done[u] && u != t {
+                        ca = ca.min(self.b.edge[a][u][t]);
+                    }
+                }
+                c = c.min(ca);
+                c_only = ca;
+            }
+            load += c;
             if cap == 1 {
-                forced[only] += self.b.cost[t][only];
+                forced[only] += c_only;
             }
         }
         if any {
@@ -158,19 +183,22 @@ impl Search<'_> {
             for a in 0..na {
                 if capable[a] {
                     k += 1;
-                    sum += self.time[a];
+                    // An arm away from home returns, after whatever else it does.
+                    let back = if self.station[a] == HOME {
+                        0.0
+                    } else {
+                        inst.arms[a]
+                            .travel(self.station[a], HOME)
+                            .min(self.b.ret_min[a])
+                    };
+                    sum += self.time[a] + back;
                     if forced[a] > 0.0 {
                         lb = lb.max(self.time[a] + forced[a] + self.b.ret_min[a]);
                     }
                 }
             }
-            // At least one arm still returns home after its last task.
-            let ret = (0..na)
-                .filter(|&a| capable[a])
-                .map(|a| self.b.ret_min[a])
-                .fold(f64::INFINITY, f64::min);
             if k > 0 {
-                lb = lb.max((sum + ret) / k as f64);
+                lb = lb.max(sum / k as f64);
             }
         }
         lb
@@ -328,19 +356,10 @@ pub fn branch_and_bound(
         .iter()
         .map(|r| r.iter().copied().fold(f64::INFINITY, f64::min))
         .collect();
-    let cmin = (0..n)
-        .map(|t| {
-            (0..na)
-                .filter(|&a| inst.can_do(t, a))
-                .map(|a| bounds.cost[t][a])
-                .fold(f64::INFINITY, f64::min)
-        })
-        .collect();
     let mut s = Search {
         inst,
         b: bounds,
         pmin,
-        cmin,
         station: vec![HOME; na],
         time: vec![0.0; na],
         end: vec![0.0; n],
@@ -357,7 +376,10 @@ pub fn branch_and_bound(
         progress,
     };
     s.dfs(n, (0.0, 0));
-    let lb = s.ub.min(s.unresolved).min(s.open).max(bounds.lower_bound.min(s.ub));
+    let lb =
+        s.ub.min(s.unresolved)
+            .min(s.open)
+            .max(bounds.lower_bound.min(s.ub));
     ExactResult {
         best: s.best,
         lower_bound: lb,

@@ -18,8 +18,7 @@ pub fn topo_order(inst: &Instance) -> Result<Vec<TaskId>, StaamsError> {
             succ[p].push(t);
         }
     }
-    let mut ready: std::collections::BTreeSet<TaskId> =
-        (0..n).filter(|&t| indeg[t] == 0).collect();
+    let mut ready: std::collections::BTreeSet<TaskId> = (0..n).filter(|&t| indeg[t] == 0).collect();
     let mut order = Vec::with_capacity(n);
     while let Some(t) = ready.pop_first() {
         order.push(t);
@@ -41,7 +40,12 @@ pub fn topo_order(inst: &Instance) -> Result<Vec<TaskId>, StaamsError> {
     while seen[t] == usize::MAX {
         seen[t] = path.len();
         path.push(t);
-        t = inst.preds(t).iter().copied().find(|&p| left[p]).unwrap_or(t);
+        t = inst
+            .preds(t)
+            .iter()
+            .copied()
+            .find(|&p| left[p])
+            .unwrap_or(t);
     }
     let mut cycle: Vec<String> = path[seen[t]..]
         .iter()

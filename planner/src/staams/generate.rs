@@ -101,7 +101,12 @@ pub fn generate(cfg: &GeneratorConfig) -> Result<Generated, StaamsError> {
         for j in 0..per {
             let (col, row) = ((j / 5) as f64, (j % 5) as f64);
             let p = [x0 + (col - 2.0) * 0.03, 0.02 + row * 0.03];
-            let l = loc(&mut b, format!("{}_{}", name.replace(' ', "_"), j + 1), Some(name), p);
+            let l = loc(
+                &mut b,
+                format!("{}_{}", name.replace(' ', "_"), j + 1),
+                Some(name),
+                p,
+            );
             slots[k].push(l);
         }
     }
@@ -136,7 +141,11 @@ pub fn generate(cfg: &GeneratorConfig) -> Result<Generated, StaamsError> {
     let mut n = 0;
     for (i, &l) in point_locs.iter().enumerate() {
         n += 1;
-        let g = b.task(&format!("o{n}"), vec![], vec![ActionSpec::new("glue", None, vec![l])]);
+        let g = b.task(
+            &format!("o{n}"),
+            vec![],
+            vec![ActionSpec::new("glue", None, vec![l])],
+        );
         if let Ok(k) = bolt_points.binary_search(&i) {
             n += 1;
             let st = k % 2;
@@ -164,7 +173,11 @@ pub fn generate(cfg: &GeneratorConfig) -> Result<Generated, StaamsError> {
         let i = rng.random_range(0..glue_tasks.len() - 1);
         let j = rng.random_range(i + 1..glue_tasks.len());
         if k % 4 == 3 && j + 1 < glue_tasks.len() {
-            b.precedence(vec![glue_tasks[i], glue_tasks[j]], vec![glue_tasks[j + 1]], None);
+            b.precedence(
+                vec![glue_tasks[i], glue_tasks[j]],
+                vec![glue_tasks[j + 1]],
+                None,
+            );
         } else {
             b.precedence(vec![glue_tasks[i]], vec![glue_tasks[j]], None);
         }

@@ -46,7 +46,11 @@ pub fn pick_stations(
             .stations(task, arm, k)
             .iter()
             .filter(free)
-            .min_by(|&&x, &&y| inst.arms[arm].travel(at, x).total_cmp(&inst.arms[arm].travel(at, y)))?;
+            .min_by(|&&x, &&y| {
+                inst.arms[arm]
+                    .travel(at, x)
+                    .total_cmp(&inst.arms[arm].travel(at, y))
+            })?;
         t += inst.arms[arm].travel(at, s) + inst.duration(task, k);
         if let Some(l) = inst.location_of(arm, s) {
             mine.insert(l);
@@ -71,7 +75,15 @@ fn trial(inst: &Instance, st: &Relaxed, t: TaskId, a: ArmId) -> Option<(f64, Vec
     Some((time, stations))
 }
 
-fn commit(inst: &Instance, st: &mut Relaxed, seqs: &mut Sequences, t: TaskId, a: ArmId, end: f64, stations: Vec<StationId>) {
+fn commit(
+    inst: &Instance,
+    st: &mut Relaxed,
+    seqs: &mut Sequences,
+    t: TaskId,
+    a: ArmId,
+    end: f64,
+    stations: Vec<StationId>,
+) {
     for &s in &stations {
         if let Some(l) = inst.location_of(a, s)
             && inst.locations[l].storage.is_some()

@@ -165,7 +165,9 @@ impl Instance {
 
     /// Arms that can do `task`.
     pub fn capable_arms(&self, task: TaskId) -> Vec<ArmId> {
-        (0..self.arms.len()).filter(|&a| self.can_do(task, a)).collect()
+        (0..self.arms.len())
+            .filter(|&a| self.can_do(task, a))
+            .collect()
     }
 
     /// Tasks that must end before `task` starts.

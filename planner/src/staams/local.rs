@@ -13,7 +13,11 @@ use super::greedy::pick_stations;
 use super::instance::{ArmId, HOME, Instance, LocationId};
 use super::schedule::{Sequences, Visit};
 
-fn storage_used(inst: &Instance, seqs: &Sequences, skip: Option<(ArmId, usize)>) -> BTreeSet<LocationId> {
+fn storage_used(
+    inst: &Instance,
+    seqs: &Sequences,
+    skip: Option<(ArmId, usize)>,
+) -> BTreeSet<LocationId> {
     let mut used = BTreeSet::new();
     for (a, seq) in seqs.arms.iter().enumerate() {
         for (i, v) in seq.iter().enumerate() {
@@ -32,7 +36,14 @@ fn storage_used(inst: &Instance, seqs: &Sequences, skip: Option<(ArmId, usize)>)
     used
 }
 
-fn restation(inst: &Instance, seqs: &Sequences, a: ArmId, pos: usize, v: &Visit, skip: Option<(ArmId, usize)>) -> Option<Visit> {
+fn restation(
+    inst: &Instance,
+    seqs: &Sequences,
+    a: ArmId,
+    pos: usize,
+    v: &Visit,
+    skip: Option<(ArmId, usize)>,
+) -> Option<Visit> {
     let from = if pos == 0 {
         HOME
     } else {
@@ -69,7 +80,11 @@ fn neighbour(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) -> Option<Seq
             // Relocate, possibly to the other arm.
             let (a, i) = pick(rng);
             let v = n.arms[a].remove(i);
-            let b = if na == 2 && rng.random_bool(0.4) { 1 - a } else { a };
+            let b = if na == 2 && rng.random_bool(0.4) {
+                1 - a
+            } else {
+                a
+            };
             if !inst.can_do(v.task, b) {
                 return None;
             }
@@ -171,7 +186,10 @@ pub fn improve(
     let scale = best.schedule.makespan.max(1.0);
     let t0 = 0.01 * scale;
     let begin = Instant::now();
-    let span = deadline.saturating_duration_since(begin).as_secs_f64().max(1e-3);
+    let span = deadline
+        .saturating_duration_since(begin)
+        .as_secs_f64()
+        .max(1e-3);
     let mut iters = 0u64;
     let mut since_best = 0u64;
     loop {
@@ -195,7 +213,8 @@ pub fn improve(
         };
         let Ok(ev) = evaluate(inst, &n) else { continue };
         let c = ev.cost();
-        let accept = c <= cur_cost || rng.random_bool(((cur_cost - c) / temp).exp().clamp(0.0, 1.0));
+        let accept =
+            c <= cur_cost || rng.random_bool(((cur_cost - c) / temp).exp().clamp(0.0, 1.0));
         if accept {
             cur = ev;
             cur_cost = c;

@@ -43,7 +43,7 @@ pub use decode::{DecodeError, Evaluation, evaluate};
 pub use error::StaamsError;
 pub use explain::{check, topo_order};
 pub use export::{export_instance, export_json};
-pub use generate::{GeneratorConfig, Generated, generate};
+pub use generate::{Generated, GeneratorConfig, generate};
 pub use greedy::{Rule, construct};
 pub use instance::{
     ActionSpec, Arm, ArmId, HOME, Instance, InstanceBuilder, Location, LocationId, Precedence,

@@ -115,7 +115,11 @@ fn missed(inst: &Instance, ev: &Evaluation) -> String {
             let g = p.max_gap?;
             let (fe, ts) = super::decode::gap_of(&st, &en, &p.first, &p.then);
             (ts - fe > g + 1e-6).then(|| {
-                format!("constraint `{}` needs {:.2} s > max_gap {g} s", p.label, ts - fe)
+                format!(
+                    "constraint `{}` needs {:.2} s > max_gap {g} s",
+                    p.label,
+                    ts - fe
+                )
             })
         })
         .collect::<Vec<_>>()
@@ -187,7 +191,15 @@ pub fn solve(
             }
             report(Some(e.schedule.makespan), lb, progress);
         };
-        let (b, m) = improve(inst, best.clone(), ls_deadline, opts.move_limit, opts.seed, lb, &mut on_best);
+        let (b, m) = improve(
+            inst,
+            best.clone(),
+            ls_deadline,
+            opts.move_limit,
+            opts.seed,
+            lb,
+            &mut on_best,
+        );
         moves = m;
         time_to_first = first;
         if b.cost() < best.cost() - 1e-9 {

@@ -36,7 +36,10 @@ pub fn validate(inst: &Instance, s: &Schedule) -> Result<(), StaamsError> {
         for (k, e) in es.iter().enumerate() {
             let act = &task.actions[k];
             if e.action != k {
-                errs.push(format!("OVC `{}`: action {k} missing or repeated", task.name));
+                errs.push(format!(
+                    "OVC `{}`: action {k} missing or repeated",
+                    task.name
+                ));
             }
             if e.arm != es[0].arm {
                 errs.push(format!("OVC `{}`: actions on different arms", task.name));
@@ -95,8 +98,16 @@ pub fn validate(inst: &Instance, s: &Schedule) -> Result<(), StaamsError> {
     }
     // Precedences.
     for p in &inst.precedences {
-        let fe = p.first.iter().map(|&t| end[t]).fold(f64::NEG_INFINITY, f64::max);
-        let ts = p.then.iter().map(|&t| start[t]).fold(f64::INFINITY, f64::min);
+        let fe = p
+            .first
+            .iter()
+            .map(|&t| end[t])
+            .fold(f64::NEG_INFINITY, f64::max);
+        let ts = p
+            .then
+            .iter()
+            .map(|&t| start[t])
+            .fold(f64::INFINITY, f64::min);
         if ts < fe - TOL {
             errs.push(format!(
                 "constraint `{}`: `then` starts at {ts:.3} before `first` ends at {fe:.3}",

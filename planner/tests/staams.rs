@@ -1,0 +1,370 @@
+//! STAAMS solver tests: exact optima against brute force, bounds, validator, explanations,
+//! determinism.
+
+#![allow(clippy::unwrap_used)]
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use duet_planner::staams::{
+    ActionSpec, ClashOracle, Evaluation, GeneratorConfig, Instance, InstanceBuilder, NoClash,
+    Occupancy, Schedule, Sequences, SolveOptions, StaamsError, Visit, check, compare, evaluate,
+    generate, solve, validate,
+};
+
+/// Every allocation, order and station choice, timed by the decoder: the least makespan.
+fn brute_force(inst: &Instance) -> Option<f64> {
+    fn chains(inst: &Instance, t: usize, a: usize) -> Vec<Vec<usize>> {
+        let mut out = vec![Vec::new()];
+        for k in 0..inst.tasks[t].actions.len() {
+            let mut next = Vec::new();
+            for c in &out {
+                for &s in inst.stations(t, a, k) {
+                    let mut c2: Vec<usize> = c.clone();
+                    c2.push(s);
+                    next.push(c2);
+                }
+            }
+            out = next;
+        }
+        out
+    }
+    fn rec(inst: &Instance, seqs: &mut Sequences, left: &mut Vec<usize>, best: &mut Option<f64>) {
+        if left.is_empty() {
+            if let Ok(ev) = evaluate(inst, seqs)
+                && ev.feasible()
+                && validate(inst, &ev.schedule).is_ok()
+            {
+                let m = ev.schedule.makespan;
+                if best.is_none_or(|b| m < b) {
+                    *best = Some(m);
+                }
+            }
+            return;
+        }
+        for i in 0..left.len() {
+            let t = left.remove(i);
+            for a in 0..inst.arms.len() {
+                if !inst.can_do(t, a) {
+                    continue;
+                }
+                for c in chains(inst, t, a) {
+                    seqs.arms[a].push(Visit {
+                        task: t,
+                        stations: c,
+                    });
+                    rec(inst, seqs, left, best);
+                    seqs.arms[a].pop();
+                }
+            }
+            left.insert(i, t);
+        }
+    }
+    let mut best = None;
+    let mut seqs = Sequences::empty(inst.arms.len());
+    let mut left: Vec<usize> = (0..inst.tasks.len()).collect();
+    rec(inst, &mut seqs, &mut left, &mut best);
+    best
+}
+
+/// Two arms on a line: arm 0 home at x=0, arm 1 home at x=10; stations at x=1..4 for
+/// both; travel = |dx| * 0.5 s.
+fn line(clash: Arc<dyn ClashOracle>, gap: Option<f64>) -> Instance {
+    let mut b = InstanceBuilder::new();
+    let a0 = b.arm("left");
+    let a1 = b.arm("right");
+    let mut xs: [Vec<f64>; 2] = [vec![0.0], vec![10.0]];
+    let mut locs = Vec::new();
+    for i in 0..4 {
+        let l = b.location(&format!("loc_{i}"), None);
+        locs.push(l);
+        for (a, x) in [(a0, 0usize), (a1, 1)] {
+            b.station(a, l);
+            xs[x].push(2.0 + 2.0 * i as f64);
+        }
+    }
+    let s1 = b.location("slot_1", Some("bolts"));
+    let s2 = b.location("slot_2", Some("bolts"));
+    for (a, x) in [(a0, 0usize), (a1, 1)] {
+        b.station(a, s1);
+        xs[x].push(5.0);
+        b.station(a, s2);
+        xs[x].push(5.5);
+    }
+    let g: Vec<usize> = (0..3)
+        .map(|i| {
+            b.task(
+                &format!("o{}", i + 1),
+                vec![],
+                vec![ActionSpec::new("glue", None, vec![locs[i]])],
+            )
+        })
+        .collect();
+    let pp = b.task(
+        "o4",
+        vec![],
+        vec![
+            ActionSpec::new("pick", None, vec![s1, s2]),
+            ActionSpec::new("place", None, vec![locs[3]]),
+        ],
+    );
+    b.precedence(vec![g[0]], vec![g[2]], None);
+    b.precedence(vec![g[1]], vec![pp], gap);
+    b.build(move |a, f, t| (xs[a][f] - xs[a][t]).abs() * 0.5, clash)
+        .unwrap()
+}
+
+/// Clash when the two arms' stations are closer than 2.5 (travel: the interval between).
+struct LineClash;
+impl ClashOracle for LineClash {
+    fn clash(&self, a: Occupancy, b: Occupancy) -> bool {
+        let xs0 = [0.0, 2.0, 4.0, 6.0, 8.0, 5.0, 5.5];
+        let xs1 = [10.0, 2.0, 4.0, 6.0, 8.0, 5.0, 5.5];
+        let span = |o: Occupancy, xs: &[f64]| match o {
+            Occupancy::Dwell(s) => (xs[s], xs[s]),
+            Occupancy::Travel(f, t) => (xs[f].min(xs[t]), xs[f].max(xs[t])),
+        };
+        let (l0, h0) = span(a, &xs0);
+        let (l1, h1) = span(b, &xs1);
+        let d = (l1 - h0).max(l0 - h1).max(0.0);
+        d < 2.5
+    }
+}
+
+fn opts(secs: f64) -> SolveOptions {
+    SolveOptions {
+        time_limit: Duration::from_secs_f64(secs),
+        ..SolveOptions::default()
+    }
+}
+
+#[test]
+fn exact_optimum_matches_brute_force_without_clashes() {
+    let inst = line(Arc::new(NoClash), Some(30.0));
+    let bf = brute_force(&inst).unwrap();
+    let out = solve(&inst, &opts(5.0), &mut |_| {}).unwrap();
+    validate(&inst, &out.schedule).unwrap();
+    assert!(out.optimal, "{out:?}");
+    assert!(
+        (out.makespan - bf).abs() < 1e-6,
+        "{} vs brute force {bf}",
+        out.makespan
+    );
+}
+
+#[test]
+fn clashes_bound_is_valid_against_brute_force() {
+    let inst = line(Arc::new(LineClash), Some(30.0));
+    let bf = brute_force(&inst).unwrap();
+    let out = solve(&inst, &opts(5.0), &mut |_| {}).unwrap();
+    validate(&inst, &out.schedule).unwrap();
+    assert!(out.lower_bound <= bf + 1e-6);
+    assert!(
+        (out.makespan - bf).abs() < 1e-6,
+        "{} vs brute force {bf}",
+        out.makespan
+    );
+}
+
+#[test]
+fn small_generated_instances_match_brute_force() {
+    for seed in 0..4 {
+        let g = generate(&GeneratorConfig {
+            tasks: 5,
+            seed,
+            ik_solutions: 1,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let bf = brute_force(&g.instance).unwrap();
+        let out = solve(&g.instance, &opts(5.0), &mut |_| {}).unwrap();
+        validate(&g.instance, &out.schedule).unwrap();
+        assert!(out.lower_bound <= bf + 1e-6, "seed {seed}");
+        assert!(
+            (out.makespan - bf).abs() < 1e-6,
+            "seed {seed}: {} vs {bf}",
+            out.makespan
+        );
+    }
+}
+
+#[test]
+fn lower_bound_never_exceeds_makespans() {
+    for (n, seed) in [(10, 3), (25, 4), (50, 5)] {
+        let g = generate(&GeneratorConfig {
+            tasks: n,
+            seed,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let out = solve(&g.instance, &opts(0.3), &mut |_| {}).unwrap();
+        validate(&g.instance, &out.schedule).unwrap();
+        assert!(out.lower_bound <= out.makespan + 1e-9);
+        let cmp = compare(&g.instance, &opts(0.2)).unwrap();
+        for s in &cmp.strategies {
+            if let Some(sched) = &s.schedule {
+                validate(&g.instance, sched).unwrap();
+                // Single-arm plans solve another instance; the two-arm bound need not hold.
+                if !s.name.starts_with("single") {
+                    assert!(out.lower_bound <= sched.makespan + 1e-9, "{}", s.name);
+                }
+            }
+        }
+        let m = |i: usize| cmp.strategies[i].makespan().unwrap();
+        assert!(m(0) <= m(1) + 1e-9, "staams no worse than demonstrated");
+    }
+}
+
+fn good() -> (Instance, Schedule) {
+    let inst = line(Arc::new(LineClash), Some(30.0));
+    let out = solve(&inst, &opts(1.0), &mut |_| {}).unwrap();
+    validate(&inst, &out.schedule).unwrap();
+    (inst, out.schedule)
+}
+
+fn rejects(inst: &Instance, s: &Schedule, what: &str) {
+    match validate(inst, s) {
+        Err(StaamsError::Invalid(m)) => assert!(m.contains(what), "{m}"),
+        other => panic!("expected `{what}`, got {other:?}"),
+    }
+}
+
+#[test]
+fn validator_catches_violations() {
+    let (inst, s) = good();
+    // Too short an action.
+    let mut bad = s.clone();
+    bad.entries[0].end = bad.entries[0].start + 0.1;
+    rejects(&inst, &bad, "outside");
+    // Precedence: o3 before o1 ends.
+    let mut bad = s.clone();
+    let o1_end = bad.entries.iter().find(|e| e.task == 0).unwrap().end;
+    let e3 = bad.entries.iter_mut().find(|e| e.task == 2).unwrap();
+    e3.start = o1_end - 1.0;
+    e3.end = e3.start + 2.0;
+    rejects(&inst, &bad, "before `first` ends");
+    // A storage slot used twice.
+    let mut bad = s.clone();
+    let pick = bad
+        .entries
+        .iter()
+        .find(|e| e.task == 3 && e.action == 0)
+        .unwrap()
+        .clone();
+    let mut twin = pick.clone();
+    twin.task = 0;
+    bad.entries.push(twin);
+    rejects(&inst, &bad, "used 2 times");
+    // Not home at the end.
+    let mut bad = s.clone();
+    bad.timelines[0].last_mut().unwrap().occupancy = Occupancy::Dwell(1);
+    rejects(&inst, &bad, "not home");
+    // Simultaneous clashing dwell: both arms at x=4 during [0, makespan].
+    let mut bad = s.clone();
+    let m = bad.makespan;
+    for tl in &mut bad.timelines {
+        *tl = vec![duet_planner::staams::Segment {
+            occupancy: Occupancy::Dwell(2),
+            start: 0.0,
+            end: m,
+        }];
+    }
+    rejects(&inst, &bad, "clash");
+    // Max gap.
+    let tight = line(Arc::new(NoClash), Some(0.0));
+    let mut seqs = Sequences::empty(2);
+    // o2 on the left, o4 after a detour through o1 and o3 on the left too.
+    seqs.arms[0] = vec![
+        Visit {
+            task: 1,
+            stations: vec![2],
+        },
+        Visit {
+            task: 0,
+            stations: vec![1],
+        },
+        Visit {
+            task: 2,
+            stations: vec![3],
+        },
+    ];
+    seqs.arms[1] = vec![Visit {
+        task: 3,
+        stations: vec![5, 4],
+    }];
+    let ev: Evaluation = evaluate(&tight, &seqs).unwrap();
+    if !ev.feasible() {
+        rejects(&tight, &ev.schedule, "max_gap");
+    }
+}
+
+#[test]
+fn explanations_name_the_culprits() {
+    // A cycle.
+    let mut b = InstanceBuilder::new();
+    let a = b.arm("left");
+    let l = b.location("loc_1", None);
+    b.station(a, l);
+    let t1 = b.task("o1", vec![], vec![ActionSpec::new("glue", None, vec![l])]);
+    let t2 = b.task("o2", vec![], vec![ActionSpec::new("glue", None, vec![l])]);
+    let mut c = b.clone();
+    c.precedence(vec![t1], vec![t2], None);
+    c.precedence(vec![t2], vec![t1], None);
+    let inst = c.build(|_, _, _| 1.0, Arc::new(NoClash)).unwrap();
+    let e = check(&inst).unwrap_err();
+    assert!(matches!(e, StaamsError::PrecedenceCycle { .. }), "{e}");
+    assert!(e.to_string().contains("o1") && e.to_string().contains("o2"));
+    // Unreachable location.
+    let mut c = b.clone();
+    let far = c.location("loc_far", None);
+    c.task("o3", vec![], vec![ActionSpec::new("glue", None, vec![far])]);
+    let inst = c.build(|_, _, _| 1.0, Arc::new(NoClash)).unwrap();
+    let e = solve(&inst, &opts(0.1), &mut |_| {}).unwrap_err();
+    assert!(
+        matches!(&e, StaamsError::NoArmForOvc { ovc, .. } if ovc == "o3"),
+        "{e}"
+    );
+    assert!(e.to_string().contains("loc_far"));
+    // A max gap shorter than the move between two arms-only-one locations.
+    let mut b = InstanceBuilder::new();
+    let a = b.arm("left");
+    let l1 = b.location("loc_1", None);
+    let l2 = b.location("loc_2", None);
+    b.station(a, l1);
+    b.station(a, l2);
+    let t1 = b.task("o1", vec![], vec![ActionSpec::new("glue", None, vec![l1])]);
+    let t2 = b.task("o2", vec![], vec![ActionSpec::new("glue", None, vec![l2])]);
+    b.precedence(vec![t1], vec![t2], Some(0.5));
+    let inst = b.build(|_, _, _| 2.0, Arc::new(NoClash)).unwrap();
+    let e = check(&inst).unwrap_err();
+    assert!(
+        matches!(&e, StaamsError::MaxGapTooShort { from, to, .. } if from == "loc_1" && to == "loc_2"),
+        "{e}"
+    );
+}
+
+#[test]
+fn determinism_with_seeds() {
+    let g = generate(&GeneratorConfig {
+        tasks: 40,
+        seed: 7,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let o = SolveOptions {
+        time_limit: Duration::from_secs(60),
+        seed: 3,
+        exact_up_to: 0,
+        move_limit: Some(3000),
+    };
+    let a = solve(&g.instance, &o, &mut |_| {}).unwrap();
+    let b = solve(&g.instance, &o, &mut |_| {}).unwrap();
+    assert_eq!(a.schedule, b.schedule);
+    let g2 = generate(&GeneratorConfig {
+        tasks: 40,
+        seed: 7,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    assert_eq!(g.positions, g2.positions);
+}
