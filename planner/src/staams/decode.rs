@@ -44,10 +44,26 @@ impl Evaluation {
     }
 }
 
-struct ArmState {
-    station: StationId,
-    free: f64,
-    segs: Vec<Segment>,
+/// One arm's timeline while decoding; its last segment is the open dwell.
+pub(super) struct ArmState {
+    pub(super) station: StationId,
+    pub(super) free: f64,
+    pub(super) segs: Vec<Segment>,
+}
+
+impl ArmState {
+    /// At home at time 0.
+    pub(super) fn home() -> Self {
+        ArmState {
+            station: HOME,
+            free: 0.0,
+            segs: vec![Segment {
+                occupancy: Occupancy::Dwell(HOME),
+                start: 0.0,
+                end: f64::INFINITY,
+            }],
+        }
+    }
 }
 
 fn occ_clash(inst: &Instance, x: ArmId, a: Occupancy, b: Occupancy) -> bool {
@@ -56,7 +72,7 @@ fn occ_clash(inst: &Instance, x: ArmId, a: Occupancy, b: Occupancy) -> bool {
 
 #[allow(clippy::too_many_arguments)]
 /// Earliest departure `d >= lo` of arm `x` from `p` to `q` (travel `t`), or `None` if blocked.
-fn earliest_departure(
+pub(super) fn earliest_departure(
     inst: &Instance,
     x: ArmId,
     other: Option<&ArmState>,
@@ -154,8 +170,18 @@ fn place(
     Some((s, s + dur))
 }
 
+/// Whether arm `x` can move to `q` now (without sending the other arm home).
+fn can_move(inst: &Instance, arms: &[ArmState], x: ArmId, q: StationId, release: f64) -> bool {
+    let (p, free) = (arms[x].station, arms[x].free);
+    if p == q || arms.len() < 2 {
+        return true;
+    }
+    let t = inst.arms[x].travel(p, q);
+    earliest_departure(inst, x, Some(&arms[1 - x]), p, q, t, free, release - t).is_some()
+}
+
 /// Places with one repair: if blocked, send the other arm home first.
-fn place_or_evacuate(
+pub(super) fn place_or_evacuate(
     inst: &Instance,
     arms: &mut [ArmState],
     x: ArmId,
@@ -204,7 +230,8 @@ pub fn decode_with(
     let mut ptr = vec![0usize; n_arms];
     let mut entries = Vec::new();
     loop {
-        let mut best: Option<(f64, ArmId, f64)> = None;
+        // Ready next visits; those whose first move is possible now go first.
+        let mut best: Option<(bool, f64, ArmId, f64)> = None;
         let mut remaining = false;
         for a in 0..n_arms {
             let Some(v) = seqs.arms.get(a).and_then(|s| s.get(ptr[a])) else {
@@ -221,11 +248,16 @@ pub fn decode_with(
                 .fold(release.get(v.task).copied().unwrap_or(0.0), f64::max);
             let s0 = v.stations.first().copied().unwrap_or(HOME);
             let est = (arms[a].free + inst.arms[a].travel(arms[a].station, s0)).max(r);
-            if best.is_none_or(|(e, _, _)| est < e - EPS) {
-                best = Some((est, a, r));
+            let possible = can_move(inst, &arms, a, s0, r);
+            let better = match best {
+                None => true,
+                Some((bp, be, _, _)) => (possible && !bp) || (possible == bp && est < be - EPS),
+            };
+            if better {
+                best = Some((possible, est, a, r));
             }
         }
-        let Some((_, a, r)) = best else {
+        let Some((_, _, a, r)) = best else {
             if remaining {
                 return Err(DecodeError::Deadlock);
             }
@@ -299,7 +331,7 @@ pub fn evaluate(inst: &Instance, seqs: &Sequences) -> Result<Evaluation, DecodeE
     let n = inst.tasks.len();
     let mut release = vec![0.0; n];
     let mut last = None;
-    for _round in 0..12 {
+    for _round in 0..6 {
         let sched = decode_with(inst, seqs, &release)?;
         let mut starts = vec![f64::INFINITY; n];
         let mut ends = vec![f64::NEG_INFINITY; n];

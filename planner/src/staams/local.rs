@@ -57,6 +57,31 @@ fn restation(
     })
 }
 
+/// A position on arm `b` right after (or before) one of the visits nearest to `v`.
+fn near_position(
+    inst: &Instance,
+    s: &Sequences,
+    b: ArmId,
+    v: &Visit,
+    rng: &mut ChaCha8Rng,
+) -> usize {
+    let seq = &s.arms[b];
+    if seq.is_empty() {
+        return 0;
+    }
+    let arm = &inst.arms[b];
+    let first = *inst.stations(v.task, b, 0).first().unwrap_or(&HOME);
+    let mut near: Vec<(f64, usize)> = seq
+        .iter()
+        .enumerate()
+        .map(|(i, w)| (arm.travel(*w.stations.last().unwrap_or(&HOME), first), i))
+        .collect();
+    let k = 4.min(near.len());
+    near.select_nth_unstable_by(k - 1, |x, y| x.0.total_cmp(&y.0));
+    let i = near[rng.random_range(0..k)].1;
+    if rng.random_bool(0.5) { i + 1 } else { i }
+}
+
 /// One random neighbour of `s` (None when the move does not apply).
 fn neighbour(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) -> Option<Sequences> {
     let na = s.arms.len();
@@ -88,7 +113,11 @@ fn neighbour(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) -> Option<Seq
             if !inst.can_do(v.task, b) {
                 return None;
             }
-            let j = rng.random_range(0..=n.arms[b].len());
+            let j = if rng.random_bool(0.8) {
+                near_position(inst, &n, b, &v, rng)
+            } else {
+                rng.random_range(0..=n.arms[b].len())
+            };
             n.arms[b].insert(j, v.clone());
             if b != a || rng.random_bool(0.3) {
                 n.arms[b][j] = restation(inst, &n, b, j, &v, Some((b, j)))?;
@@ -118,7 +147,11 @@ fn neighbour(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) -> Option<Seq
             // Reverse a run on one arm.
             let (a, i) = pick(rng);
             let len = n.arms[a].len();
-            let j = rng.random_range(0..len);
+            let j = if rng.random_bool(0.8) {
+                (i + rng.random_range(1..=8)).min(len - 1)
+            } else {
+                rng.random_range(0..len)
+            };
             let (lo, hi) = (i.min(j), i.max(j));
             if hi == lo {
                 return None;
@@ -184,7 +217,7 @@ pub fn improve(
     let mut cur = start;
     let mut cur_cost = cur.cost();
     let scale = best.schedule.makespan.max(1.0);
-    let t0 = 0.01 * scale;
+    let t0 = 0.002 * scale;
     let begin = Instant::now();
     let span = deadline
         .saturating_duration_since(begin)

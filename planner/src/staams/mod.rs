@@ -34,6 +34,7 @@ mod instance;
 mod local;
 mod schedule;
 mod solve;
+mod timed;
 mod validate;
 
 pub use baselines::{Comparison, Strategy, compare};

@@ -139,8 +139,13 @@ pub fn solve(
     let mut lb = bounds.lower_bound;
     let mut best: Option<Evaluation> = None;
     let mut reason = String::from("no arm sequence could be timed");
-    for rule in [Rule::EarliestCompletion, Rule::Taught] {
-        let Some(seqs) = construct(inst, rule, None) else {
+    let candidates = [
+        super::timed::timed_construct(inst),
+        construct(inst, Rule::EarliestCompletion, None),
+        construct(inst, Rule::Taught, None),
+    ];
+    for seqs in candidates {
+        let Some(seqs) = seqs else {
             continue;
         };
         match evaluate(inst, &seqs) {
