@@ -9,6 +9,7 @@
 //! every real timing of its sequences; the decoder times it for real, and when that is
 //! slower the leaf's relaxed value stays in the proven bound.
 
+use std::collections::HashMap;
 use std::time::Instant;
 
 use super::bounds::Bounds;
@@ -49,6 +50,18 @@ struct Search<'a> {
     timed_out: bool,
     nodes: u64,
     progress: &'a mut dyn FnMut(f64, f64),
+    /// Visited states by (done set, arm stations, used slots): their time vectors.
+    seen: HashMap<(Vec<u64>, Vec<StationId>, Vec<u64>), Vec<Vec<f64>>>,
+}
+
+fn bits(v: &[bool]) -> Vec<u64> {
+    let mut b = vec![0u64; v.len().div_ceil(64)];
+    for (i, &x) in v.iter().enumerate() {
+        if x {
+            b[i / 64] |= 1 << (i % 64);
+        }
+    }
+    b
 }
 
 struct Child {
@@ -228,7 +241,44 @@ impl Search<'_> {
         }
     }
 
+    /// True when a visited state with the same tasks done, the same arm stations and the
+    /// same storage slots used was at least as early in every respect (arm times, last
+    /// start, the releases of the remaining tasks): everything reachable from here is
+    /// reachable from there no later (relaxed timing).
+    fn dominated(&mut self, last: (f64, ArmId)) -> bool {
+        let mut v: Vec<f64> = self.time.clone();
+        v.push(last.0);
+        for t in 0..self.inst.tasks.len() {
+            if !self.done[t] && !self.inst.preds(t).is_empty() {
+                let r = self
+                    .inst
+                    .preds(t)
+                    .iter()
+                    .filter(|&&p| self.done[p])
+                    .map(|&p| self.end[p])
+                    .fold(0.0, f64::max);
+                v.push(r);
+            }
+        }
+        let key = (bits(&self.done), self.station.clone(), bits(&self.used));
+        let list = self.seen.entry(key).or_default();
+        if list
+            .iter()
+            .any(|w| w.iter().zip(&v).all(|(a, b)| *a <= *b + EPS))
+        {
+            return true;
+        }
+        list.retain(|w| !w.iter().zip(&v).all(|(a, b)| *b <= *a + EPS));
+        if list.len() < 16 {
+            list.push(v);
+        }
+        false
+    }
+
     fn dfs(&mut self, remaining: usize, last: (f64, ArmId)) {
+        if remaining > 0 && self.seen.len() < 2_000_000 && self.dominated(last) {
+            return;
+        }
         self.nodes += 1;
         if self.nodes % 256 == 0 && Instant::now() >= self.deadline {
             self.timed_out = true;
@@ -374,6 +424,7 @@ pub fn branch_and_bound(
         timed_out: false,
         nodes: 0,
         progress,
+        seen: HashMap::new(),
     };
     s.dfs(n, (0.0, 0));
     let lb =

@@ -224,6 +224,8 @@ pub struct InstanceBuilder {
     locations: Vec<Location>,
     arms: Vec<(String, Vec<Station>)>,
     tasks: Vec<Task>,
+    /// Per task: `arms` is exact (empty means none) rather than empty-means-all.
+    exact_arms: Vec<bool>,
     precedences: Vec<Precedence>,
 }
 
@@ -264,12 +266,21 @@ impl InstanceBuilder {
 
     /// Adds a task; empty `arms` means any arm.
     pub fn task(&mut self, name: &str, arms: Vec<ArmId>, actions: Vec<ActionSpec>) -> TaskId {
+        self.exact_arms.push(false);
         self.tasks.push(Task {
             name: name.to_string(),
             arms,
             actions,
         });
         self.tasks.len() - 1
+    }
+
+    /// Adds a task allowed on exactly `arms` (empty: on none, which [`super::check`]
+    /// then explains).
+    pub fn task_on(&mut self, name: &str, arms: Vec<ArmId>, actions: Vec<ActionSpec>) -> TaskId {
+        let t = self.task(name, arms, actions);
+        self.exact_arms[t] = true;
+        t
     }
 
     /// Adds `starts_after_end(first, then, max_gap)`.
@@ -347,8 +358,8 @@ impl InstanceBuilder {
             });
         }
         let mut tasks = self.tasks;
-        for t in &mut tasks {
-            if t.arms.is_empty() {
+        for (t, exact) in tasks.iter_mut().zip(&self.exact_arms) {
+            if t.arms.is_empty() && !exact {
                 t.arms = (0..n_arms).collect();
             }
             for &a in &t.arms {

@@ -30,6 +30,7 @@ mod explain;
 mod export;
 mod generate;
 mod greedy;
+mod ground;
 mod instance;
 mod local;
 mod schedule;
@@ -46,6 +47,7 @@ pub use explain::{check, topo_order};
 pub use export::{export_instance, export_json};
 pub use generate::{Generated, GeneratorConfig, generate};
 pub use greedy::{Rule, construct};
+pub use ground::{StationLayout, to_plan};
 pub use instance::{
     ActionSpec, Arm, ArmId, HOME, Instance, InstanceBuilder, Location, LocationId, Precedence,
     Station, StationId, Task, TaskId, default_duration,
