@@ -32,6 +32,9 @@ pub struct ExactResult {
     pub nodes: u64,
 }
 
+/// Done tasks, arm stations, used storage slots.
+type StateKey = (Vec<u64>, Vec<StationId>, Vec<u64>);
+
 struct Search<'a> {
     inst: &'a Instance,
     b: &'a Bounds,
@@ -51,7 +54,7 @@ struct Search<'a> {
     nodes: u64,
     progress: &'a mut dyn FnMut(f64, f64),
     /// Visited states by (done set, arm stations, used slots): their time vectors.
-    seen: HashMap<(Vec<u64>, Vec<StationId>, Vec<u64>), Vec<Vec<f64>>>,
+    seen: HashMap<StateKey, Vec<Vec<f64>>>,
 }
 
 fn bits(v: &[bool]) -> Vec<u64> {
