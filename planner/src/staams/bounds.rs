@@ -34,6 +34,9 @@ pub struct Bounds {
     pub ret_min: Vec<f64>,
     /// `[a][u][t]` least travel from a last station of `u` into `t` plus `t`'s processing.
     pub edge: Vec<Vec<Vec<f64>>>,
+    /// `[u][t]` least travel (any arm) between a last station of `u` and a first station
+    /// of `t`, in either direction (symmetric, for spanning-tree bounds).
+    pub hop: Vec<Vec<f64>>,
     /// The static lower bound.
     pub lower_bound: f64,
 }
@@ -159,6 +162,34 @@ impl Bounds {
                 }
             }
         }
+        let mut hop = vec![vec![inf; n]; n];
+        for a in 0..na {
+            let arm = &inst.arms[a];
+            for u in 0..n {
+                if !inst.can_do(u, a) || inst.tasks[u].actions.is_empty() {
+                    continue;
+                }
+                let lasts = inst.stations(u, a, inst.tasks[u].actions.len() - 1);
+                for t in 0..n {
+                    if t == u || !inst.can_do(t, a) {
+                        continue;
+                    }
+                    let d = inst
+                        .stations(t, a, 0)
+                        .iter()
+                        .flat_map(|&s0| lasts.iter().map(move |&l| arm.travel(l, s0)))
+                        .fold(inf, f64::min);
+                    hop[u][t] = hop[u][t].min(d);
+                }
+            }
+        }
+        for u in 0..n {
+            for t in 0..u {
+                let m = hop[u][t].min(hop[t][u]);
+                hop[u][t] = m;
+                hop[t][u] = m;
+            }
+        }
         let pmin: Vec<f64> = proc_time
             .iter()
             .map(|r| r.iter().copied().fold(inf, f64::min))
@@ -263,6 +294,7 @@ impl Bounds {
             topo,
             ret_min,
             edge,
+            hop,
             lower_bound: lb,
         }
     }

@@ -215,9 +215,56 @@ impl Search<'_> {
             }
             if k > 0 {
                 lb = lb.max(sum / k as f64);
+                // Spanning-forest form: the remaining tasks' entry hops form a forest rooted
+                // at the arms' positions, at least a minimum spanning forest.
+                let sum2 = sum - load + self.forest();
+                lb = lb.max(sum2 / k as f64);
             }
         }
         lb
+    }
+
+    /// Least processing of the remaining tasks plus a minimum spanning forest of their
+    /// hops, rooted at the arms' current stations (Prim).
+    fn forest(&self) -> f64 {
+        let inst = self.inst;
+        let rem: Vec<TaskId> = (0..inst.tasks.len()).filter(|&t| !self.done[t]).collect();
+        let mut dist: Vec<f64> = rem
+            .iter()
+            .map(|&t| {
+                (0..inst.arms.len())
+                    .filter(|&a| inst.can_do(t, a))
+                    .flat_map(|a| {
+                        let arm = &inst.arms[a];
+                        let from = self.station[a];
+                        inst.stations(t, a, 0)
+                            .iter()
+                            .map(move |&s0| arm.travel(from, s0))
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            })
+            .collect();
+        let mut inside = vec![false; rem.len()];
+        let mut total: f64 = rem.iter().map(|&t| self.pmin[t]).sum();
+        for _ in 0..rem.len() {
+            let mut best = usize::MAX;
+            for i in 0..rem.len() {
+                if !inside[i] && (best == usize::MAX || dist[i] < dist[best]) {
+                    best = i;
+                }
+            }
+            inside[best] = true;
+            if dist[best].is_finite() {
+                total += dist[best];
+            }
+            let u = rem[best];
+            for i in 0..rem.len() {
+                if !inside[i] {
+                    dist[i] = dist[i].min(self.b.hop[u][rem[i]]);
+                }
+            }
+        }
+        total
     }
 
     fn leaf(&mut self) {
