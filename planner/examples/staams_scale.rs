@@ -53,6 +53,12 @@ fn cpsat_columns(dir: &str, n: usize, inst: &duet_planner::Instance) -> String {
             }
         }
     }
+    if num("objective").is_none() {
+        return format!(
+            " – | no solution ({}) | – | – |",
+            v.get("status").and_then(|s| s.as_str()).unwrap_or("?")
+        );
+    }
     let timed = match evaluate(inst, &seqs) {
         Ok(ev) if ev.feasible() && validate(inst, &ev.schedule).is_ok() => {
             format!("{:.2}", ev.schedule.makespan)

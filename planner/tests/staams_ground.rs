@@ -135,3 +135,31 @@ fn unknown_group_is_named() {
         "{e}"
     );
 }
+
+#[test]
+fn a_line_visits_its_start_then_its_end() {
+    let mut p = problem();
+    p.ovcs.truncate(1);
+    p.constraints.clear();
+    p.groups.clear();
+    p.ovcs[0].actions[0].object = "line".into();
+    p.ovcs[0].actions[0].locations = vec!["loc_5".into(), "loc_11".into()];
+    let layout = StationLayout::new(&p, &["left"], |_, _| 1);
+    let inst = layout
+        .build(
+            &p,
+            |_, _, _| true,
+            |_, f, t| if f == t { 0.0 } else { 1.0 },
+            Arc::new(NoClash),
+        )
+        .unwrap();
+    assert_eq!(inst.tasks[0].actions.len(), 2);
+    let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
+    validate(&inst, &out.schedule).unwrap();
+    // Out 1 s, glue 1.7 s at the start, 1 s stroke to the end, back 1 s.
+    assert!((out.makespan - 4.7).abs() < 1e-9, "{}", out.makespan);
+    let plan = to_plan(&inst, &out, "bench", "staams", &BTreeMap::new());
+    assert_eq!(plan.schedule.len(), 1);
+    assert_eq!(plan.schedule[0].location, "loc_5");
+    assert!((plan.schedule[0].end - 3.7).abs() < 1e-9);
+}

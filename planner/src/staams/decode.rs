@@ -300,7 +300,7 @@ pub fn decode_with(
             if let Some(l) = s.segs.last_mut() {
                 l.end = makespan;
             }
-            s.segs.retain(|g| g.end > g.start || g.end == makespan);
+            s.segs.retain(|g| g.end > g.start || matches!(g.occupancy, Occupancy::Dwell(_)));
             s.segs
         })
         .collect();

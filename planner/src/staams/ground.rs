@@ -108,18 +108,24 @@ impl StationLayout {
                             .all(|act| capable(a, &act.kind, &act.object))
                 })
                 .collect();
-            let actions = o
-                .actions
-                .iter()
-                .map(|act| {
-                    ActionSpec::new(
-                        &act.kind,
-                        act.duration,
-                        act.locations.iter().map(|l| loc_id[l.as_str()]).collect(),
-                    )
-                })
-                .collect();
+            // A `line` lists its start and end, both visited: the stroke is a visit of the
+            // start (the action's duration) then of the end (no extra time).
+            let mut actions = Vec::new();
+            let mut origin = Vec::new();
+            for (k, act) in o.actions.iter().enumerate() {
+                let ids: Vec<LocationId> =
+                    act.locations.iter().map(|l| loc_id[l.as_str()]).collect();
+                if act.object == "line" && ids.len() == 2 {
+                    actions.push(ActionSpec::new(&act.kind, act.duration, vec![ids[0]]));
+                    actions.push(ActionSpec::new(&act.kind, Some([0.0, 0.0]), vec![ids[1]]));
+                    origin.extend([k, k]);
+                } else {
+                    actions.push(ActionSpec::new(&act.kind, act.duration, ids));
+                    origin.push(k);
+                }
+            }
             let t = b.task_on(&o.name, allowed, actions);
+            b.set_origin(t, origin);
             task_id.insert(o.name.as_str(), t);
         }
         let resolve = |name: &str| -> Result<Vec<TaskId>, StaamsError> {

@@ -102,6 +102,9 @@ pub struct Task {
     pub arms: Vec<ArmId>,
     /// Actions, in order.
     pub actions: Vec<ActionSpec>,
+    /// Per action, the index of the problem action it comes from (a `line` becomes two
+    /// visits of one problem action); the identity unless set by grounding.
+    pub origin: Vec<usize>,
 }
 
 /// `starts_after_end(first, then, max_gap)`: every task of `then` starts after every task of
@@ -267,7 +270,9 @@ impl InstanceBuilder {
     /// Adds a task; empty `arms` means any arm.
     pub fn task(&mut self, name: &str, arms: Vec<ArmId>, actions: Vec<ActionSpec>) -> TaskId {
         self.exact_arms.push(false);
+        let origin = (0..actions.len()).collect();
         self.tasks.push(Task {
+            origin,
             name: name.to_string(),
             arms,
             actions,
@@ -281,6 +286,15 @@ impl InstanceBuilder {
         let t = self.task(name, arms, actions);
         self.exact_arms[t] = true;
         t
+    }
+
+    /// Sets which problem action each action of `task` comes from.
+    pub fn set_origin(&mut self, task: TaskId, origin: Vec<usize>) {
+        if let Some(t) = self.tasks.get_mut(task)
+            && origin.len() == t.actions.len()
+        {
+            t.origin = origin;
+        }
     }
 
     /// Adds `starts_after_end(first, then, max_gap)`.

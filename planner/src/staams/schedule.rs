@@ -79,18 +79,32 @@ pub struct Schedule {
 impl Schedule {
     /// The CONTRACTS §3 `schedule` entries (OVC and location names, arm names, action types).
     pub fn to_protocol(&self, inst: &Instance) -> Vec<ScheduledAction> {
-        self.entries
-            .iter()
-            .map(|e| ScheduledAction {
-                ovc: inst.tasks[e.task].name.clone(),
-                action: e.action,
-                kind: inst.tasks[e.task].actions[e.action].kind.clone(),
+        let mut out: Vec<ScheduledAction> = Vec::new();
+        for e in &self.entries {
+            let task = &inst.tasks[e.task];
+            let action = task.origin.get(e.action).copied().unwrap_or(e.action);
+            // The second visit of a `line` extends the entry of its first.
+            if e.action > 0
+                && task.origin.get(e.action - 1) == Some(&action)
+                && let Some(prev) = out
+                    .iter_mut()
+                    .rev()
+                    .find(|s| s.ovc == task.name && s.action == action)
+            {
+                prev.end = prev.end.max(e.end);
+                continue;
+            }
+            out.push(ScheduledAction {
+                ovc: task.name.clone(),
+                action,
+                kind: task.actions[e.action].kind.clone(),
                 arm: inst.arms[e.arm].name.clone(),
                 location: inst.locations[e.location].name.clone(),
                 start: e.start,
                 end: e.end,
-            })
-            .collect()
+            });
+        }
+        out
     }
 
     /// The entries of `task`, in action order.
