@@ -22,6 +22,8 @@ pub enum DecodeError {
     Deadlock,
     /// A move stays blocked by the other arm even after sending it home.
     Blocked(String),
+    /// The schedule got longer than the caller's limit (search pruning).
+    OverLimit,
 }
 
 /// A decoded schedule and its total `max_gap` excess (0 when feasible).
@@ -211,6 +213,7 @@ pub fn decode_with(
     inst: &Instance,
     seqs: &Sequences,
     release: &[f64],
+    limit: f64,
 ) -> Result<Schedule, DecodeError> {
     let n_arms = inst.arms.len();
     let n = inst.tasks.len();
@@ -282,6 +285,9 @@ pub fn decode_with(
         done[v.task] = true;
         end[v.task] = rel;
         ptr[a] += 1;
+        if rel > limit {
+            return Err(DecodeError::OverLimit);
+        }
     }
     let mut order: Vec<ArmId> = (0..n_arms).collect();
     order.sort_by(|&a, &b| arms[a].free.total_cmp(&arms[b].free));
@@ -328,11 +334,21 @@ pub fn gap_of(starts: &[f64], ends: &[f64], first: &[TaskId], then: &[TaskId]) -
 
 /// Decodes `seqs`, repairing missed `max_gap`s by delaying tasks (a few rounds).
 pub fn evaluate(inst: &Instance, seqs: &Sequences) -> Result<Evaluation, DecodeError> {
+    evaluate_within(inst, seqs, f64::INFINITY)
+}
+
+/// [`evaluate`], giving up with [`DecodeError::OverLimit`] once any task ends after `limit`
+/// (repairs only delay tasks, so such a plan cannot come back under the limit).
+pub fn evaluate_within(
+    inst: &Instance,
+    seqs: &Sequences,
+    limit: f64,
+) -> Result<Evaluation, DecodeError> {
     let n = inst.tasks.len();
     let mut release = vec![0.0; n];
     let mut last = None;
     for _round in 0..6 {
-        let sched = decode_with(inst, seqs, &release)?;
+        let sched = decode_with(inst, seqs, &release, limit)?;
         let mut starts = vec![f64::INFINITY; n];
         let mut ends = vec![f64::NEG_INFINITY; n];
         for e in &sched.entries {

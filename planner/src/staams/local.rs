@@ -8,7 +8,7 @@ use std::time::Instant;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::decode::{Evaluation, evaluate};
+use super::decode::{Evaluation, evaluate_within};
 use super::greedy::pick_stations;
 use super::instance::{ArmId, HOME, Instance, LocationId};
 use super::schedule::{Sequences, Visit};
@@ -244,7 +244,10 @@ pub fn improve(
         let Some(n) = neighbour(inst, &cur.schedule.sequences, &mut rng) else {
             continue;
         };
-        let Ok(ev) = evaluate(inst, &n) else { continue };
+        let limit = cur_cost + 6.0 * temp;
+        let Ok(ev) = evaluate_within(inst, &n, limit) else {
+            continue;
+        };
         let c = ev.cost();
         let accept =
             c <= cur_cost || rng.random_bool(((cur_cost - c) / temp).exp().clamp(0.0, 1.0));
