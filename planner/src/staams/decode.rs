@@ -306,7 +306,8 @@ pub fn decode_with(
             if let Some(l) = s.segs.last_mut() {
                 l.end = makespan;
             }
-            s.segs.retain(|g| g.end > g.start || matches!(g.occupancy, Occupancy::Dwell(_)));
+            s.segs
+                .retain(|g| g.end > g.start || matches!(g.occupancy, Occupancy::Dwell(_)));
             s.segs
         })
         .collect();

@@ -6,6 +6,29 @@
 //! branch and bound that proves optimality. Every answer carries a proven `lower_bound`.
 //! [`validate`] re-checks any [`Schedule`] independently.
 //!
+//! Model (the rules every schedule obeys):
+//! - an OVC ([`Task`]) runs on one arm, its actions in order with nothing else in between
+//!   (a held bolt is placed before the arm does anything else); each action at one station
+//!   of one of its candidate locations, for its minimum duration ([`default_duration`]
+//!   when the problem says `null`); a storage slot serves at most one action;
+//! - `starts_after_end(first, then, max_gap)`: every task of `then` starts after every task
+//!   of `first` ends, and the earliest start of `then` is at most `max_gap` after the latest
+//!   end of `first`;
+//! - both arms start and end at home; between actions an arm travels (its roadmap path) or
+//!   dwells (working or waiting, always at the station it is at); no two simultaneous
+//!   occupancies of the two arms clash ([`ClashOracle`]).
+//!
+//! Search: [`StationLayout`] grounds a compiled problem; [`solve`] checks what can be
+//! explained without search ([`check`]: no capable arm, cycles, storages, max gaps), builds
+//! list schedules (a clash-aware one on real timelines, an earliest-completion and the
+//! taught-order one), improves them by local search (seeded), and for small instances runs
+//! a branch and bound whose bound is valid for the full problem (clashes and `max_gap`s
+//! relaxed): its leaves are timed for real and any leaf whose real timing is slower keeps
+//! its relaxed value in the bound. Own search rather than `pumpkin-solver`: pumpkin has no
+//! optional intervals (allocation and location choice would need hand-made reification),
+//! its build script compiles C/C++ and calls git (a poor fit for offline CI), and the
+//! decisive parts here (sequence-dependent travel, clash-aware timing) are custom anyway.
+//!
 //! ```
 //! use std::sync::Arc;
 //! use duet_planner::staams::{ActionSpec, InstanceBuilder, NoClash, SolveOptions, solve, validate};
