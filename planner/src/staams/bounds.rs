@@ -280,8 +280,73 @@ impl Bounds {
                     cases = cases.min(sum + first + ret_min[a]);
                 }
             }
+            // The same two cases with the Held–Karp travel bound over entry/exit nodes.
+            let (w2, h2) = {
+                let m = 2 * n;
+                let mut w2 = vec![vec![inf; m]; m];
+                let mut h2 = vec![inf; m];
+                for t in 0..n {
+                    w2[2 * t][2 * t + 1] = 0.0;
+                    w2[2 * t + 1][2 * t] = 0.0;
+                }
+                for a in 0..na {
+                    let arm = &inst.arms[a];
+                    for t in 0..n {
+                        if !inst.can_do(t, a) || inst.tasks[t].actions.is_empty() {
+                            continue;
+                        }
+                        let firsts = inst.stations(t, a, 0);
+                        let lasts = inst.stations(t, a, inst.tasks[t].actions.len() - 1);
+                        for &s in firsts {
+                            h2[2 * t] = h2[2 * t].min(arm.travel(HOME, s));
+                        }
+                        for &s in lasts {
+                            h2[2 * t + 1] = h2[2 * t + 1].min(arm.travel(s, HOME));
+                        }
+                        for u in 0..n {
+                            if u == t || !inst.can_do(u, a) || inst.tasks[u].actions.is_empty() {
+                                continue;
+                            }
+                            let ul = inst.stations(u, a, inst.tasks[u].actions.len() - 1);
+                            let d = ul
+                                .iter()
+                                .flat_map(|&x| firsts.iter().map(move |&y| arm.travel(x, y)))
+                                .fold(inf, f64::min);
+                            let (i, j) = (2 * u + 1, 2 * t);
+                            if d < w2[i][j] {
+                                w2[i][j] = d;
+                                w2[j][i] = d;
+                            }
+                        }
+                    }
+                }
+                (w2, h2)
+            };
+            let sum_p: f64 = pmin.iter().sum();
+            let mut hk = inf;
+            if na == 2 && (0..na).all(|a| (0..n).any(|t| inst.can_do(t, a))) && n >= 2 {
+                let mut both = (sum_p + super::heldkarp::travel_bound(&w2, &h2, 2, 1, 300)) / 2.0;
+                for a in 0..na {
+                    let forced: Vec<TaskId> =
+                        (0..n).filter(|&t| inst.capable_arms(t) == [a]).collect();
+                    if !forced.is_empty() {
+                        let f: f64 = forced.iter().map(|&t| cost[t][a]).sum();
+                        both = both.max(f + ret_min[a]);
+                    }
+                }
+                hk = hk.min(both);
+            }
+            for a in 0..na {
+                if (0..n).all(|t| inst.can_do(t, a)) {
+                    let p: f64 = (0..n).map(|t| proc_time[t][a]).sum();
+                    hk = hk.min(p + super::heldkarp::travel_bound(&w2, &h2, 1, 1, 300));
+                }
+            }
             if cases.is_finite() {
                 lb = lb.max(cases);
+            }
+            if hk.is_finite() {
+                lb = lb.max(hk);
             }
         }
         Bounds {

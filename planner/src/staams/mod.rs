@@ -54,6 +54,7 @@ mod export;
 mod generate;
 mod greedy;
 mod ground;
+mod heldkarp;
 mod instance;
 mod local;
 mod schedule;

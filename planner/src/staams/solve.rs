@@ -135,8 +135,6 @@ pub fn solve(
     let t0 = Instant::now();
     let deadline = t0 + opts.time_limit;
     check(inst)?;
-    let bounds = Bounds::new(inst);
-    let mut lb = bounds.lower_bound;
     let mut best: Option<Evaluation> = None;
     let mut reason = String::from("no arm sequence could be timed");
     let candidates = [
@@ -168,6 +166,8 @@ pub fn solve(
     } else {
         None
     };
+    let bounds = Bounds::new(inst);
+    let mut lb = bounds.lower_bound;
     let mut method = Method::Constructive;
     let report = |inc: Option<f64>, lb: f64, progress: &mut dyn FnMut(&Progress)| {
         progress(&Progress {
