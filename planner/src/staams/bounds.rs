@@ -37,6 +37,8 @@ pub struct Bounds {
     /// `[u][t]` least travel (any arm) between a last station of `u` and a first station
     /// of `t`, in either direction (symmetric, for spanning-tree bounds).
     pub hop: Vec<Vec<f64>>,
+    /// `[u][t]` least travel (any arm) from a last station of `u` to a first station of `t`.
+    pub io: Vec<Vec<f64>>,
     /// The static lower bound.
     pub lower_bound: f64,
 }
@@ -183,6 +185,7 @@ impl Bounds {
                 }
             }
         }
+        let io = hop.clone();
         for u in 0..n {
             for t in 0..u {
                 let m = hop[u][t].min(hop[t][u]);
@@ -360,6 +363,7 @@ impl Bounds {
             ret_min,
             edge,
             hop,
+            io,
             lower_bound: lb,
         }
     }

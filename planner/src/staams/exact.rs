@@ -227,40 +227,56 @@ impl Search<'_> {
     /// Least processing of the remaining tasks plus a minimum spanning forest of their
     /// hops, rooted at the arms' current stations (Prim).
     fn forest(&self) -> f64 {
+        // Nodes 2i (entry of rem[i]) and 2i+1 (exit); the entry and exit of one task are
+        // joined for free, an exit reaches another task's entry, the arms' positions reach
+        // entries. The remaining entry hops form such a forest rooted at the positions.
         let inst = self.inst;
         let rem: Vec<TaskId> = (0..inst.tasks.len()).filter(|&t| !self.done[t]).collect();
-        let mut dist: Vec<f64> = rem
-            .iter()
-            .map(|&t| {
-                (0..inst.arms.len())
-                    .filter(|&a| inst.can_do(t, a))
-                    .flat_map(|a| {
-                        let arm = &inst.arms[a];
-                        let from = self.station[a];
-                        inst.stations(t, a, 0)
-                            .iter()
-                            .map(move |&s0| arm.travel(from, s0))
-                    })
-                    .fold(f64::INFINITY, f64::min)
-            })
-            .collect();
-        let mut inside = vec![false; rem.len()];
+        let m = 2 * rem.len();
+        let mut dist = vec![f64::INFINITY; m];
+        for (i, &t) in rem.iter().enumerate() {
+            dist[2 * i] = (0..inst.arms.len())
+                .filter(|&a| inst.can_do(t, a))
+                .flat_map(|a| {
+                    let arm = &inst.arms[a];
+                    let from = self.station[a];
+                    inst.stations(t, a, 0)
+                        .iter()
+                        .map(move |&s0| arm.travel(from, s0))
+                })
+                .fold(f64::INFINITY, f64::min);
+        }
+        let mut inside = vec![false; m];
         let mut total: f64 = rem.iter().map(|&t| self.pmin[t]).sum();
-        for _ in 0..rem.len() {
+        for _ in 0..m {
             let mut best = usize::MAX;
-            for i in 0..rem.len() {
-                if !inside[i] && (best == usize::MAX || dist[i] < dist[best]) {
-                    best = i;
+            for x in 0..m {
+                if !inside[x] && (best == usize::MAX || dist[x] < dist[best]) {
+                    best = x;
                 }
             }
             inside[best] = true;
             if dist[best].is_finite() {
                 total += dist[best];
             }
-            let u = rem[best];
-            for i in 0..rem.len() {
-                if !inside[i] {
-                    dist[i] = dist[i].min(self.b.hop[u][rem[i]]);
+            let (i, exit) = (best / 2, best % 2 == 1);
+            let u = rem[i];
+            let twin = best ^ 1;
+            if !inside[twin] {
+                dist[twin] = 0.0;
+            }
+            for (k, &t) in rem.iter().enumerate() {
+                if k == i {
+                    continue;
+                }
+                // exit(u) -> entry(t), or exit(t) -> entry(u).
+                let (x, w) = if exit {
+                    (2 * k, self.b.io[u][t])
+                } else {
+                    (2 * k + 1, self.b.io[t][u])
+                };
+                if !inside[x] && w < dist[x] {
+                    dist[x] = w;
                 }
             }
         }
