@@ -125,7 +125,7 @@ impl Search<'_> {
 
     #[allow(clippy::needless_range_loop)]
     /// Bound of the current state; all remaining tasks start at or after `floor`.
-    fn bound(&self, floor: f64) -> f64 {
+    fn bound(&self, floor: f64, with_forest: bool) -> f64 {
         let inst = self.inst;
         let na = inst.arms.len();
         let mut lb: f64 = 0.0;
@@ -217,8 +217,10 @@ impl Search<'_> {
                 lb = lb.max(sum / k as f64);
                 // Spanning-forest form: the remaining tasks' entry hops form a forest rooted
                 // at the arms' positions, at least a minimum spanning forest.
-                let sum2 = sum - load + self.forest();
-                lb = lb.max(sum2 / k as f64);
+                if with_forest && lb < self.ub - EPS {
+                    let sum2 = sum - load + self.forest();
+                    lb = lb.max(sum2 / k as f64);
+                }
             }
         }
         lb
@@ -398,7 +400,7 @@ impl Search<'_> {
         }
         for k in &mut kids {
             let undo = self.apply(k);
-            k.lb = self.bound(k.start);
+            k.lb = self.bound(k.start, false);
             self.revert(k, undo);
         }
         kids.sort_by(|x, y| x.lb.total_cmp(&y.lb).then(x.end.total_cmp(&y.end)));
@@ -413,7 +415,9 @@ impl Search<'_> {
                 return;
             }
             let undo = self.apply(k);
-            self.dfs(remaining - 1, (k.start, k.arm));
+            if self.bound(k.start, true) < self.ub - EPS {
+                self.dfs(remaining - 1, (k.start, k.arm));
+            }
             self.revert(k, undo);
         }
     }
