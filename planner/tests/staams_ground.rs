@@ -163,3 +163,24 @@ fn a_line_visits_its_start_then_its_end() {
     assert_eq!(plan.schedule[0].location, "loc_5");
     assert!((plan.schedule[0].end - 3.7).abs() < 1e-9);
 }
+
+#[test]
+fn gantt_chart_has_one_bar_per_action() {
+    let p = problem();
+    let layout = StationLayout::new(&p, &["left", "right"], |_, _| 1);
+    let inst = layout
+        .build(
+            &p,
+            |_, _, _| true,
+            |_, f, t| if f == t { 0.0 } else { 1.0 },
+            Arc::new(NoClash),
+        )
+        .unwrap();
+    let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
+    let svg = duet_planner::staams::gantt_svg(&inst, &out.schedule);
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert_eq!(
+        svg.matches(r#"class="action""#).count(),
+        out.schedule.entries.len()
+    );
+}
