@@ -75,8 +75,13 @@ fn chain(
 
 impl Bounds {
     /// Precomputes the bounds of `inst` (which must pass [`super::explain::check`]).
-    #[allow(clippy::needless_range_loop)]
     pub fn new(inst: &Instance) -> Bounds {
+        Self::with_upper(inst, None)
+    }
+
+    /// [`Bounds::new`], steering the Held–Karp ascent with a known plan's makespan.
+    #[allow(clippy::needless_range_loop)]
+    pub fn with_upper(inst: &Instance, upper: Option<f64>) -> Bounds {
         let n = inst.tasks.len();
         let na = inst.arms.len();
         let inf = f64::INFINITY;
@@ -328,7 +333,16 @@ impl Bounds {
             let sum_p: f64 = pmin.iter().sum();
             let mut hk = inf;
             if na == 2 && (0..na).all(|a| (0..n).any(|t| inst.can_do(t, a))) && n >= 2 {
-                let mut both = (sum_p + super::heldkarp::travel_bound(&w2, &h2, 2, 1, 300)) / 2.0;
+                let mut both = (sum_p
+                    + super::heldkarp::travel_bound(
+                        &w2,
+                        &h2,
+                        2,
+                        1,
+                        300,
+                        upper.map(|u| 2.0 * u - sum_p),
+                    ))
+                    / 2.0;
                 for a in 0..na {
                     let forced: Vec<TaskId> =
                         (0..n).filter(|&t| inst.capable_arms(t) == [a]).collect();
@@ -342,7 +356,16 @@ impl Bounds {
             for a in 0..na {
                 if (0..n).all(|t| inst.can_do(t, a)) {
                     let p: f64 = (0..n).map(|t| proc_time[t][a]).sum();
-                    hk = hk.min(p + super::heldkarp::travel_bound(&w2, &h2, 1, 1, 300));
+                    hk = hk.min(
+                        p + super::heldkarp::travel_bound(
+                            &w2,
+                            &h2,
+                            1,
+                            1,
+                            300,
+                            upper.map(|u| 2.0 * u - p),
+                        ),
+                    );
                 }
             }
             if cases.is_finite() {

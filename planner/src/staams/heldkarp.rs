@@ -12,7 +12,16 @@
 /// Least total travel when `arms` arms (1 or 2) work: `w` symmetric node-to-node weights
 /// (infinite where no tour edge can run), `h[t]` least travel between home and node `t`,
 /// each node taking at most `cap` home edges.
-pub fn travel_bound(w: &[Vec<f64>], h: &[f64], arms: usize, cap: usize, iterations: usize) -> f64 {
+/// `target`: an upper estimate of the travel (from a known plan) for Polyak steps; without
+/// it, steps shrink geometrically.
+pub fn travel_bound(
+    w: &[Vec<f64>],
+    h: &[f64],
+    arms: usize,
+    cap: usize,
+    iterations: usize,
+    target: Option<f64>,
+) -> f64 {
     let n = h.len();
     if n == 0 || arms == 0 || n < arms {
         return 0.0;
@@ -24,6 +33,7 @@ pub fn travel_bound(w: &[Vec<f64>], h: &[f64], arms: usize, cap: usize, iteratio
         0.05 * avg.max(1e-3)
     };
     let mut stall = 0;
+    let mut lambda = 1.0;
     for _ in 0..iterations.max(1) {
         let (value, deg) = relaxed(w, h, arms, cap, &pi);
         if value > best + 1e-9 {
@@ -33,6 +43,7 @@ pub fn travel_bound(w: &[Vec<f64>], h: &[f64], arms: usize, cap: usize, iteratio
             stall += 1;
             if stall >= 10 {
                 step *= 0.5;
+                lambda *= 0.5;
                 stall = 0;
             }
         }
@@ -43,8 +54,12 @@ pub fn travel_bound(w: &[Vec<f64>], h: &[f64], arms: usize, cap: usize, iteratio
         if norm == 0.0 {
             break;
         }
+        let st = match target {
+            Some(t) if t > best => lambda * (t - value).max(0.0) / norm,
+            _ => step,
+        };
         for i in 0..n {
-            pi[i] += step * (deg[i] as f64 - 2.0);
+            pi[i] += st * (deg[i] as f64 - 2.0);
         }
     }
     best.max(0.0)
@@ -120,10 +135,10 @@ mod tests {
             .map(|a| x.iter().map(|b| (a - b).abs()).collect())
             .collect();
         let h: Vec<f64> = x.to_vec();
-        let b = travel_bound(&w, &h, 1, 2, 100);
+        let b = travel_bound(&w, &h, 1, 2, 100, None);
         assert!((4.0 - 1e-9..=6.0 + 1e-9).contains(&b), "{b}");
         // Two arms: 0→1→0 and 0→2→3→0: 2 + 6 = 8 ≥ bound.
-        let b2 = travel_bound(&w, &h, 2, 2, 100);
+        let b2 = travel_bound(&w, &h, 2, 2, 100, Some(9.0));
         assert!(b2 <= 8.0 + 1e-9, "{b2}");
     }
 }

@@ -166,7 +166,7 @@ pub fn solve(
     } else {
         None
     };
-    let bounds = Bounds::new(inst);
+    let bounds = Bounds::with_upper(inst, Some(best.schedule.makespan));
     let mut lb = bounds.lower_bound;
     let mut method = Method::Constructive;
     let report = |inc: Option<f64>, lb: f64, progress: &mut dyn FnMut(&Progress)| {
