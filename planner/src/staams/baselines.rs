@@ -35,10 +35,22 @@ pub struct Comparison {
     pub strategies: Vec<Strategy>,
 }
 
+/// Taught order (topologically sorted), each task to the arm that finishes it first: the
+/// better of the clash-aware timed allocation and the relaxed one.
 fn taught(inst: &Instance, arms: Option<&[ArmId]>) -> Option<Schedule> {
-    let seqs = construct(inst, Rule::Taught, arms)?;
-    let ev = evaluate(inst, &seqs).ok()?;
-    ev.feasible().then_some(ev.schedule)
+    let order = super::explain::topo_order(inst).ok()?;
+    let timed = if arms.is_none() {
+        super::timed::timed_construct_in(inst, Some(&order))
+    } else {
+        None
+    };
+    [timed, construct(inst, Rule::Taught, arms)]
+        .into_iter()
+        .flatten()
+        .filter_map(|s| evaluate(inst, &s).ok())
+        .filter(|e| e.feasible())
+        .map(|e| e.schedule)
+        .min_by(|a, b| a.makespan.total_cmp(&b.makespan))
 }
 
 /// Runs the four strategies (the two optimised ones each with `opts`).

@@ -12,6 +12,12 @@ use super::schedule::{Sequences, Visit};
 
 /// Builds sequences by timed list scheduling (None when some task cannot be placed).
 pub fn timed_construct(inst: &Instance) -> Option<Sequences> {
+    timed_construct_in(inst, None)
+}
+
+/// Timed list scheduling; with `order`, tasks go strictly in that order (each to the arm
+/// that finishes it first on the real timelines): the demonstrated-order baseline.
+pub fn timed_construct_in(inst: &Instance, order: Option<&[TaskId]>) -> Option<Sequences> {
     let n = inst.tasks.len();
     let na = inst.arms.len();
     let mut arms: Vec<ArmState> = (0..na).map(|_| ArmState::home()).collect();
@@ -19,7 +25,8 @@ pub fn timed_construct(inst: &Instance) -> Option<Sequences> {
     let mut end = vec![0.0f64; n];
     let mut used: BTreeSet<LocationId> = BTreeSet::new();
     let mut seqs = Sequences::empty(na);
-    for _ in 0..n {
+    for step in 0..n {
+        let forced = order.and_then(|o| o.get(step).copied());
         let mut best: Option<(f64, TaskId, ArmId, Vec<usize>, f64)> = None;
         let mut urgent: Option<(f64, TaskId)> = None;
         for t in (0..n).filter(|&t| !done[t] && inst.preds(t).iter().all(|&p| done[p])) {
@@ -36,7 +43,9 @@ pub fn timed_construct(inst: &Instance) -> Option<Sequences> {
             }
         }
         for t in (0..n).filter(|&t| !done[t] && inst.preds(t).iter().all(|&p| done[p])) {
-            if urgent.is_some_and(|u| u.1 != t) {
+            if forced.is_some_and(|f| f != t)
+                || (forced.is_none() && urgent.is_some_and(|u| u.1 != t))
+            {
                 continue;
             }
             let release = inst.preds(t).iter().map(|&p| end[p]).fold(0.0, f64::max);
