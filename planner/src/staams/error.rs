@@ -103,6 +103,14 @@ pub enum StaamsError {
         /// The last obstacle met (a clash, a max gap).
         reason: String,
     },
+    /// A location could not be grounded in the workcell.
+    #[error("location `{location}`: {reason}")]
+    Grounding {
+        /// Location name.
+        location: String,
+        /// Why.
+        reason: String,
+    },
     /// A schedule breaks a rule (from the validator).
     #[error("invalid schedule: {0}")]
     Invalid(String),

@@ -55,6 +55,7 @@ mod gantt;
 mod generate;
 mod greedy;
 mod ground;
+mod ground_cell;
 mod heldkarp;
 mod instance;
 mod local;
@@ -74,6 +75,7 @@ pub use gantt::gantt_svg;
 pub use generate::{Generated, GeneratorConfig, generate};
 pub use greedy::{Rule, construct};
 pub use ground::{StationLayout, to_plan};
+pub use ground_cell::{CellGrounding, ground_on_workcell};
 pub use instance::{
     ActionSpec, Arm, ArmId, HOME, Instance, InstanceBuilder, Location, LocationId, Precedence,
     Station, StationId, Task, TaskId, default_duration,

@@ -137,11 +137,20 @@ pub fn solve(
     check(inst)?;
     let mut best: Option<Evaluation> = None;
     let mut reason = String::from("no arm sequence could be timed");
-    let candidates = [
+    // Every baseline's plan is a candidate, so the result is never worse than them.
+    let order = super::explain::topo_order(inst).ok();
+    let mut candidates = vec![
         super::timed::timed_construct(inst),
+        order
+            .as_deref()
+            .and_then(|o| super::timed::timed_construct_in(inst, Some(o))),
         construct(inst, Rule::EarliestCompletion, None),
         construct(inst, Rule::Taught, None),
     ];
+    for a in 0..inst.arms.len() {
+        candidates.push(construct(inst, Rule::Taught, Some(&[a])));
+        candidates.push(construct(inst, Rule::EarliestCompletion, Some(&[a])));
+    }
     for seqs in candidates {
         let Some(seqs) = seqs else {
             continue;
