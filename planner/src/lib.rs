@@ -4,12 +4,18 @@
 //!
 //! - [`language`]: speech and demonstration to a robot-agnostic OVC problem (grammar, lexicon,
 //!   alignment of `here`s, the `.ovc` text form);
+//! - [`staams`]: allocation, ordering and timing of the tasks on one or two arms without
+//!   collisions, minimum makespan with a proven lower bound, baselines, Gantt charts;
 //! - [`timescale`]: time-optimal and slot-fitting time-scaling of joint paths (clarabel).
 
 pub mod language;
+pub mod staams;
 pub mod timescale;
 
 pub use language::{Language, LanguageError, Session, SessionOptions, UtteranceEffect, compile};
+pub use staams::{
+    Instance, InstanceBuilder, Outcome, Schedule, SolveOptions, StaamsError, solve, validate,
+};
 pub use timescale::{
     FitMode, JointPath, Scaling, TimescaleError, estimate_duration, fit_to_duration, time_optimal,
 };

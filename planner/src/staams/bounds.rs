@@ -1,0 +1,393 @@
+//! Lower bounds on the optimal makespan, valid for the full problem (they relax clashes
+//! and `max_gap`s, never add anything).
+//!
+//! - *Processing*: per task and arm, the least time of its actions plus the travels between
+//!   them (a small shortest path over the candidate stations).
+//! - *Critical path*: along the precedences, earliest heads (travel from home) plus the
+//!   least processing and return home after the last task.
+//! - *Load*: every task is entered by one travel (from home or another task's last
+//!   station), so the arms' total busy time is at least the sum over tasks of the least
+//!   entry-travel-plus-processing, plus one return home; the makespan is at least that
+//!   divided by the number of arms, and at least each arm's forced work.
+
+use super::explain::topo_order;
+use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
+
+/// Precomputed per-task quantities and the static bound.
+#[derive(Debug, Clone)]
+pub struct Bounds {
+    /// `[t][a]` least processing (durations + internal travel); infinite if arm can't.
+    pub proc_time: Vec<Vec<f64>>,
+    /// `[t][a]` `(first station, least processing from it)`.
+    pub from_first: Vec<Vec<Vec<(StationId, f64)>>>,
+    /// `[t][a]` least entry travel + processing.
+    pub cost: Vec<Vec<f64>>,
+    /// `[t][a]` least travel from a last station of `t` home.
+    pub exit: Vec<Vec<f64>>,
+    /// `[t]` least time from the start of `t` until the makespan.
+    pub tail: Vec<f64>,
+    /// `[t]` successors.
+    pub succs: Vec<Vec<TaskId>>,
+    /// Tasks in topological order.
+    pub topo: Vec<TaskId>,
+    /// `[a]` least return home from any task's last station.
+    pub ret_min: Vec<f64>,
+    /// `[a][u][t]` least travel from a last station of `u` into `t` plus `t`'s processing.
+    pub edge: Vec<Vec<Vec<f64>>>,
+    /// `[u][t]` least travel (any arm) between a last station of `u` and a first station
+    /// of `t`, in either direction (symmetric, for spanning-tree bounds).
+    pub hop: Vec<Vec<f64>>,
+    /// `[u][t]` least travel (any arm) from a last station of `u` to a first station of `t`.
+    pub io: Vec<Vec<f64>>,
+    /// The static lower bound.
+    pub lower_bound: f64,
+}
+
+fn chain(
+    inst: &Instance,
+    t: TaskId,
+    a: ArmId,
+    entry: &dyn Fn(StationId) -> f64,
+) -> Vec<(StationId, f64, f64)> {
+    // Returns, per last station, (last station, best total, unused); total includes entry.
+    let acts = inst.tasks[t].actions.len();
+    let arm = &inst.arms[a];
+    let mut cur: Vec<(StationId, f64)> = inst
+        .stations(t, a, 0)
+        .iter()
+        .map(|&s| (s, entry(s) + inst.duration(t, 0)))
+        .collect();
+    for k in 1..acts {
+        cur = inst
+            .stations(t, a, k)
+            .iter()
+            .map(|&s| {
+                let best = cur
+                    .iter()
+                    .map(|&(p, c)| c + arm.travel(p, s))
+                    .fold(f64::INFINITY, f64::min);
+                (s, best + inst.duration(t, k))
+            })
+            .collect();
+    }
+    cur.into_iter().map(|(s, c)| (s, c, 0.0)).collect()
+}
+
+impl Bounds {
+    /// Precomputes the bounds of `inst` (which must pass [`super::explain::check`]).
+    pub fn new(inst: &Instance) -> Bounds {
+        Self::with_upper(inst, None)
+    }
+
+    /// [`Bounds::new`], steering the Held–Karp ascent with a known plan's makespan.
+    #[allow(clippy::needless_range_loop)]
+    pub fn with_upper(inst: &Instance, upper: Option<f64>) -> Bounds {
+        let n = inst.tasks.len();
+        let na = inst.arms.len();
+        let inf = f64::INFINITY;
+        let topo = topo_order(inst).unwrap_or_else(|_| (0..n).collect());
+        let mut succs = vec![Vec::new(); n];
+        for t in 0..n {
+            for &p in inst.preds(t) {
+                succs[p].push(t);
+            }
+        }
+        let mut proc_time = vec![vec![inf; na]; n];
+        let mut from_first = vec![vec![Vec::new(); na]; n];
+        let mut cost = vec![vec![inf; na]; n];
+        let mut exit = vec![vec![inf; na]; n];
+        let mut ret_min = vec![inf; na];
+        for a in 0..na {
+            // Possible predecessor stations on arm a: home and every task's last stations.
+            let mut lasts: Vec<(TaskId, StationId)> = vec![(usize::MAX, HOME)];
+            for t in 0..n {
+                if inst.can_do(t, a) {
+                    let k = inst.tasks[t].actions.len().saturating_sub(1);
+                    for &s in inst.stations(t, a, k) {
+                        lasts.push((t, s));
+                    }
+                }
+            }
+            let arm = &inst.arms[a];
+            for t in 0..n {
+                if !inst.can_do(t, a) || inst.tasks[t].actions.is_empty() {
+                    if inst.tasks[t].actions.is_empty() {
+                        proc_time[t][a] = 0.0;
+                        cost[t][a] = 0.0;
+                        exit[t][a] = 0.0;
+                    }
+                    continue;
+                }
+                let zero = |_: StationId| 0.0;
+                let ends = chain(inst, t, a, &zero);
+                proc_time[t][a] = ends.iter().map(|e| e.1).fold(inf, f64::min);
+                exit[t][a] = ends
+                    .iter()
+                    .map(|e| arm.travel(e.0, HOME))
+                    .fold(inf, f64::min);
+                ret_min[a] = ret_min[a].min(exit[t][a]);
+                let entry = |s: StationId| {
+                    lasts
+                        .iter()
+                        .filter(|(u, _)| *u != t)
+                        .map(|&(_, p)| arm.travel(p, s))
+                        .fold(inf, f64::min)
+                };
+                let ends = chain(inst, t, a, &entry);
+                cost[t][a] = ends.iter().map(|e| e.1).fold(inf, f64::min);
+                from_first[t][a] = inst
+                    .stations(t, a, 0)
+                    .iter()
+                    .map(|&s0| {
+                        let only = |s: StationId| if s == s0 { 0.0 } else { inf };
+                        let c = chain(inst, t, a, &only)
+                            .iter()
+                            .map(|e| e.1)
+                            .fold(inf, f64::min);
+                        (s0, c)
+                    })
+                    .collect();
+            }
+        }
+        let mut edge = vec![vec![vec![inf; n]; n]; na];
+        for a in 0..na {
+            let arm = &inst.arms[a];
+            for u in 0..n {
+                if !inst.can_do(u, a) || inst.tasks[u].actions.is_empty() {
+                    continue;
+                }
+                let k = inst.tasks[u].actions.len() - 1;
+                let lasts = inst.stations(u, a, k);
+                for t in 0..n {
+                    if t == u || !inst.can_do(t, a) {
+                        continue;
+                    }
+                    edge[a][u][t] = from_first[t][a]
+                        .iter()
+                        .flat_map(|&(s0, pf)| lasts.iter().map(move |&l| arm.travel(l, s0) + pf))
+                        .fold(inf, f64::min);
+                }
+            }
+        }
+        let mut hop = vec![vec![inf; n]; n];
+        for a in 0..na {
+            let arm = &inst.arms[a];
+            for u in 0..n {
+                if !inst.can_do(u, a) || inst.tasks[u].actions.is_empty() {
+                    continue;
+                }
+                let lasts = inst.stations(u, a, inst.tasks[u].actions.len() - 1);
+                for t in 0..n {
+                    if t == u || !inst.can_do(t, a) {
+                        continue;
+                    }
+                    let d = inst
+                        .stations(t, a, 0)
+                        .iter()
+                        .flat_map(|&s0| lasts.iter().map(move |&l| arm.travel(l, s0)))
+                        .fold(inf, f64::min);
+                    hop[u][t] = hop[u][t].min(d);
+                }
+            }
+        }
+        let io = hop.clone();
+        for u in 0..n {
+            for t in 0..u {
+                let m = hop[u][t].min(hop[t][u]);
+                hop[u][t] = m;
+                hop[t][u] = m;
+            }
+        }
+        let pmin: Vec<f64> = proc_time
+            .iter()
+            .map(|r| r.iter().copied().fold(inf, f64::min))
+            .collect();
+        let exit_min: Vec<f64> = exit
+            .iter()
+            .map(|r| r.iter().copied().fold(inf, f64::min))
+            .collect();
+        let mut tail = vec![0.0; n];
+        for &t in topo.iter().rev() {
+            let after = succs[t]
+                .iter()
+                .map(|&s| tail[s])
+                .fold(exit_min[t], f64::max);
+            tail[t] = pmin[t] + after;
+        }
+        let mut head = vec![0.0f64; n];
+        let mut lb: f64 = 0.0;
+        for &t in &topo {
+            let reach = (0..na)
+                .filter(|&a| inst.can_do(t, a))
+                .flat_map(|a| {
+                    inst.stations(t, a, 0)
+                        .iter()
+                        .map(move |&s| inst.arms[a].travel(HOME, s))
+                })
+                .fold(inf, f64::min);
+            let reach = if reach.is_finite() { reach } else { 0.0 };
+            let h = inst
+                .preds(t)
+                .iter()
+                .map(|&p| head[p] + pmin[p])
+                .fold(reach, f64::max);
+            head[t] = h;
+            lb = lb.max(h + tail[t]);
+        }
+        // Load, split by case: both arms work (two tasks are entered from home, two
+        // returns), or a single arm does everything.
+        if n > 0 {
+            let home_in = |t: TaskId, a: ArmId| {
+                let arm = &inst.arms[a];
+                from_first[t][a]
+                    .iter()
+                    .map(|&(s0, pf)| arm.travel(HOME, s0) + pf)
+                    .fold(inf, f64::min)
+            };
+            let base: Vec<f64> = (0..n)
+                .map(|t| {
+                    (0..na)
+                        .filter(|&a| inst.can_do(t, a))
+                        .map(|a| cost[t][a])
+                        .fold(inf, f64::min)
+                })
+                .collect();
+            let mut cases = inf;
+            if na == 2 && (0..na).all(|a| (0..n).any(|t| inst.can_do(t, a))) {
+                let mut extra: Vec<f64> = (0..n)
+                    .map(|t| {
+                        (0..na)
+                            .filter(|&a| inst.can_do(t, a))
+                            .map(|a| home_in(t, a))
+                            .fold(inf, f64::min)
+                            - base[t]
+                    })
+                    .collect();
+                extra.sort_by(f64::total_cmp);
+                let two: f64 = extra.iter().take(2).map(|x| x.max(0.0)).sum();
+                let total: f64 = base.iter().sum::<f64>() + two + ret_min.iter().sum::<f64>();
+                let mut both = total / 2.0;
+                // Each arm also carries at least its forced tasks.
+                for a in 0..na {
+                    let forced: Vec<TaskId> =
+                        (0..n).filter(|&t| inst.capable_arms(t) == [a]).collect();
+                    if !forced.is_empty() {
+                        let f: f64 = forced.iter().map(|&t| cost[t][a]).sum();
+                        both = both.max(f + ret_min[a]);
+                    }
+                }
+                cases = cases.min(both);
+            }
+            for a in 0..na {
+                if (0..n).all(|t| inst.can_do(t, a)) {
+                    let sum: f64 = (0..n).map(|t| cost[t][a]).sum();
+                    let first = (0..n)
+                        .map(|t| home_in(t, a) - cost[t][a])
+                        .fold(inf, f64::min)
+                        .max(0.0);
+                    cases = cases.min(sum + first + ret_min[a]);
+                }
+            }
+            // The same two cases with the Held–Karp travel bound over entry/exit nodes.
+            let (w2, h2) = {
+                let m = 2 * n;
+                let mut w2 = vec![vec![inf; m]; m];
+                let mut h2 = vec![inf; m];
+                for t in 0..n {
+                    w2[2 * t][2 * t + 1] = 0.0;
+                    w2[2 * t + 1][2 * t] = 0.0;
+                }
+                for a in 0..na {
+                    let arm = &inst.arms[a];
+                    for t in 0..n {
+                        if !inst.can_do(t, a) || inst.tasks[t].actions.is_empty() {
+                            continue;
+                        }
+                        let firsts = inst.stations(t, a, 0);
+                        let lasts = inst.stations(t, a, inst.tasks[t].actions.len() - 1);
+                        for &s in firsts {
+                            h2[2 * t] = h2[2 * t].min(arm.travel(HOME, s));
+                        }
+                        for &s in lasts {
+                            h2[2 * t + 1] = h2[2 * t + 1].min(arm.travel(s, HOME));
+                        }
+                        for u in 0..n {
+                            if u == t || !inst.can_do(u, a) || inst.tasks[u].actions.is_empty() {
+                                continue;
+                            }
+                            let ul = inst.stations(u, a, inst.tasks[u].actions.len() - 1);
+                            let d = ul
+                                .iter()
+                                .flat_map(|&x| firsts.iter().map(move |&y| arm.travel(x, y)))
+                                .fold(inf, f64::min);
+                            let (i, j) = (2 * u + 1, 2 * t);
+                            if d < w2[i][j] {
+                                w2[i][j] = d;
+                                w2[j][i] = d;
+                            }
+                        }
+                    }
+                }
+                (w2, h2)
+            };
+            let sum_p: f64 = pmin.iter().sum();
+            let mut hk = inf;
+            if na == 2 && (0..na).all(|a| (0..n).any(|t| inst.can_do(t, a))) && n >= 2 {
+                let mut both = (sum_p
+                    + super::heldkarp::travel_bound(
+                        &w2,
+                        &h2,
+                        2,
+                        1,
+                        300,
+                        upper.map(|u| 2.0 * u - sum_p),
+                    ))
+                    / 2.0;
+                for a in 0..na {
+                    let forced: Vec<TaskId> =
+                        (0..n).filter(|&t| inst.capable_arms(t) == [a]).collect();
+                    if !forced.is_empty() {
+                        let f: f64 = forced.iter().map(|&t| cost[t][a]).sum();
+                        both = both.max(f + ret_min[a]);
+                    }
+                }
+                hk = hk.min(both);
+            }
+            for a in 0..na {
+                if (0..n).all(|t| inst.can_do(t, a)) {
+                    let p: f64 = (0..n).map(|t| proc_time[t][a]).sum();
+                    hk = hk.min(
+                        p + super::heldkarp::travel_bound(
+                            &w2,
+                            &h2,
+                            1,
+                            1,
+                            300,
+                            upper.map(|u| 2.0 * u - p),
+                        ),
+                    );
+                }
+            }
+            if cases.is_finite() {
+                lb = lb.max(cases);
+            }
+            if hk.is_finite() {
+                lb = lb.max(hk);
+            }
+        }
+        Bounds {
+            proc_time,
+            from_first,
+            cost,
+            exit,
+            tail,
+            succs,
+            topo,
+            ret_min,
+            edge,
+            hop,
+            io,
+            lower_bound: lb,
+        }
+    }
+}

@@ -1,0 +1,510 @@
+//! Branch and bound over allocation, order and stations, for small instances.
+//!
+//! Tasks are appended one at a time, to either arm, in non-decreasing order of their
+//! start time on relaxed timing (clashes and `max_gap`s dropped). Every pair of arm
+//! sequences has exactly one such append order, so the tree holds each leaf once. A node is
+//! pruned when its bound reaches the incumbent: the arms' return home, the critical path of
+//! the remaining tasks (which all start no earlier than the last appended one), and the
+//! remaining load split over the arms that can take it. A leaf's relaxed makespan bounds
+//! every real timing of its sequences; the decoder times it for real, and when that is
+//! slower the leaf's relaxed value stays in the proven bound.
+
+use std::collections::HashMap;
+use std::time::Instant;
+
+use super::bounds::Bounds;
+use super::decode::{Evaluation, evaluate};
+use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
+use super::schedule::{Sequences, Visit};
+
+const EPS: f64 = 1e-9;
+
+/// What the branch and bound achieved.
+#[derive(Debug, Clone)]
+pub struct ExactResult {
+    /// Best feasible plan (the incumbent passed in, or better).
+    pub best: Option<Evaluation>,
+    /// Proven lower bound on the optimal makespan.
+    pub lower_bound: f64,
+    /// True when the search finished (not cut by the deadline).
+    pub complete: bool,
+    /// Nodes expanded.
+    pub nodes: u64,
+}
+
+/// Done tasks, arm stations, used storage slots.
+type StateKey = (Vec<u64>, Vec<StationId>, Vec<u64>);
+
+struct Search<'a> {
+    inst: &'a Instance,
+    b: &'a Bounds,
+    pmin: Vec<f64>,
+    station: Vec<StationId>,
+    time: Vec<f64>,
+    end: Vec<f64>,
+    done: Vec<bool>,
+    used: Vec<bool>,
+    seqs: Sequences,
+    best: Option<Evaluation>,
+    ub: f64,
+    unresolved: f64,
+    open: f64,
+    deadline: Instant,
+    timed_out: bool,
+    nodes: u64,
+    progress: &'a mut dyn FnMut(f64, f64),
+    /// Visited states by (done set, arm stations, used slots): their time vectors.
+    seen: HashMap<StateKey, Vec<Vec<f64>>>,
+}
+
+fn bits(v: &[bool]) -> Vec<u64> {
+    let mut b = vec![0u64; v.len().div_ceil(64)];
+    for (i, &x) in v.iter().enumerate() {
+        if x {
+            b[i / 64] |= 1 << (i % 64);
+        }
+    }
+    b
+}
+
+struct Child {
+    task: TaskId,
+    arm: ArmId,
+    stations: Vec<StationId>,
+    start: f64,
+    end: f64,
+    lb: f64,
+}
+
+impl Search<'_> {
+    fn chains(&self, t: TaskId, a: ArmId) -> Vec<Vec<StationId>> {
+        let mut out: Vec<Vec<StationId>> = vec![Vec::new()];
+        for k in 0..self.inst.tasks[t].actions.len() {
+            let mut next = Vec::new();
+            for c in &out {
+                for &s in self.inst.stations(t, a, k) {
+                    if let Some(l) = self.inst.location_of(a, s)
+                        && self.inst.locations[l].storage.is_some()
+                        && (self.used[l]
+                            || c.iter().any(|&x| self.inst.location_of(a, x) == Some(l)))
+                    {
+                        continue;
+                    }
+                    let mut c2 = c.clone();
+                    c2.push(s);
+                    next.push(c2);
+                }
+            }
+            out = next;
+        }
+        out
+    }
+
+    fn timing(&self, t: TaskId, a: ArmId, chain: &[StationId]) -> (f64, f64) {
+        let arm = &self.inst.arms[a];
+        let release = self
+            .inst
+            .preds(t)
+            .iter()
+            .map(|&p| self.end[p])
+            .fold(0.0, f64::max);
+        let mut at = self.station[a];
+        let mut time = self.time[a];
+        let mut start = 0.0;
+        for (k, &s) in chain.iter().enumerate() {
+            time += arm.travel(at, s);
+            if k == 0 {
+                time = time.max(release);
+                start = time;
+            }
+            time += self.inst.duration(t, k);
+            at = s;
+        }
+        (start, time)
+    }
+
+    #[allow(clippy::needless_range_loop)]
+    /// Bound of the current state; all remaining tasks start at or after `floor`.
+    fn bound(&self, floor: f64, with_forest: bool) -> f64 {
+        let inst = self.inst;
+        let na = inst.arms.len();
+        let mut lb: f64 = 0.0;
+        for a in 0..na {
+            lb = lb.max(self.time[a] + inst.arms[a].travel(self.station[a], HOME));
+        }
+        let n = inst.tasks.len();
+        let mut head = vec![0.0f64; n];
+        let mut load = 0.0;
+        let mut forced = vec![0.0; na];
+        let mut capable = vec![false; na];
+        let mut any = false;
+        for &t in &self.b.topo {
+            if self.done[t] {
+                continue;
+            }
+            any = true;
+            let mut reach = f64::INFINITY;
+            let mut cap = 0;
+            let mut only = 0;
+            for a in 0..na {
+                if !inst.can_do(t, a) {
+                    continue;
+                }
+                cap += 1;
+                only = a;
+                capable[a] = true;
+                let arm = &inst.arms[a];
+                for &(s0, _) in &self.b.from_first[t][a] {
+                    reach = reach.min(self.time[a] + arm.travel(self.station[a], s0));
+                }
+            }
+            let mut h = reach.max(floor);
+            for &p in inst.preds(t) {
+                h = h.max(if self.done[p] {
+                    self.end[p]
+                } else {
+                    head[p] + self.pmin[p]
+                });
+            }
+            head[t] = h;
+            lb = lb.max(h + self.b.tail[t]);
+            // Least entry (from an arm's position or another remaining task) + processing.
+            let mut c = f64::INFINITY;
+            let mut c_only = f64::INFINITY;
+            for a in 0..na {
+                if !inst.can_do(t, a) {
+                    continue;
+                }
+                let arm = &inst.arms[a];
+                let mut ca = self.b.from_first[t][a]
+                    .iter()
+                    .map(|&(s0, pf)| arm.travel(self.station[a], s0) + pf)
+                    .fold(f64::INFINITY, f64::min);
+                for u in 0..n {
+                    if !self.done[u] && u != t {
+                        ca = ca.min(self.b.edge[a][u][t]);
+                    }
+                }
+                c = c.min(ca);
+                c_only = ca;
+            }
+            load += c;
+            if cap == 1 {
+                forced[only] += c_only;
+            }
+        }
+        if any {
+            let mut sum = load;
+            let mut k = 0;
+            for a in 0..na {
+                if capable[a] {
+                    k += 1;
+                    // An arm away from home returns, after whatever else it does.
+                    let back = if self.station[a] == HOME {
+                        0.0
+                    } else {
+                        inst.arms[a]
+                            .travel(self.station[a], HOME)
+                            .min(self.b.ret_min[a])
+                    };
+                    sum += self.time[a] + back;
+                    if forced[a] > 0.0 {
+                        lb = lb.max(self.time[a] + forced[a] + self.b.ret_min[a]);
+                    }
+                }
+            }
+            if k > 0 {
+                lb = lb.max(sum / k as f64);
+                // Spanning-forest form: the remaining tasks' entry hops form a forest rooted
+                // at the arms' positions, at least a minimum spanning forest.
+                if with_forest && lb < self.ub - EPS {
+                    let sum2 = sum - load + self.forest();
+                    lb = lb.max(sum2 / k as f64);
+                }
+            }
+        }
+        lb
+    }
+
+    /// Least processing of the remaining tasks plus a minimum spanning forest of their
+    /// hops, rooted at the arms' current stations (Prim).
+    fn forest(&self) -> f64 {
+        // Nodes 2i (entry of rem[i]) and 2i+1 (exit); the entry and exit of one task are
+        // joined for free, an exit reaches another task's entry, the arms' positions reach
+        // entries. The remaining entry hops form such a forest rooted at the positions.
+        let inst = self.inst;
+        let rem: Vec<TaskId> = (0..inst.tasks.len()).filter(|&t| !self.done[t]).collect();
+        let m = 2 * rem.len();
+        let mut dist = vec![f64::INFINITY; m];
+        for (i, &t) in rem.iter().enumerate() {
+            dist[2 * i] = (0..inst.arms.len())
+                .filter(|&a| inst.can_do(t, a))
+                .flat_map(|a| {
+                    let arm = &inst.arms[a];
+                    let from = self.station[a];
+                    inst.stations(t, a, 0)
+                        .iter()
+                        .map(move |&s0| arm.travel(from, s0))
+                })
+                .fold(f64::INFINITY, f64::min);
+        }
+        let mut inside = vec![false; m];
+        let mut total: f64 = rem.iter().map(|&t| self.pmin[t]).sum();
+        for _ in 0..m {
+            let mut best = usize::MAX;
+            for x in 0..m {
+                if !inside[x] && (best == usize::MAX || dist[x] < dist[best]) {
+                    best = x;
+                }
+            }
+            inside[best] = true;
+            if dist[best].is_finite() {
+                total += dist[best];
+            }
+            let (i, exit) = (best / 2, best % 2 == 1);
+            let u = rem[i];
+            let twin = best ^ 1;
+            if !inside[twin] {
+                dist[twin] = 0.0;
+            }
+            for (k, &t) in rem.iter().enumerate() {
+                if k == i {
+                    continue;
+                }
+                // exit(u) -> entry(t), or exit(t) -> entry(u).
+                let (x, w) = if exit {
+                    (2 * k, self.b.io[u][t])
+                } else {
+                    (2 * k + 1, self.b.io[t][u])
+                };
+                if !inside[x] && w < dist[x] {
+                    dist[x] = w;
+                }
+            }
+        }
+        total
+    }
+
+    fn leaf(&mut self) {
+        let relaxed = (0..self.inst.arms.len())
+            .map(|a| self.time[a] + self.inst.arms[a].travel(self.station[a], HOME))
+            .fold(0.0, f64::max);
+        if relaxed >= self.ub - EPS {
+            return;
+        }
+        match evaluate(self.inst, &self.seqs) {
+            Ok(ev) if ev.feasible() => {
+                let m = ev.schedule.makespan;
+                if m > relaxed + 1e-7 {
+                    self.unresolved = self.unresolved.min(relaxed);
+                }
+                if m < self.ub - EPS {
+                    self.ub = m;
+                    self.best = Some(ev);
+                    let lb = self.unresolved.min(self.ub);
+                    (self.progress)(self.ub, lb);
+                }
+            }
+            _ => self.unresolved = self.unresolved.min(relaxed),
+        }
+    }
+
+    /// True when a visited state with the same tasks done, the same arm stations and the
+    /// same storage slots used was at least as early in every respect (arm times, last
+    /// start, the releases of the remaining tasks): everything reachable from here is
+    /// reachable from there no later (relaxed timing).
+    fn dominated(&mut self, last: (f64, ArmId)) -> bool {
+        let mut v: Vec<f64> = self.time.clone();
+        v.push(last.0);
+        for t in 0..self.inst.tasks.len() {
+            if !self.done[t] && !self.inst.preds(t).is_empty() {
+                let r = self
+                    .inst
+                    .preds(t)
+                    .iter()
+                    .filter(|&&p| self.done[p])
+                    .map(|&p| self.end[p])
+                    .fold(0.0, f64::max);
+                v.push(r);
+            }
+        }
+        let key = (bits(&self.done), self.station.clone(), bits(&self.used));
+        let list = self.seen.entry(key).or_default();
+        if list
+            .iter()
+            .any(|w| w.iter().zip(&v).all(|(a, b)| *a <= *b + EPS))
+        {
+            return true;
+        }
+        list.retain(|w| !w.iter().zip(&v).all(|(a, b)| *b <= *a + EPS));
+        if list.len() < 16 {
+            list.push(v);
+        }
+        false
+    }
+
+    fn dfs(&mut self, remaining: usize, last: (f64, ArmId)) {
+        if remaining > 0 && self.seen.len() < 2_000_000 && self.dominated(last) {
+            return;
+        }
+        self.nodes += 1;
+        if self.nodes % 256 == 0 && Instant::now() >= self.deadline {
+            self.timed_out = true;
+        }
+        if remaining == 0 {
+            self.leaf();
+            return;
+        }
+        let inst = self.inst;
+        let mut kids: Vec<Child> = Vec::new();
+        for t in 0..inst.tasks.len() {
+            if self.done[t] || !inst.preds(t).iter().all(|&p| self.done[p]) {
+                continue;
+            }
+            for a in 0..inst.arms.len() {
+                if !inst.can_do(t, a) {
+                    continue;
+                }
+                let mut seen: Vec<(StationId, f64)> = Vec::new();
+                for chain in self.chains(t, a) {
+                    let (s, e) = self.timing(t, a, &chain);
+                    if s < last.0 - EPS || (s <= last.0 + EPS && a < last.1) {
+                        continue;
+                    }
+                    // A storage-free chain is dominated by one ending at the same station sooner.
+                    let free = chain.iter().all(|&x| {
+                        inst.location_of(a, x)
+                            .is_none_or(|l| inst.locations[l].storage.is_none())
+                    });
+                    let lastst = *chain.last().unwrap_or(&HOME);
+                    if free {
+                        if let Some(p) = seen.iter_mut().find(|p| p.0 == lastst) {
+                            if p.1 <= e {
+                                continue;
+                            }
+                            p.1 = e;
+                        } else {
+                            seen.push((lastst, e));
+                        }
+                    }
+                    kids.push(Child {
+                        task: t,
+                        arm: a,
+                        stations: chain,
+                        start: s,
+                        end: e,
+                        lb: 0.0,
+                    });
+                }
+            }
+        }
+        for k in &mut kids {
+            let undo = self.apply(k);
+            k.lb = self.bound(k.start, false);
+            self.revert(k, undo);
+        }
+        kids.sort_by(|x, y| x.lb.total_cmp(&y.lb).then(x.end.total_cmp(&y.end)));
+        for (i, k) in kids.iter().enumerate() {
+            if k.lb >= self.ub - EPS {
+                break;
+            }
+            if self.timed_out {
+                for r in &kids[i..] {
+                    self.open = self.open.min(r.lb);
+                }
+                return;
+            }
+            let undo = self.apply(k);
+            if self.bound(k.start, true) < self.ub - EPS {
+                self.dfs(remaining - 1, (k.start, k.arm));
+            }
+            self.revert(k, undo);
+        }
+    }
+
+    fn apply(&mut self, k: &Child) -> (StationId, f64) {
+        let undo = (self.station[k.arm], self.time[k.arm]);
+        for &s in &k.stations {
+            if let Some(l) = self.inst.location_of(k.arm, s)
+                && self.inst.locations[l].storage.is_some()
+            {
+                self.used[l] = true;
+            }
+        }
+        self.station[k.arm] = *k.stations.last().unwrap_or(&HOME);
+        self.time[k.arm] = k.end;
+        self.end[k.task] = k.end;
+        self.done[k.task] = true;
+        self.seqs.arms[k.arm].push(Visit {
+            task: k.task,
+            stations: k.stations.clone(),
+        });
+        undo
+    }
+
+    fn revert(&mut self, k: &Child, undo: (StationId, f64)) {
+        for &s in &k.stations {
+            if let Some(l) = self.inst.location_of(k.arm, s)
+                && self.inst.locations[l].storage.is_some()
+            {
+                self.used[l] = false;
+            }
+        }
+        self.station[k.arm] = undo.0;
+        self.time[k.arm] = undo.1;
+        self.done[k.task] = false;
+        self.seqs.arms[k.arm].pop();
+    }
+}
+
+/// Runs the branch and bound until it finishes or `deadline`.
+pub fn branch_and_bound(
+    inst: &Instance,
+    bounds: &Bounds,
+    incumbent: Option<Evaluation>,
+    deadline: Instant,
+    progress: &mut dyn FnMut(f64, f64),
+) -> ExactResult {
+    let n = inst.tasks.len();
+    let na = inst.arms.len();
+    let ub = incumbent
+        .as_ref()
+        .filter(|e| e.feasible())
+        .map_or(f64::INFINITY, |e| e.schedule.makespan);
+    let pmin = bounds
+        .proc_time
+        .iter()
+        .map(|r| r.iter().copied().fold(f64::INFINITY, f64::min))
+        .collect();
+    let mut s = Search {
+        inst,
+        b: bounds,
+        pmin,
+        station: vec![HOME; na],
+        time: vec![0.0; na],
+        end: vec![0.0; n],
+        done: vec![false; n],
+        used: vec![false; inst.locations.len()],
+        seqs: Sequences::empty(na),
+        best: incumbent,
+        ub,
+        unresolved: f64::INFINITY,
+        open: f64::INFINITY,
+        deadline,
+        timed_out: false,
+        nodes: 0,
+        progress,
+        seen: HashMap::new(),
+    };
+    s.dfs(n, (0.0, 0));
+    let lb =
+        s.ub.min(s.unresolved)
+            .min(s.open)
+            .max(bounds.lower_bound.min(s.ub));
+    ExactResult {
+        best: s.best,
+        lower_bound: lb,
+        complete: !s.timed_out,
+        nodes: s.nodes,
+    }
+}
