@@ -20,6 +20,7 @@
 //! duet/job/{id}/submit                           Job
 //! duet/job/{id}/status                           JobStatus
 //! duet/plan/{id}                                 PlanMessage      (stored, queryable)
+//! duet/planner/{planner}/alive                   liveliness token of a planner instance
 //! ```
 //! Names are free text: characters outside `[A-Za-z0-9._-]` are percent-encoded in a chunk
 //! (`glue a small bolt` → `glue%20a%20small%20bolt`), so a name can never inject `/`, `*`,
@@ -53,6 +54,7 @@ pub enum Key {
     JobSubmit { id: String },
     JobStatus { id: String },
     Plan { id: String },
+    PlannerAlive { planner: String },
 }
 
 /// A key that does not parse as any Duet key.
@@ -146,6 +148,7 @@ impl fmt::Display for Key {
             Key::JobSubmit { id } => write!(f, "{ROOT}/job/{}/submit", e(id)),
             Key::JobStatus { id } => write!(f, "{ROOT}/job/{}/status", e(id)),
             Key::Plan { id } => write!(f, "{ROOT}/plan/{}", e(id)),
+            Key::PlannerAlive { planner } => write!(f, "{ROOT}/planner/{}/alive", e(planner)),
         }
     }
 }
@@ -281,6 +284,12 @@ impl Key {
                     id: names.remove(0),
                 }
             }
+            ["planner", p, "alive"] => {
+                d(p, &mut names)?;
+                Key::PlannerAlive {
+                    planner: names.remove(0),
+                }
+            }
             _ => return Err(unknown()),
         };
         Ok(parsed)
@@ -314,6 +323,10 @@ pub mod patterns {
     /// The trajectories of every arm of one workcell.
     pub fn workcell_trajectories(cell: &str) -> String {
         format!("{ROOT}/workcell/{}/arm/*/trajectory", encode_chunk(cell))
+    }
+    /// The liveliness tokens of every planner instance.
+    pub fn all_planners_alive() -> String {
+        format!("{ROOT}/planner/*/alive")
     }
     /// Joint states of every arm of one workcell.
     pub fn workcell_joint_states(cell: &str) -> String {
