@@ -1,1 +1,15 @@
-//! duet-planner (see ARCHITECTURE.md).
+//! # duet-planner
+//!
+//! The planner of Duet (see ARCHITECTURE.md):
+//!
+//! - [`language`]: speech and demonstration to a robot-agnostic OVC problem (grammar, lexicon,
+//!   alignment of `here`s, the `.ovc` text form);
+//! - [`timescale`]: time-optimal and slot-fitting time-scaling of joint paths (clarabel).
+
+pub mod language;
+pub mod timescale;
+
+pub use language::{Language, LanguageError, Session, SessionOptions, UtteranceEffect, compile};
+pub use timescale::{
+    FitMode, JointPath, Scaling, TimescaleError, estimate_duration, fit_to_duration, time_optimal,
+};
