@@ -4,6 +4,8 @@
 //!
 //! - [`recording`]: demonstration recordings, JSONL (CONTRACTS §1) and MCAP, read with errors
 //!   naming file, line and field, and written atomically.
+//! - [`agent`]: the bench agent over Zenoh: [`agent::replay`] publishes a recording as a live
+//!   bench would, [`agent::live`] takes typed utterances; both show the planner's feedback.
 //!
 //! ```
 //! use duet_edge::recording::parse_jsonl;
@@ -14,6 +16,7 @@
 //! assert!(err.starts_with("demo.jsonl:3: pose record, field `pose.p`"), "{err}");
 //! ```
 
+pub mod agent;
 pub mod recording;
 
 pub use recording::{RecordingError, read_jsonl, read_recording, write_jsonl, write_recording};

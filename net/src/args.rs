@@ -13,22 +13,22 @@ use crate::error::NetError;
 #[derive(Debug, Clone, Default, Args)]
 pub struct NetArgs {
     /// Network config file (TOML, or JSON5 when it ends in `.json5`/`.json`).
-    #[arg(long = "net-config", value_name = "FILE", global = true)]
+    #[arg(long = "net-config", value_name = "FILE")]
     pub net_config: Option<PathBuf>,
     /// Zenoh mode: peer, client or router.
-    #[arg(long, value_name = "MODE", global = true)]
+    #[arg(long, value_name = "MODE")]
     pub mode: Option<Mode>,
     /// Endpoint to connect to (repeatable), e.g. `tcp/127.0.0.1:7447`.
-    #[arg(long, value_name = "ENDPOINT", global = true)]
+    #[arg(long, value_name = "ENDPOINT")]
     pub connect: Vec<String>,
     /// Endpoint to listen on (repeatable), e.g. `tcp/0.0.0.0:7447`.
-    #[arg(long, value_name = "ENDPOINT", global = true)]
+    #[arg(long, value_name = "ENDPOINT")]
     pub listen: Vec<String>,
     /// Turn UDP multicast scouting off.
-    #[arg(long, global = true)]
+    #[arg(long)]
     pub no_multicast_scouting: bool,
     /// Print the documented default network config and exit.
-    #[arg(long, global = true)]
+    #[arg(long)]
     pub show_default_config: bool,
 }
 

@@ -56,7 +56,7 @@ pub use error::NetError;
 pub use liveliness::{LivelinessEvent, LivelinessWatch, Token, alive};
 pub use local::{JOIN_TIMEOUT, LocalNet, free_port, wait_connected};
 pub use publish::{Publisher, put};
-pub use query::{LatestStore, Queryable, get, get_one, serve};
+pub use query::{GET_ONE_RETRY, LatestStore, Queryable, get, get_one, serve};
 pub use session::{Topic, open};
 pub use subscribe::{Received, SUBSCRIBER_CAPACITY, Subscriber, SubscriberStats};
 pub use zenoh::Session;

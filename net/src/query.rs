@@ -62,22 +62,34 @@ pub async fn get<T: WireMessage>(
     Ok(out)
 }
 
-/// Queries one key and returns its message: [`NetError::NoReply`] when nothing answered.
-/// With several answers, the first one decoded wins.
+/// Queries one key and returns its message: [`NetError::NoReply`] when nothing answered
+/// within `timeout`. A query that reaches no queryable yet (its declaration has not
+/// propagated, or the server is still starting) is asked again every
+/// [`GET_ONE_RETRY`] until `timeout`. With several answers, the first one decoded wins.
 pub async fn get_one<T: WireMessage>(
     session: &Session,
     key: &Key,
     timeout: Duration,
 ) -> Result<T, NetError> {
-    let mut all = get::<T>(session, key, timeout).await?;
-    if all.is_empty() {
-        return Err(NetError::NoReply {
-            key: key.to_string(),
-            timeout,
-        });
+    let deadline = tokio::time::Instant::now() + timeout;
+    loop {
+        let left = deadline.saturating_duration_since(tokio::time::Instant::now());
+        let mut all = get::<T>(session, key, left.max(Duration::from_millis(1))).await?;
+        if !all.is_empty() {
+            return Ok(all.swap_remove(0).msg);
+        }
+        if tokio::time::Instant::now() + GET_ONE_RETRY >= deadline {
+            return Err(NetError::NoReply {
+                key: key.to_string(),
+                timeout,
+            });
+        }
+        tokio::time::sleep(GET_ONE_RETRY).await;
     }
-    Ok(all.swap_remove(0).msg)
 }
+
+/// Pause between the attempts of [`get_one`].
+pub const GET_ONE_RETRY: Duration = Duration::from_millis(50);
 
 /// A declared queryable; answering stops when it is dropped.
 pub struct Queryable {

@@ -171,15 +171,23 @@ async fn queries_store_and_liveliness() {
             )
             .unwrap();
     }
-    let mut all: Vec<_> = within(
-        TEST_TIMEOUT,
-        get::<DetectedFrames>(&client, patterns::workcell_joint_states("c"), TEST_TIMEOUT),
-    )
-    .await
-    .unwrap()
-    .into_iter()
-    .map(|r| r.msg.workcell)
-    .collect();
+    // (a fresh queryable may not have reached the querier's router yet: ask until it has)
+    let mut all: Vec<String> = Vec::new();
+    for _ in 0..50 {
+        all = within(
+            TEST_TIMEOUT,
+            get::<DetectedFrames>(&client, patterns::workcell_joint_states("c"), TEST_TIMEOUT),
+        )
+        .await
+        .unwrap()
+        .into_iter()
+        .map(|r| r.msg.workcell)
+        .collect();
+        if all.len() == 2 {
+            break;
+        }
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
     all.sort();
     assert_eq!(all, vec!["left".to_string(), "right".to_string()]);
 

@@ -1,0 +1,124 @@
+//! Arm hardware behind a trait: [`ArmDriver`] is what a real controller (KUKA FRI, a ROS
+//! bridge) implements; [`SimArm`] is the simulated arm used until then; [`Limited`] is the
+//! safety wrapper that sits between the agent and any driver.
+//!
+//! The agent streams one [`JointCommand`] per control tick (a point of the trajectory,
+//! interpolated at the tick's time) and reads the [`ArmState`] back. A driver whose state
+//! `stamp` stops advancing is a stalled stream: the agent stops every arm.
+
+mod limiter;
+mod sim;
+
+use thiserror::Error;
+
+pub use limiter::{JointLimit, Limited};
+pub use sim::{SimArm, SimControl, SimFault};
+
+/// Measured state of an arm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmState {
+    /// Joint positions (rad), in the driver's joint order.
+    pub q: Vec<f64>,
+    /// Joint velocities (rad/s).
+    pub qd: Vec<f64>,
+    /// Driver time of the measurement (seconds, monotonic); it advances while the arm's
+    /// controller is alive.
+    pub stamp: f64,
+}
+
+/// One set-point of a streamed trajectory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointCommand {
+    /// Target positions (rad).
+    pub q: Vec<f64>,
+    /// Feed-forward velocities (rad/s).
+    pub qd: Vec<f64>,
+}
+
+/// Hardware (or simulated) arm. Calls come from one control loop at the control rate; none
+/// may block for long.
+pub trait ArmDriver: Send {
+    /// Joint names, in the order of every vector this driver takes and returns.
+    fn joint_names(&self) -> &[String];
+    /// The latest measured state.
+    fn state(&mut self) -> Result<ArmState, DriverError>;
+    /// Streams one set-point (the arm tracks it until the next one).
+    fn command(&mut self, cmd: &JointCommand) -> Result<(), DriverError>;
+    /// Stops now and holds the current position. Must succeed whenever possible, even after
+    /// another call failed.
+    fn stop(&mut self) -> Result<(), DriverError>;
+}
+
+/// Boxed drivers are drivers (the agent holds `Box<dyn ArmDriver>`).
+impl<D: ArmDriver + ?Sized> ArmDriver for Box<D> {
+    fn joint_names(&self) -> &[String] {
+        (**self).joint_names()
+    }
+    fn state(&mut self) -> Result<ArmState, DriverError> {
+        (**self).state()
+    }
+    fn command(&mut self, cmd: &JointCommand) -> Result<(), DriverError> {
+        (**self).command(cmd)
+    }
+    fn stop(&mut self) -> Result<(), DriverError> {
+        (**self).stop()
+    }
+}
+
+/// What a driver (or the safety wrapper) refused or reported.
+#[derive(Debug, Clone, Error, PartialEq)]
+#[non_exhaustive]
+pub enum DriverError {
+    /// The controller reported a fault.
+    #[error("arm `{arm}`: controller fault: {detail}")]
+    Fault {
+        /// Arm name.
+        arm: String,
+        /// What the controller said.
+        detail: String,
+    },
+    /// A command with the wrong number of joints.
+    #[error("arm `{arm}`: command has {got} joints, the arm has {expected}")]
+    Dimension {
+        /// Arm name.
+        arm: String,
+        /// Joints in the command.
+        got: usize,
+        /// Joints of the arm.
+        expected: usize,
+    },
+    /// A commanded position outside the joint's limits.
+    #[error("arm `{arm}`: joint `{joint}` commanded to {q:.4} rad, outside [{min:.4}, {max:.4}]")]
+    PositionLimit {
+        /// Arm name.
+        arm: String,
+        /// Joint name.
+        joint: String,
+        /// Commanded position.
+        q: f64,
+        /// Lower limit.
+        min: f64,
+        /// Upper limit.
+        max: f64,
+    },
+    /// A velocity beyond the joint's limit (commanded or measured).
+    #[error("arm `{arm}`: joint `{joint}` at {qd:.4} rad/s, limit {max:.4}")]
+    VelocityLimit {
+        /// Arm name.
+        arm: String,
+        /// Joint name.
+        joint: String,
+        /// Velocity.
+        qd: f64,
+        /// Limit.
+        max: f64,
+    },
+    /// A non-finite number in a command.
+    #[error("arm `{arm}`: joint `{joint}` command is not a finite number")]
+    NotFinite {
+        /// Arm name.
+        arm: String,
+        /// Joint name.
+        joint: String,
+    },
+}

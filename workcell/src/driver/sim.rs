@@ -1,0 +1,288 @@
+//! [`SimArm`]: a simulated arm that integrates the streamed set-points in real time, with
+//! faults a test can inject through its [`SimControl`].
+//!
+//! Model, per joint, every `state()`/`command()` call advances the simulation to now:
+//! `qd = clamp(qd_ff + gain · (q_target − q), ±v_max)`, `q += qd · dt` (a velocity-limited
+//! first-order tracker: it follows a smooth trajectory closely and lags a jump).
+
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Instant;
+
+use crate::driver::{ArmDriver, ArmState, DriverError, JointCommand};
+
+/// Position gain of the simulated tracker (1/s).
+const GAIN: f64 = 40.0;
+
+/// A fault to inject into a running [`SimArm`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum SimFault {
+    /// The next command fails with this controller fault (and the arm stops).
+    Error(String),
+    /// The controller stops reporting: `state()` keeps returning the same stamp, and the
+    /// arm stops where it is (a stalled stream).
+    Freeze,
+    /// The arm stops tracking (brakes engaged): it holds position whatever is commanded.
+    Stuck,
+}
+
+#[derive(Debug)]
+struct Inner {
+    name: String,
+    joint_names: Vec<String>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    target: Option<JointCommand>,
+    v_max: Vec<f64>,
+    epoch: Instant,
+    last: f64,
+    fault: Option<SimFault>,
+    stopped: bool,
+    commands: u64,
+    stops: u64,
+}
+
+impl Inner {
+    fn advance(&mut self) {
+        let now = self.epoch.elapsed().as_secs_f64();
+        if matches!(self.fault, Some(SimFault::Freeze)) {
+            // time stands still for the outside world
+            self.qd.iter_mut().for_each(|v| *v = 0.0);
+            return;
+        }
+        let dt = (now - self.last).max(0.0);
+        self.last = now;
+        let hold = self.stopped || matches!(self.fault, Some(SimFault::Stuck | SimFault::Error(_)));
+        for j in 0..self.q.len() {
+            let v = match (&self.target, hold) {
+                (Some(t), false) => {
+                    let v = t.qd[j] + GAIN * (t.q[j] - self.q[j]);
+                    v.clamp(-self.v_max[j], self.v_max[j])
+                }
+                _ => 0.0,
+            };
+            self.qd[j] = v;
+            self.q[j] += v * dt;
+        }
+    }
+}
+
+/// A simulated arm (see the module docs).
+pub struct SimArm {
+    inner: Arc<Mutex<Inner>>,
+    joint_names: Vec<String>,
+}
+
+/// The test's side of a [`SimArm`]: inject faults, read the true state, count calls.
+#[derive(Clone)]
+pub struct SimControl {
+    inner: Arc<Mutex<Inner>>,
+}
+
+fn lock(m: &Mutex<Inner>) -> MutexGuard<'_, Inner> {
+    m.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+impl SimArm {
+    /// An arm named `name` at `q0`, with per-joint speed limits `v_max` (rad/s).
+    pub fn new(
+        name: &str,
+        joint_names: Vec<String>,
+        q0: Vec<f64>,
+        v_max: Vec<f64>,
+    ) -> (SimArm, SimControl) {
+        let n = joint_names.len();
+        let inner = Arc::new(Mutex::new(Inner {
+            name: name.to_string(),
+            joint_names: joint_names.clone(),
+            qd: vec![0.0; n],
+            q: q0,
+            target: None,
+            v_max,
+            epoch: Instant::now(),
+            last: 0.0,
+            fault: None,
+            stopped: false,
+            commands: 0,
+            stops: 0,
+        }));
+        (
+            SimArm {
+                inner: Arc::clone(&inner),
+                joint_names,
+            },
+            SimControl { inner },
+        )
+    }
+}
+
+impl ArmDriver for SimArm {
+    fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+
+    fn state(&mut self) -> Result<ArmState, DriverError> {
+        let mut s = lock(&self.inner);
+        s.advance();
+        Ok(ArmState {
+            q: s.q.clone(),
+            qd: s.qd.clone(),
+            stamp: s.last,
+        })
+    }
+
+    fn command(&mut self, cmd: &JointCommand) -> Result<(), DriverError> {
+        let mut s = lock(&self.inner);
+        s.advance();
+        if cmd.q.len() != s.q.len() || cmd.qd.len() != s.q.len() {
+            return Err(DriverError::Dimension {
+                arm: s.name.clone(),
+                got: cmd.q.len().min(cmd.qd.len()),
+                expected: s.q.len(),
+            });
+        }
+        if let Some(SimFault::Error(detail)) = &s.fault {
+            return Err(DriverError::Fault {
+                arm: s.name.clone(),
+                detail: detail.clone(),
+            });
+        }
+        s.stopped = false;
+        s.commands += 1;
+        s.target = Some(cmd.clone());
+        Ok(())
+    }
+
+    fn stop(&mut self) -> Result<(), DriverError> {
+        let mut s = lock(&self.inner);
+        s.advance();
+        s.stopped = true;
+        s.stops += 1;
+        s.target = None;
+        s.qd.iter_mut().for_each(|v| *v = 0.0);
+        Ok(())
+    }
+}
+
+impl SimControl {
+    /// Injects a fault (takes effect at the next call).
+    pub fn inject(&self, fault: SimFault) {
+        let mut s = lock(&self.inner);
+        s.advance();
+        s.fault = Some(fault);
+    }
+
+    /// Clears the fault.
+    pub fn clear(&self) {
+        let mut s = lock(&self.inner);
+        s.fault = None;
+        s.last = s.epoch.elapsed().as_secs_f64();
+    }
+
+    /// The simulated joint positions now.
+    pub fn q(&self) -> Vec<f64> {
+        let mut s = lock(&self.inner);
+        s.advance();
+        s.q.clone()
+    }
+
+    /// Commands accepted so far.
+    pub fn commands(&self) -> u64 {
+        lock(&self.inner).commands
+    }
+
+    /// Stops received so far.
+    pub fn stops(&self) -> u64 {
+        lock(&self.inner).stops
+    }
+
+    /// True when the arm was stopped and not commanded since.
+    pub fn is_stopped(&self) -> bool {
+        lock(&self.inner).stopped
+    }
+
+    /// Joint names.
+    pub fn joint_names(&self) -> Vec<String> {
+        lock(&self.inner).joint_names.clone()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn arm() -> (SimArm, SimControl) {
+        SimArm::new(
+            "a",
+            vec!["j1".into(), "j2".into()],
+            vec![0.0, 0.0],
+            vec![1.0, 1.0],
+        )
+    }
+
+    #[test]
+    fn tracks_a_target_within_speed_limits() {
+        let (mut a, c) = arm();
+        a.command(&JointCommand {
+            q: vec![0.05, -0.05],
+            qd: vec![0.0, 0.0],
+        })
+        .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(300));
+        let s = a.state().unwrap();
+        assert!((s.q[0] - 0.05).abs() < 1e-3, "{:?}", s.q);
+        assert!((s.q[1] + 0.05).abs() < 1e-3, "{:?}", s.q);
+        assert_eq!(c.commands(), 1);
+        // a far target is reached no faster than v_max
+        a.command(&JointCommand {
+            q: vec![10.0, 0.0],
+            qd: vec![0.0, 0.0],
+        })
+        .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        let s = a.state().unwrap();
+        assert!(s.q[0] < 0.05 + 1.0 * 0.2, "{:?}", s.q);
+    }
+
+    #[test]
+    fn faults_fail_commands_freeze_stamps_and_stop_holds() {
+        let (mut a, c) = arm();
+        c.inject(SimFault::Error("overcurrent".into()));
+        let e = a
+            .command(&JointCommand {
+                q: vec![0.0, 0.0],
+                qd: vec![0.0, 0.0],
+            })
+            .unwrap_err();
+        assert!(e.to_string().contains("overcurrent"));
+        c.clear();
+        c.inject(SimFault::Freeze);
+        let s1 = a.state().unwrap().stamp;
+        std::thread::sleep(std::time::Duration::from_millis(20));
+        assert_eq!(a.state().unwrap().stamp, s1);
+        c.clear();
+        a.command(&JointCommand {
+            q: vec![1.0, 1.0],
+            qd: vec![0.0, 0.0],
+        })
+        .unwrap();
+        a.stop().unwrap();
+        let q = c.q();
+        std::thread::sleep(std::time::Duration::from_millis(30));
+        assert_eq!(c.q(), q, "a stopped arm holds");
+        assert!(c.is_stopped());
+        let e = a
+            .command(&JointCommand {
+                q: vec![1.0],
+                qd: vec![0.0],
+            })
+            .unwrap_err();
+        assert!(matches!(
+            e,
+            DriverError::Dimension {
+                got: 1,
+                expected: 2,
+                ..
+            }
+        ));
+    }
+}

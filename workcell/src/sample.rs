@@ -1,0 +1,86 @@
+//! Sampling a time-stamped trajectory at any time: cubic Hermite between samples (positions
+//! and velocities match at every sample), held at the ends.
+
+use duet_protocol::Trajectory;
+
+/// Position and velocity of `traj` at time `t` (seconds from the plan's start). Before the
+/// first sample: the first position at rest; after the last: the last position at rest.
+/// `traj` must have at least one sample.
+pub fn sample(traj: &Trajectory, t: f64) -> (Vec<f64>, Vec<f64>) {
+    let pts = &traj.points;
+    let n = pts.first().map(|p| p.q.len()).unwrap_or(0);
+    let (Some(first), Some(last)) = (pts.first(), pts.last()) else {
+        return (Vec::new(), Vec::new());
+    };
+    if t <= first.t {
+        return (first.q.clone(), vec![0.0; n]);
+    }
+    if t >= last.t {
+        return (last.q.clone(), vec![0.0; n]);
+    }
+    // first index whose time is > t; t is strictly inside (first.t, last.t)
+    let k = pts.partition_point(|p| p.t <= t).clamp(1, pts.len() - 1);
+    let (a, b) = (&pts[k - 1], &pts[k]);
+    let h = b.t - a.t;
+    let s = (t - a.t) / h;
+    let (s2, s3) = (s * s, s * s * s);
+    let (h00, h10, h01, h11) = (
+        2.0 * s3 - 3.0 * s2 + 1.0,
+        s3 - 2.0 * s2 + s,
+        -2.0 * s3 + 3.0 * s2,
+        s3 - s2,
+    );
+    let (d00, d10, d01, d11) = (
+        6.0 * s2 - 6.0 * s,
+        3.0 * s2 - 4.0 * s + 1.0,
+        -6.0 * s2 + 6.0 * s,
+        3.0 * s2 - 2.0 * s,
+    );
+    let mut q = Vec::with_capacity(n);
+    let mut qd = Vec::with_capacity(n);
+    for j in 0..n {
+        q.push(h00 * a.q[j] + h10 * h * a.qd[j] + h01 * b.q[j] + h11 * h * b.qd[j]);
+        qd.push((d00 * a.q[j] + d10 * h * a.qd[j] + d01 * b.q[j] + d11 * h * b.qd[j]) / h);
+    }
+    (q, qd)
+}
+
+/// Time of the last sample.
+pub fn end_time(traj: &Trajectory) -> f64 {
+    traj.points.last().map(|p| p.t).unwrap_or(0.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use duet_protocol::TrajectoryPoint;
+
+    use super::*;
+
+    fn line() -> Trajectory {
+        // q = t on [0, 1], sampled every 0.25 s
+        Trajectory {
+            joint_names: vec!["j".into()],
+            points: (0..=4)
+                .map(|i| TrajectoryPoint {
+                    t: i as f64 * 0.25,
+                    q: vec![i as f64 * 0.25],
+                    qd: vec![1.0],
+                    qdd: vec![],
+                })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn hermite_reproduces_a_line_and_holds_at_the_ends() {
+        let tr = line();
+        for t in [0.1, 0.3, 0.5, 0.77, 0.99] {
+            let (q, qd) = sample(&tr, t);
+            assert!((q[0] - t).abs() < 1e-12, "t={t} q={q:?}");
+            assert!((qd[0] - 1.0).abs() < 1e-12);
+        }
+        assert_eq!(sample(&tr, -1.0), (vec![0.0], vec![0.0]));
+        assert_eq!(sample(&tr, 5.0), (vec![1.0], vec![0.0]));
+        assert_eq!(end_time(&tr), 1.0);
+    }
+}
