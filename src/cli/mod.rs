@@ -7,7 +7,9 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod compile;
+mod edge;
 mod record;
+mod workcell_agent;
 
 /// Teach a dual-arm robot by talking and pointing; plan and execute it anywhere in the fleet.
 #[derive(Debug, Parser)]
@@ -28,6 +30,12 @@ enum Command {
     Check(compile::CheckArgs),
     /// Write one of the paper's four showcases as a recording.
     Showcase(compile::ShowcaseArgs),
+    /// The bench agent: replay a recording or teach live, over Zenoh.
+    #[command(subcommand)]
+    Edge(edge::EdgeCommand),
+    /// The workcell agent (`run`).
+    #[command(subcommand)]
+    Workcell(workcell_agent::WorkcellCommand),
 }
 
 /// An error with the exit code it deserves.
@@ -73,6 +81,8 @@ pub fn run() -> ExitCode {
         Command::Compile(args) => compile::compile(args),
         Command::Check(args) => compile::check(args),
         Command::Showcase(args) => compile::showcase(args),
+        Command::Edge(cmd) => edge::run(cmd),
+        Command::Workcell(cmd) => workcell_agent::run(cmd),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
