@@ -7,8 +7,10 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod compile;
+mod edge;
 mod record;
 pub mod workcell;
+mod workcell_agent;
 
 /// Teach a dual-arm robot by talking and pointing; plan and execute it anywhere in the fleet.
 #[derive(Debug, Parser)]
@@ -29,7 +31,10 @@ enum Command {
     Check(compile::CheckArgs),
     /// Write one of the paper's four showcases as a recording.
     Showcase(compile::ShowcaseArgs),
-    /// Workcell descriptions: check a file, see what its arms reach.
+    /// The bench agent: replay a recording or teach live, over Zenoh.
+    #[command(subcommand)]
+    Edge(edge::EdgeCommand),
+    /// Workcells: check a file and what its arms reach (`check`), or run the agent (`run`).
     #[command(subcommand)]
     Workcell(workcell::WorkcellCommand),
 }
@@ -77,16 +82,17 @@ pub fn run() -> ExitCode {
         Command::Compile(args) => compile::compile(args),
         Command::Check(args) => compile::check(args),
         Command::Showcase(args) => compile::showcase(args),
-        Command::Workcell(cmd) => match workcell::run(cmd) {
-            Ok(code) => return code,
-            Err(e) => Err(CliError::input(e)),
-        },
+        Command::Edge(cmd) => edge::run(cmd),
+        Command::Workcell(cmd) => return workcell::run(cmd),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {:#}", e.error);
-            ExitCode::from(e.code)
-        }
+        Err(e) => report(e),
     }
+}
+
+/// Prints an error on stderr and gives its exit code.
+pub fn report(e: CliError) -> ExitCode {
+    eprintln!("error: {:#}", e.error);
+    ExitCode::from(e.code)
 }

@@ -22,13 +22,30 @@ pub enum WorkcellCommand {
         #[arg(long)]
         problem: Option<PathBuf>,
     },
+    /// Run the workcell agent (simulated arms): serve the description and detected frames,
+    /// receive, verify and execute trajectories, publish joint states and status.
+    Run(super::workcell_agent::RunArgs),
 }
 
-/// Runs a workcell subcommand. Exit code 2 when some problem location is reachable by no arm.
-pub fn run(cmd: WorkcellCommand) -> anyhow::Result<ExitCode> {
+/// Runs a workcell subcommand. `check` exits with code 2 when some visited location is
+/// reachable by no arm, or the files are bad.
+pub fn run(cmd: WorkcellCommand) -> ExitCode {
     match cmd {
-        WorkcellCommand::Check { file, problem } => {
-            let cell = Workcell::load(&file)?;
+        WorkcellCommand::Check { file, problem } => match check(&file, problem.as_deref()) {
+            Ok(code) => code,
+            Err(e) => super::report(super::CliError::input(e)),
+        },
+        WorkcellCommand::Run(args) => match super::workcell_agent::run_agent(args) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => super::report(e),
+        },
+    }
+}
+
+fn check(file: &std::path::Path, problem: Option<&std::path::Path>) -> anyhow::Result<ExitCode> {
+    {
+        {
+            let cell = Workcell::load(file)?;
             print!("{}", describe(&cell));
             let Some(problem_path) = problem else {
                 return Ok(ExitCode::SUCCESS);
