@@ -9,6 +9,7 @@
 //! duet/bench/{bench}/speech                      Utterance
 //! duet/bench/{bench}/frame/{name}                StaticFrame
 //! duet/bench/{bench}/feedback                    Feedback
+//! duet/bench/{bench}/log                         SessionLog       (queryable: recovery)
 //! duet/problem/{id}                              ProblemMessage   (stored, queryable)
 //! duet/template/{name}                           TemplateMessage  (stored, queryable)
 //! duet/workcell/{cell}/description               WorkcellDescription (queryable)
@@ -44,6 +45,7 @@ pub enum Key {
     BenchSpeech { bench: String },
     BenchFrame { bench: String, name: String },
     BenchFeedback { bench: String },
+    BenchLog { bench: String },
     Problem { id: String },
     Template { name: String },
     WorkcellDescription { cell: String },
@@ -133,6 +135,7 @@ impl fmt::Display for Key {
                 write!(f, "{ROOT}/bench/{}/frame/{}", e(bench), e(name))
             }
             Key::BenchFeedback { bench } => write!(f, "{ROOT}/bench/{}/feedback", e(bench)),
+            Key::BenchLog { bench } => write!(f, "{ROOT}/bench/{}/log", e(bench)),
             Key::Problem { id } => write!(f, "{ROOT}/problem/{}", e(id)),
             Key::Template { name } => write!(f, "{ROOT}/template/{}", e(name)),
             Key::WorkcellDescription { cell } => {
@@ -213,6 +216,12 @@ impl Key {
             ["bench", b, "feedback"] => {
                 d(b, &mut names)?;
                 Key::BenchFeedback {
+                    bench: names.remove(0),
+                }
+            }
+            ["bench", b, "log"] => {
+                d(b, &mut names)?;
+                Key::BenchLog {
                     bench: names.remove(0),
                 }
             }
@@ -330,6 +339,18 @@ pub mod patterns {
     pub fn all_planners_alive() -> String {
         format!("{ROOT}/planner/*/alive")
     }
+    /// Every stored plan.
+    pub fn all_plans() -> String {
+        format!("{ROOT}/plan/*")
+    }
+    /// The trajectories of every arm of every workcell.
+    pub fn all_trajectories() -> String {
+        format!("{ROOT}/workcell/*/arm/*/trajectory")
+    }
+    /// Every job's status.
+    pub fn all_job_statuses() -> String {
+        format!("{ROOT}/job/*/status")
+    }
     /// Joint states of every arm of one workcell.
     pub fn workcell_joint_states(cell: &str) -> String {
         format!("{ROOT}/workcell/{}/arm/*/joint_state", encode_chunk(cell))
@@ -364,6 +385,13 @@ mod tests {
             name: "glue a small bolt".into(),
         };
         assert_eq!(k.to_string(), "duet/template/glue%20a%20small%20bolt");
+        assert_eq!(
+            Key::BenchLog {
+                bench: "bench a".into()
+            }
+            .to_string(),
+            "duet/bench/bench%20a/log"
+        );
         assert!(matches!(
             Key::parse("duet/nothing/here"),
             Err(KeyError::Unknown { .. })

@@ -324,6 +324,30 @@ pub struct ExecutionStatus {
     pub message: String,
 }
 
+/// What a bench published in one session so far, served on its `log` key so a planner that
+/// was down (or saw a gap in `seq`) can recover the messages it missed. Each list is in
+/// publication order.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[cfg_attr(test, derive(proptest_derive::Arbitrary))]
+pub struct SessionLog {
+    /// Bench name.
+    pub bench: String,
+    /// Session id.
+    pub session: String,
+    /// The session's begin message.
+    pub begin: Option<SessionBegin>,
+    /// Static frames.
+    pub frames: Vec<StaticFrame>,
+    /// Tool poses (every device).
+    pub poses: Vec<ToolPose>,
+    /// Trigger events.
+    pub buttons: Vec<TriggerEvent>,
+    /// Utterances.
+    pub utterances: Vec<Utterance>,
+    /// The session's end message, once sent.
+    pub end: Option<SessionEnd>,
+}
+
 macro_rules! wire {
     ($($ty:ident = $kind:literal),* $(,)?) => {
         $(impl WireMessage for $ty {
@@ -369,6 +393,7 @@ wire! {
     ArmTrajectory = 15,
     JointState = 16,
     ExecutionStatus = 17,
+    SessionLog = 18,
 }
 
 #[cfg(test)]
@@ -428,6 +453,7 @@ mod tests {
         arm_trajectory: ArmTrajectory,
         joint_state: JointState,
         execution_status: ExecutionStatus,
+        session_log: SessionLog,
     }
 
     proptest! {
