@@ -4,6 +4,7 @@
 //!
 //! - [`recording`]: demonstration recordings, JSONL (CONTRACTS §1) and MCAP, read with errors
 //!   naming file, line and field, and written atomically.
+//! - [`bench_log`]: what a bench published per session, served for planner recovery.
 //!
 //! ```
 //! use duet_edge::recording::parse_jsonl;
@@ -14,6 +15,7 @@
 //! assert!(err.starts_with("demo.jsonl:3: pose record, field `pose.p`"), "{err}");
 //! ```
 
+pub mod bench_log;
 pub mod recording;
 
 pub use recording::{RecordingError, read_jsonl, read_recording, write_jsonl, write_recording};
