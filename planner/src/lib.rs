@@ -4,9 +4,12 @@
 //!
 //! - [`language`]: speech and demonstration to a robot-agnostic OVC problem (grammar, lexicon,
 //!   alignment of `here`s, the `.ovc` text form);
+//! - `service` (feature `service`): the planner service over Zenoh with its redb store;
 //! - [`timescale`]: time-optimal and slot-fitting time-scaling of joint paths (clarabel).
 
 pub mod language;
+#[cfg(feature = "service")]
+pub mod service;
 pub mod timescale;
 
 pub use language::{Language, LanguageError, Session, SessionOptions, UtteranceEffect, compile};

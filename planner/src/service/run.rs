@@ -1,0 +1,525 @@
+//! The service's event loop: bench messages, fleet templates, job submissions, batched log
+//! writes.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+use duet_net::{Queryable, Session, Subscriber, Token, get, put, serve};
+use duet_protocol::Key;
+use duet_protocol::keys::patterns;
+use duet_protocol::messages::{
+    AnyMessage, ArmTrajectory, Job, JobStatus, PlanMessage, ProblemMessage, SessionLog,
+    TemplateMessage,
+};
+use tokio::task::JoinSet;
+
+use super::error::ServiceError;
+use super::follow::Follower;
+use super::jobs::{JobContext, run_job};
+use super::planner::Planner;
+use super::store::{LogEntry, Store};
+
+/// Default store file of `duet planner` (relative to the working directory).
+pub const DEFAULT_STORE: &str = "duet-planner.redb";
+
+/// How a planner service runs (defaults in [`ServiceOptions::new`]).
+#[derive(Debug, Clone)]
+pub struct ServiceOptions {
+    /// The redb store file (default [`DEFAULT_STORE`]).
+    pub store: PathBuf,
+    /// Instance name, for its liveliness token (default `planner`).
+    pub name: String,
+    /// Benches followed (`None`: every bench, the default).
+    pub benches: Option<Vec<String>>,
+    /// Take jobs (default true; with several instances, let one take them).
+    pub jobs: bool,
+    /// Timeout of every query (bench logs, templates, workcells; default 2 s).
+    pub fetch_timeout: Duration,
+    /// Longest a received message waits in memory before its log batch is written
+    /// (default 20 ms; an utterance and a session end are written at once).
+    pub flush_every: Duration,
+    /// Solver time limit when a job gives none (default 10 s).
+    pub default_time_limit: f64,
+    /// How long a job waits for execution to finish (default 600 s).
+    pub execute_timeout: Duration,
+}
+
+impl ServiceOptions {
+    /// The defaults with the given store file.
+    pub fn new(store: impl Into<PathBuf>) -> ServiceOptions {
+        ServiceOptions {
+            store: store.into(),
+            name: "planner".into(),
+            benches: None,
+            jobs: true,
+            fetch_timeout: Duration::from_secs(2),
+            flush_every: Duration::from_millis(20),
+            default_time_limit: 10.0,
+            execute_timeout: Duration::from_secs(600),
+        }
+    }
+}
+
+/// A running planner service (see the module docs). Drop or [`PlannerService::stop`] it.
+pub struct PlannerService {
+    task: tokio::task::JoinHandle<()>,
+    stop: tokio::sync::watch::Sender<bool>,
+    store: Arc<Store>,
+}
+
+struct Loop {
+    session: Session,
+    opts: ServiceOptions,
+    store: Arc<Store>,
+    followers: BTreeMap<String, Follower>,
+    batch: Vec<LogEntry>,
+    jobs: JoinSet<()>,
+    job_ctx: JobContext,
+    _queryables: Vec<Queryable>,
+    _token: Token,
+}
+
+impl PlannerService {
+    /// Opens the store, replays its log, joins the fleet (templates, bench logs), declares
+    /// the subscribers, queryables and liveliness token, and starts following.
+    pub async fn start(
+        session: &Session,
+        opts: ServiceOptions,
+        planner: Arc<dyn Planner>,
+    ) -> Result<PlannerService, ServiceError> {
+        let path = opts.store.clone();
+        let store = Arc::new(
+            tokio::task::spawn_blocking(move || Store::open(&path))
+                .await
+                .map_err(|e| ServiceError::Store {
+                    path: opts.store.display().to_string(),
+                    detail: e.to_string(),
+                })??,
+        );
+        // subscribers first: what arrives while we catch up queues up
+        let benches = match &opts.benches {
+            None => vec![Subscriber::declare_any(session, patterns::all_benches()).await?],
+            Some(list) => {
+                let mut v = Vec::new();
+                for b in list {
+                    v.push(Subscriber::declare_any(session, patterns::bench(b)).await?);
+                }
+                v
+            }
+        };
+        let templates =
+            Subscriber::<TemplateMessage>::declare(session, patterns::all_templates()).await?;
+        let jobs_sub = if opts.jobs {
+            Some(Subscriber::<Job>::declare(session, patterns::all_job_submissions()).await?)
+        } else {
+            None
+        };
+        let queryables = declare_queryables(session, &store).await?;
+        let token = Token::declare(
+            session,
+            Key::PlannerAlive {
+                planner: opts.name.clone(),
+            },
+        )
+        .await?;
+        let job_ctx = JobContext {
+            session: session.clone(),
+            store: Arc::clone(&store),
+            planner,
+            fetch_timeout: opts.fetch_timeout,
+            default_time_limit: opts.default_time_limit,
+            execute_timeout: opts.execute_timeout,
+        };
+        let mut lp = Loop {
+            session: session.clone(),
+            opts,
+            store: Arc::clone(&store),
+            followers: BTreeMap::new(),
+            batch: Vec::new(),
+            jobs: JoinSet::new(),
+            job_ctx,
+            _queryables: queryables,
+            _token: token,
+        };
+        lp.replay_log()?;
+        for t in get::<TemplateMessage>(session, patterns::all_templates(), lp.opts.fetch_timeout)
+            .await?
+        {
+            lp.template(t.msg);
+        }
+        lp.recover_all().await;
+        let (stop, stop_rx) = tokio::sync::watch::channel(false);
+        let task = tokio::spawn(lp.run(benches, templates, jobs_sub, stop_rx));
+        Ok(PlannerService { task, stop, store })
+    }
+
+    /// The store (for inspection).
+    pub fn store(&self) -> &Arc<Store> {
+        &self.store
+    }
+
+    /// Stops: writes the pending log batch and leaves the network.
+    pub async fn stop(self) {
+        let _ = self.stop.send(true);
+        let _ = self.task.await;
+    }
+
+    /// Stops at once without writing the pending batch (what a crash does; for tests).
+    pub async fn kill(self) {
+        self.task.abort();
+        let _ = self.task.await;
+    }
+}
+
+async fn declare_queryables(
+    session: &Session,
+    store: &Arc<Store>,
+) -> Result<Vec<Queryable>, ServiceError> {
+    let s = Arc::clone(store);
+    let problems = serve(session, patterns::all_problems(), move |_| {
+        let ps = s.problems().map_err(|e| e.to_string())?;
+        Ok(ps
+            .into_iter()
+            .map(|p: ProblemMessage| (Key::Problem { id: p.id.clone() }, p))
+            .collect())
+    })
+    .await?;
+    let s = Arc::clone(store);
+    let templates = serve(session, patterns::all_templates(), move |_| {
+        let ts = s.latest_templates().map_err(|e| e.to_string())?;
+        Ok(ts
+            .into_values()
+            .map(|t: TemplateMessage| (Key::Template { name: t.name.clone() }, t))
+            .collect())
+    })
+    .await?;
+    let s = Arc::clone(store);
+    let plans = serve(session, patterns::all_plans(), move |_| {
+        let ps = s.plans().map_err(|e| e.to_string())?;
+        Ok(ps
+            .into_iter()
+            .map(|p: PlanMessage| (Key::Plan { id: p.id.clone() }, p))
+            .collect())
+    })
+    .await?;
+    let s = Arc::clone(store);
+    let trajectories = serve(session, patterns::all_trajectories(), move |_| {
+        let ts = s.trajectories().map_err(|e| e.to_string())?;
+        Ok(ts
+            .into_iter()
+            .map(|t: ArmTrajectory| {
+                (
+                    Key::ArmTrajectory {
+                        cell: t.workcell.clone(),
+                        arm: t.arm.clone(),
+                    },
+                    t,
+                )
+            })
+            .collect())
+    })
+    .await?;
+    let s = Arc::clone(store);
+    let statuses = serve(session, patterns::all_job_statuses(), move |_| {
+        let ss = s.job_statuses().map_err(|e| e.to_string())?;
+        Ok(ss
+            .into_iter()
+            .map(|j: JobStatus| (Key::JobStatus { id: j.id.clone() }, j))
+            .collect())
+    })
+    .await?;
+    Ok(vec![problems, templates, plans, trajectories, statuses])
+}
+
+fn session_of(m: &AnyMessage) -> Option<(&str, Option<&str>)> {
+    Some(match m {
+        AnyMessage::SessionBegin(b) => (b.session.as_str(), Some(b.bench.as_str())),
+        AnyMessage::SessionEnd(e) => (e.session.as_str(), Some(e.bench.as_str())),
+        AnyMessage::StaticFrame(f) => (f.session.as_str(), None),
+        AnyMessage::ToolPose(p) => (p.session.as_str(), None),
+        AnyMessage::TriggerEvent(b) => (b.session.as_str(), None),
+        AnyMessage::Utterance(u) => (u.session.as_str(), None),
+        _ => return None,
+    })
+}
+
+fn bench_of(key: &Key) -> Option<&str> {
+    match key {
+        Key::BenchSession { bench }
+        | Key::BenchPose { bench, .. }
+        | Key::BenchButton { bench, .. }
+        | Key::BenchSpeech { bench }
+        | Key::BenchFrame { bench, .. } => Some(bench),
+        _ => None,
+    }
+}
+
+impl Loop {
+    async fn run(
+        mut self,
+        benches: Vec<Subscriber<AnyMessage>>,
+        templates: Subscriber<TemplateMessage>,
+        jobs: Option<Subscriber<Job>>,
+        mut stop: tokio::sync::watch::Receiver<bool>,
+    ) {
+        let (tx, mut rx) = tokio::sync::mpsc::channel(4096);
+        // one forwarding task per bench subscription keeps the select simple
+        let mut forwards = JoinSet::new();
+        for sub in benches {
+            let tx = tx.clone();
+            forwards.spawn(async move {
+                while let Ok(r) = sub.recv().await {
+                    if tx.send(r).await.is_err() {
+                        break;
+                    }
+                }
+            });
+        }
+        let mut tick = tokio::time::interval(self.opts.flush_every);
+        loop {
+            tokio::select! {
+                _ = stop.changed() => break,
+                Some(r) = rx.recv() => {
+                    if let Some(bench) = bench_of(&r.key) {
+                        let bench = bench.to_string();
+                        self.bench_message(&bench, r.msg).await;
+                    }
+                }
+                Ok(t) = templates.recv() => self.template(t.msg),
+                Ok(j) = async { match &jobs { Some(s) => s.recv().await, None => std::future::pending().await } } => {
+                    self.jobs.spawn(run_job(self.job_ctx.clone(), j.msg));
+                }
+                _ = tick.tick() => self.flush(),
+                Some(_) = self.jobs.join_next(), if !self.jobs.is_empty() => {}
+            }
+        }
+        self.flush();
+        forwards.abort_all();
+        self.jobs.abort_all();
+    }
+
+    fn flush(&mut self) {
+        if self.batch.is_empty() {
+            return;
+        }
+        if let Err(e) = self.store.append(&self.batch) {
+            tracing::error!(error = %e, entries = self.batch.len(), "cannot write the log");
+        }
+        self.batch.clear();
+    }
+
+    /// A new session's follower, seeded with the library's latest templates (logged, so a
+    /// replay seeds it the same way).
+    fn follower(&mut self, bench: &str, id: &str) -> &mut Follower {
+        if !self.followers.contains_key(id) {
+            let seeds: Vec<TemplateMessage> = self
+                .store
+                .latest_templates()
+                .map(|m| m.into_values().collect())
+                .unwrap_or_default();
+            for s in &seeds {
+                self.batch
+                    .push((id.to_string(), AnyMessage::TemplateMessage(s.clone())));
+            }
+            if let Err(e) = self.store.put_session_bench(id, bench) {
+                tracing::error!(session = %id, error = %e, "cannot store the session");
+            }
+            self.followers
+                .insert(id.to_string(), Follower::new(bench, id, seeds));
+        }
+        // inserted above
+        #[allow(clippy::unwrap_used)]
+        self.followers.get_mut(id).unwrap()
+    }
+
+    async fn bench_message(&mut self, bench: &str, msg: AnyMessage) {
+        let Some((id, _)) = session_of(&msg) else {
+            return; // feedback and other kinds on bench keys
+        };
+        let id = id.to_string();
+        if self.followers.get(&id).is_some_and(|f| f.finished()) {
+            return;
+        }
+        let urgent = matches!(msg, AnyMessage::Utterance(_) | AnyMessage::SessionEnd(_));
+        let f = self.follower(bench, &id);
+        if !f.accept(&msg) {
+            return;
+        }
+        self.batch.push((id.clone(), msg));
+        if urgent {
+            self.flush();
+        }
+        if self.followers.get(&id).is_some_and(|f| f.needs_recovery()) {
+            self.recover(&id).await;
+        }
+        self.step(&id).await;
+    }
+
+    /// Fetches the bench's log of session `id` and feeds what is missing.
+    async fn recover(&mut self, id: &str) {
+        let Some(bench) = self.followers.get(id).map(|f| f.bench().to_string()) else {
+            return;
+        };
+        let key = Key::BenchLog {
+            bench: bench.clone(),
+        };
+        let logs = match get::<SessionLog>(&self.session, &key, self.opts.fetch_timeout).await {
+            Ok(l) => l,
+            Err(e) => {
+                tracing::warn!(%bench, session = %id, error = %e, "no bench log");
+                Vec::new()
+            }
+        };
+        let Some(f) = self.followers.get_mut(id) else {
+            return;
+        };
+        for l in logs.iter().filter(|l| l.msg.session == id) {
+            let new = f.accept_log(&l.msg);
+            tracing::info!(%bench, session = %id, recovered = new.len(), "bench log");
+            self.batch
+                .extend(new.into_iter().map(|m| (id.to_string(), m)));
+        }
+        f.recovery_done();
+        self.flush();
+    }
+
+    /// After a restart: every unfinished session asks its bench for what was missed.
+    async fn recover_all(&mut self) {
+        let open: Vec<String> = self
+            .followers
+            .iter()
+            .filter(|(_, f)| !f.finished())
+            .map(|(id, _)| id.clone())
+            .collect();
+        for id in open {
+            self.recover(&id).await;
+            self.step(&id).await;
+        }
+    }
+
+    async fn step(&mut self, id: &str) {
+        let Some(f) = self.followers.get_mut(id) else {
+            return;
+        };
+        let out = f.step();
+        let bench = f.bench().to_string();
+        for fb in &out.feedback {
+            let key = Key::BenchFeedback {
+                bench: bench.clone(),
+            };
+            if let Err(e) = put(&self.session, &key, fb).await {
+                tracing::warn!(%bench, error = %e, "cannot publish feedback");
+            }
+        }
+        if out.problem_changed {
+            let problem = f.problem();
+            let msg = self.store_problem(id, problem);
+            if let Err(e) = put(&self.session, &Key::Problem { id: id.to_string() }, &msg).await {
+                tracing::warn!(session = %id, error = %e, "cannot publish the problem");
+            }
+        }
+        for t in out.taught {
+            if let Some(msg) = self.taught(&bench, t) {
+                let key = Key::Template {
+                    name: msg.name.clone(),
+                };
+                if let Err(e) = put(&self.session, &key, &msg).await {
+                    tracing::warn!(template = %msg.name, error = %e, "cannot publish a template");
+                }
+            }
+        }
+    }
+
+    fn store_problem(&self, id: &str, problem: duet_protocol::Problem) -> ProblemMessage {
+        let msg = ProblemMessage {
+            id: id.to_string(),
+            problem,
+        };
+        if let Err(e) = self.store.put_problem(&msg) {
+            tracing::error!(session = %id, error = %e, "cannot store the problem");
+        }
+        msg
+    }
+
+    /// A template taught here: a new version unless the latest one is identical.
+    fn taught(
+        &mut self,
+        bench: &str,
+        t: crate::language::TaughtTemplate,
+    ) -> Option<TemplateMessage> {
+        let latest = self.store.latest_templates().ok()?.remove(&t.name);
+        if let Some(l) = &latest {
+            if l.template == t.template && l.locations == t.locations {
+                return None;
+            }
+        }
+        let msg = TemplateMessage {
+            name: t.name,
+            version: latest.map_or(1, |l| l.version + 1),
+            bench: bench.to_string(),
+            template: t.template,
+            locations: t.locations,
+        };
+        match self.store.put_template(&msg) {
+            Ok(_) => Some(msg),
+            Err(e) => {
+                tracing::error!(template = %msg.name, error = %e, "cannot store a template");
+                None
+            }
+        }
+    }
+
+    /// A template from the fleet (published by any instance): stored when new.
+    fn template(&mut self, t: TemplateMessage) {
+        match self.store.put_template(&t) {
+            Ok(true) => tracing::info!(template = %t.name, version = t.version, "fleet template"),
+            Ok(false) => {}
+            Err(e) => tracing::error!(template = %t.name, error = %e, "cannot store a template"),
+        }
+    }
+
+    /// Rebuilds every session from the store's log (no publishing; problems and templates
+    /// are stored again, which is idempotent).
+    fn replay_log(&mut self) -> Result<(), ServiceError> {
+        let log = self.store.log()?;
+        let benches = self.store.session_benches()?;
+        let mut seeds: BTreeMap<String, Vec<TemplateMessage>> = BTreeMap::new();
+        for (id, m) in &log {
+            if let AnyMessage::TemplateMessage(t) = m {
+                seeds.entry(id.clone()).or_default().push(t.clone());
+            }
+        }
+        for (id, m) in log {
+            if matches!(m, AnyMessage::TemplateMessage(_)) {
+                continue;
+            }
+            if !self.followers.contains_key(&id) {
+                let bench = benches.get(&id).cloned().unwrap_or_default();
+                let f = Follower::new(&bench, &id, seeds.remove(&id).unwrap_or_default());
+                self.followers.insert(id.clone(), f);
+            }
+            if let Some(f) = self.followers.get_mut(&id) {
+                f.accept(&m);
+            }
+        }
+        let ids: Vec<String> = self.followers.keys().cloned().collect();
+        for id in ids {
+            let Some(f) = self.followers.get_mut(&id) else {
+                continue;
+            };
+            let out = f.step();
+            let bench = f.bench().to_string();
+            if out.problem_changed {
+                let p = f.problem();
+                self.store_problem(&id, p);
+            }
+            for t in out.taught {
+                self.taught(&bench, t);
+            }
+        }
+        tracing::info!(sessions = self.followers.len(), entries = self.store.log_len(), "log replayed");
+        Ok(())
+    }
+}
