@@ -123,10 +123,7 @@ impl Follower {
     /// The problem so far.
     pub fn problem(&mut self) -> duet_protocol::Problem {
         self.ensure_lang();
-        self.lang
-            .as_ref()
-            .map(|l| l.problem())
-            .unwrap_or_default()
+        self.lang.as_ref().map(|l| l.problem()).unwrap_or_default()
     }
 
     /// Takes one message; true when it was new (the service logs only new ones). Messages
@@ -220,10 +217,26 @@ impl Follower {
         if let Some(b) = &log.begin {
             all.push((f64::NEG_INFINITY, 0, AnyMessage::SessionBegin(b.clone())));
         }
-        all.extend(log.frames.iter().map(|f| (f.t, 1, AnyMessage::StaticFrame(f.clone()))));
-        all.extend(log.poses.iter().map(|p| (p.t, 2, AnyMessage::ToolPose(p.clone()))));
-        all.extend(log.buttons.iter().map(|b| (b.t, 2, AnyMessage::TriggerEvent(b.clone()))));
-        all.extend(log.utterances.iter().map(|u| (u.t, 3, AnyMessage::Utterance(u.clone()))));
+        all.extend(
+            log.frames
+                .iter()
+                .map(|f| (f.t, 1, AnyMessage::StaticFrame(f.clone()))),
+        );
+        all.extend(
+            log.poses
+                .iter()
+                .map(|p| (p.t, 2, AnyMessage::ToolPose(p.clone()))),
+        );
+        all.extend(
+            log.buttons
+                .iter()
+                .map(|b| (b.t, 2, AnyMessage::TriggerEvent(b.clone()))),
+        );
+        all.extend(
+            log.utterances
+                .iter()
+                .map(|u| (u.t, 3, AnyMessage::Utterance(u.clone()))),
+        );
         if let Some(e) = &log.end {
             all.push((f64::INFINITY, 4, AnyMessage::SessionEnd(e.clone())));
         }
@@ -322,7 +335,10 @@ impl Follower {
                     fb.notes = effect.notes.clone();
                     out.problem_changed = true;
                     if let Some(name) = &effect.taught {
-                        if let Some(t) = lang.taught_templates().into_iter().find(|t| &t.name == name)
+                        if let Some(t) = lang
+                            .taught_templates()
+                            .into_iter()
+                            .find(|t| &t.name == name)
                         {
                             out.taught.push(t);
                         }

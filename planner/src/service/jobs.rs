@@ -105,8 +105,11 @@ async fn job_steps(r: &mut Reporter<'_>, job: &Job) -> Result<String, String> {
             Err(e) => return Err(format!("cannot read problem {id:?}: {e}")),
         },
     };
-    r.status(JobState::Grounding, format!("fetching workcell {}", job.workcell))
-        .await;
+    r.status(
+        JobState::Grounding,
+        format!("fetching workcell {}", job.workcell),
+    )
+    .await;
     let cell = &job.workcell;
     let t = ctx.fetch_timeout;
     let desc: WorkcellDescription = get_one(
@@ -116,12 +119,14 @@ async fn job_steps(r: &mut Reporter<'_>, job: &Job) -> Result<String, String> {
     )
     .await
     .map_err(|e| format!("workcell {cell:?} is not answering (description): {e}"))?;
-    let frames: DetectedFrames = get_one(&ctx.session, &Key::WorkcellFrames { cell: cell.clone() }, t)
-        .await
-        .map_err(|e| format!("workcell {cell:?} is not answering (detected frames): {e}"))?;
+    let frames: DetectedFrames =
+        get_one(&ctx.session, &Key::WorkcellFrames { cell: cell.clone() }, t)
+            .await
+            .map_err(|e| format!("workcell {cell:?} is not answering (detected frames): {e}"))?;
     let workcell = regrounded_workcell(&desc, &frames)?;
     check_grounding(&problem, &workcell)?;
-    r.status(JobState::Solving, format!("planning for {cell}")).await;
+    r.status(JobState::Solving, format!("planning for {cell}"))
+        .await;
     let time_limit = job.time_limit.unwrap_or(ctx.default_time_limit);
     let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<(f64, f64)>();
     let planner = Arc::clone(&ctx.planner);
@@ -204,7 +209,12 @@ async fn job_steps(r: &mut Reporter<'_>, job: &Job) -> Result<String, String> {
         let s = sub
             .recv_timeout(left)
             .await
-            .map_err(|_| format!("workcell {cell:?} did not finish executing within {:?}", ctx.execute_timeout))?
+            .map_err(|_| {
+                format!(
+                    "workcell {cell:?} did not finish executing within {:?}",
+                    ctx.execute_timeout
+                )
+            })?
             .msg;
         if s.plan != job.id {
             continue;

@@ -21,9 +21,7 @@ pub trait Planner: Send + Sync {
 /// Any closure with the right signature is a planner.
 impl<F> Planner for F
 where
-    F: Fn(&Problem, &Workcell, f64, &mut dyn FnMut(f64, f64)) -> Result<Plan, String>
-        + Send
-        + Sync,
+    F: Fn(&Problem, &Workcell, f64, &mut dyn FnMut(f64, f64)) -> Result<Plan, String> + Send + Sync,
 {
     fn plan(
         &self,

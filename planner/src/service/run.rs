@@ -191,7 +191,14 @@ async fn declare_queryables(
         let ts = s.latest_templates().map_err(|e| e.to_string())?;
         Ok(ts
             .into_values()
-            .map(|t: TemplateMessage| (Key::Template { name: t.name.clone() }, t))
+            .map(|t: TemplateMessage| {
+                (
+                    Key::Template {
+                        name: t.name.clone(),
+                    },
+                    t,
+                )
+            })
             .collect())
     })
     .await?;
@@ -519,7 +526,11 @@ impl Loop {
                 self.taught(&bench, t);
             }
         }
-        tracing::info!(sessions = self.followers.len(), entries = self.store.log_len(), "log replayed");
+        tracing::info!(
+            sessions = self.followers.len(),
+            entries = self.store.log_len(),
+            "log replayed"
+        );
         Ok(())
     }
 }

@@ -107,7 +107,12 @@ impl Store {
         }
     }
 
-    fn corrupt(&self, table: &'static str, entry: String, e: impl std::fmt::Display) -> ServiceError {
+    fn corrupt(
+        &self,
+        table: &'static str,
+        entry: String,
+        e: impl std::fmt::Display,
+    ) -> ServiceError {
         ServiceError::Corrupt {
             path: self.path.display().to_string(),
             table,
