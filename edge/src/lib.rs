@@ -6,6 +6,7 @@
 //!   naming file, line and field, and written atomically.
 //! - [`agent`]: the bench agent over Zenoh: [`agent::replay`] publishes a recording as a live
 //!   bench would, [`agent::live`] takes typed utterances; both show the planner's feedback.
+//! - [`bench_log`]: what a bench published per session, served for planner recovery.
 //!
 //! ```
 //! use duet_edge::recording::parse_jsonl;
@@ -17,6 +18,7 @@
 //! ```
 
 pub mod agent;
+pub mod bench_log;
 pub mod recording;
 
 pub use recording::{RecordingError, read_jsonl, read_recording, write_jsonl, write_recording};

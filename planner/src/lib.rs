@@ -6,10 +6,13 @@
 //!   alignment of `here`s, the `.ovc` text form);
 //! - [`staams`]: allocation, ordering and timing of the tasks on one or two arms without
 //!   collisions, minimum makespan with a proven lower bound, baselines, Gantt charts;
+//! - `service` (feature `service`): the planner service over Zenoh with its redb store;
 //! - [`timescale`]: time-optimal and slot-fitting time-scaling of joint paths (clarabel).
 
 pub mod language;
 pub mod staams;
+#[cfg(feature = "service")]
+pub mod service;
 pub mod timescale;
 
 pub use language::{Language, LanguageError, Session, SessionOptions, UtteranceEffect, compile};

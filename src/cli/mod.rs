@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 mod compile;
 mod edge;
+mod planner;
 mod record;
 pub mod workcell;
 mod workcell_agent;
@@ -37,6 +38,8 @@ enum Command {
     /// Workcells: check a file and what its arms reach (`check`), or run the agent (`run`).
     #[command(subcommand)]
     Workcell(workcell::WorkcellCommand),
+    /// Run the planner service: follow benches, keep templates, take jobs (over Zenoh).
+    Planner(planner::PlannerArgs),
 }
 
 /// An error with the exit code it deserves.
@@ -84,6 +87,7 @@ pub fn run() -> ExitCode {
         Command::Showcase(args) => compile::showcase(args),
         Command::Edge(cmd) => edge::run(cmd),
         Command::Workcell(cmd) => return workcell::run(cmd),
+        Command::Planner(args) => planner::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
