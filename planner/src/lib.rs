@@ -6,9 +6,12 @@
 //!   alignment of `here`s, the `.ovc` text form);
 //! - [`staams`]: allocation, ordering and timing of the tasks on one or two arms without
 //!   collisions, minimum makespan with a proven lower bound, baselines, Gantt charts;
+//! - [`plan`]: the single entry point, problem + workcell → plan with trajectories, and
+//!   the independent plan validator;
 //! - [`timescale`]: time-optimal and slot-fitting time-scaling of joint paths (clarabel).
 
 pub mod language;
+pub mod plan;
 pub mod staams;
 pub mod timescale;
 

@@ -69,6 +69,17 @@ impl Arm {
         }
         self.travel[from * n + to]
     }
+
+    /// Raises the travel time from `from` to `to` to at least `time` (e.g. when the
+    /// time-scaled path needs longer than the roadmap's estimate). Out-of-range ids are
+    /// ignored.
+    pub fn raise_travel(&mut self, from: StationId, to: StationId, time: f64) {
+        let n = self.stations.len();
+        if from < n && to < n && from != to && time.is_finite() {
+            let v = &mut self.travel[from * n + to];
+            *v = v.max(time);
+        }
+    }
 }
 
 /// One action of a task.

@@ -1,0 +1,197 @@
+//! The planner's single entry point: a compiled [`Problem`] on a [`Workcell`] → a complete
+//! CONTRACTS §3 [`Plan`] with trajectories.
+//!
+//! Pipeline ([`plan`]):
+//! 1. ground ([`ground_on_workcell`]): world poses, IK stations, roadmap travel times, the
+//!    vertex clash table;
+//! 2. solve ([`solve`]) for minimum makespan;
+//! 3. time-scale every travel of each arm: the roadmap path's configurations become a
+//!    [`JointPath`] (corners blended within [`PlanOptions::corner_tolerance`] of the
+//!    collision-checked edges) fitted to the slot the schedule allots ([`FitMode::Exact`]). When a
+//!    used travel's certified [`estimate_duration`] exceeds the roadmap's travel time,
+//!    that travel time is raised in the instance and the problem solved again (at most
+//!    [`PlanOptions::rescale_rounds`] times), so the schedule's slots are always long
+//!    enough; dwells hold still, both arms start and end at home;
+//! 4. per-arm [`Trajectory`]s sampled at most [`PlanOptions::dt`] apart.
+//!
+//! [`validate_plan`] re-checks a plan independently of all of this.
+
+mod error;
+mod service;
+mod trajectory;
+mod validate;
+
+use std::time::{Duration, Instant};
+
+use duet_protocol::{Plan, Problem};
+use duet_robots::{RoadmapOptions, Workcell};
+
+use crate::staams::{CellGrounding, Outcome, Progress, SolveOptions, ground_on_workcell, solve};
+use crate::timescale::{FitMode, JointPath, estimate_duration};
+
+pub use error::PlanError;
+pub use service::{Planner, StaamsPlanner};
+pub use trajectory::{arm_limits, travel_path};
+pub use validate::{ValidateOptions, validate_plan, validate_plan_with};
+
+/// Planner settings.
+#[derive(Debug, Clone)]
+pub struct PlanOptions {
+    /// The solver's settings (time limit, seed).
+    pub solve: SolveOptions,
+    /// Roadmap construction.
+    pub roadmap: RoadmapOptions,
+    /// Trajectory sample spacing (s), at most 0.05.
+    pub dt: f64,
+    /// Grid intervals of the slot-fitting cone programs.
+    pub grid_points: usize,
+    /// How often travel times may be raised and the problem re-solved.
+    pub rescale_rounds: usize,
+    /// How a travel meets its slot.
+    pub fit: FitMode,
+    /// Corner blend tolerance of travel paths (rad); the blends stay this close to the
+    /// collision-checked roadmap edges (the collision table's padding covers it).
+    pub corner_tolerance: f64,
+    /// Before solving, raise every travel time to its scaled path's certified
+    /// [`estimate_duration`] (cost: one estimate per station pair); otherwise only the
+    /// travels a solution uses are raised, round by round.
+    pub scale_all_travels: bool,
+}
+
+impl Default for PlanOptions {
+    /// 10 s solve, default roadmaps, 0.05 s samples, 60 grid intervals, 20 rounds, exact fit,
+    /// 0.01 rad corner blends, all travels scaled up front.
+    fn default() -> Self {
+        PlanOptions {
+            solve: SolveOptions::default(),
+            roadmap: RoadmapOptions::default(),
+            dt: 0.05,
+            grid_points: 60,
+            rescale_rounds: 20,
+            fit: FitMode::Exact,
+            corner_tolerance: 0.01,
+            scale_all_travels: true,
+        }
+    }
+}
+
+/// Grounds, solves and time-scales; the plan's strategy is `staams`.
+pub fn plan(
+    problem: &Problem,
+    cell: &Workcell,
+    opts: &PlanOptions,
+    progress: &mut dyn FnMut(&Progress),
+) -> Result<Plan, PlanError> {
+    let t0 = Instant::now();
+    let mut g = ground_on_workcell(problem, cell, &opts.roadmap)?;
+    let (outcome, _) = solve_scaled(&mut g, cell, opts, progress, t0)?;
+    let mut plan = crate::staams::to_plan(
+        &g.instance,
+        &outcome,
+        cell.name(),
+        "staams",
+        &g.world_from_location,
+    );
+    plan.trajectories = trajectory::trajectories(&g, cell, &outcome.schedule, opts)?;
+    plan.solve_time = t0.elapsed().as_secs_f64();
+    Ok(plan)
+}
+
+/// Penalty travel time (s) of a path no scaling could be certified for: the solver
+/// avoids it.
+pub const UNSCALABLE_TRAVEL: f64 = 1.0e6;
+
+/// The time a travel along `path` needs: [`estimate_duration`], or when that fails on
+/// its coarse grid, the reachability optimum on a 4× finer grid; [`UNSCALABLE_TRAVEL`]
+/// when neither works.
+fn needed(path: &JointPath, limits: &crate::timescale::Limits, opts: &PlanOptions) -> f64 {
+    let fine = crate::timescale::Options {
+        grid_points: opts.grid_points * 4,
+    };
+    estimate_duration(path, limits)
+        .ok()
+        .filter(|d| d.is_finite())
+        .or_else(|| {
+            crate::timescale::time_optimal_reachability(path, limits, &fine)
+                .ok()
+                .map(|s| s.duration())
+                .filter(|d| d.is_finite())
+        })
+        .unwrap_or(UNSCALABLE_TRAVEL)
+}
+
+/// Solves, raising travel times a scaled path cannot meet and re-solving; returns the
+/// outcome and how many travel times were raised in total.
+pub fn solve_scaled(
+    g: &mut CellGrounding,
+    cell: &Workcell,
+    opts: &PlanOptions,
+    progress: &mut dyn FnMut(&Progress),
+    t0: Instant,
+) -> Result<(Outcome, usize), PlanError> {
+    let limits: Vec<_> = cell.arms().iter().map(arm_limits).collect();
+    let mut raised = 0;
+    if opts.scale_all_travels {
+        for (a, lim) in limits.iter().enumerate() {
+            let n = g.instance.arms[a].stations.len();
+            for f in 0..n {
+                for t in 0..n {
+                    if f == t {
+                        continue;
+                    }
+                    let need = JointPath::new(travel_path(g, a, f, t), opts.corner_tolerance)
+                        .ok()
+                        .map(|p| needed(&p, lim, opts));
+                    if let Some(need) = need
+                        && need > g.instance.arms[a].travel(f, t)
+                    {
+                        g.instance.arms[a].raise_travel(f, t, need * 1.001);
+                        raised += 1;
+                    }
+                }
+            }
+        }
+    }
+    let mut round = 0;
+    loop {
+        let remaining = opts.solve.time_limit.saturating_sub(t0.elapsed());
+        let so = SolveOptions {
+            time_limit: remaining.max(Duration::from_millis(50)),
+            ..opts.solve.clone()
+        };
+        let outcome = solve(&g.instance, &so, progress)?;
+        let mut changed = 0;
+        for (a, tl) in outcome.schedule.timelines.iter().enumerate() {
+            for seg in tl {
+                let crate::staams::Occupancy::Travel(f, t) = seg.occupancy else {
+                    continue;
+                };
+                let waypoints = travel_path(g, a, f, t);
+                let path = JointPath::new(waypoints, opts.corner_tolerance).map_err(|e| {
+                    PlanError::Timescale {
+                        arm: g.layout.arms[a].clone(),
+                        what: format!("path {f} -> {t}"),
+                        reason: e.to_string(),
+                    }
+                })?;
+                let need = needed(&path, &limits[a], opts);
+                let have = seg.end - seg.start;
+                if need > have * (1.0 + 1e-9) {
+                    g.instance.arms[a].raise_travel(f, t, need * 1.001);
+                    changed += 1;
+                }
+            }
+        }
+        raised += changed;
+        if changed == 0 {
+            return Ok((outcome, raised));
+        }
+        round += 1;
+        if round > opts.rescale_rounds {
+            return Err(PlanError::Slots {
+                rounds: round,
+                remaining: changed,
+            });
+        }
+    }
+}

@@ -1,0 +1,145 @@
+//! Per-arm trajectories of a schedule: travels time-scaled and fitted to their slots,
+//! dwells held still, sampled at most `dt` apart.
+
+use std::collections::BTreeMap;
+
+use duet_protocol::{Trajectory, TrajectoryPoint};
+use duet_robots::{Arm, Workcell};
+
+use super::{PlanError, PlanOptions};
+use crate::staams::{CellGrounding, Occupancy, Schedule, StationId};
+use crate::timescale::{JointPath, Limits, Options, fit_to_duration, time_optimal_reachability};
+
+/// The time-scaling limits of an arm: its URDF velocity and acceleration limits, joint names
+/// in order (the same numbers `TrajectoryLimits::of_arm` checks against).
+pub fn arm_limits(arm: &Arm) -> Limits {
+    let l = arm.limits();
+    Limits {
+        joint_names: arm.joint_names(),
+        vmax: l.iter().map(|j| j.velocity).collect(),
+        amax: l.iter().map(|j| j.acceleration).collect(),
+    }
+}
+
+/// The configurations of the roadmap path of arm `a` from station `from` to station `to`
+/// (the same Dijkstra path the travel time and the clash table use).
+pub fn travel_path(g: &CellGrounding, a: usize, from: StationId, to: StationId) -> Vec<Vec<f64>> {
+    let rm = &g.roadmaps.roadmaps[a];
+    let (u, v) = (g.station_vertex[a][from], g.station_vertex[a][to]);
+    let ids = match rm.shortest_path(u, v) {
+        Some(p) => p.vertices,
+        None => vec![u, v],
+    };
+    let mut out: Vec<Vec<f64>> = Vec::new();
+    for i in ids {
+        let q = &rm.vertices[i];
+        // Repeated configurations would make zero-length spans.
+        if out
+            .last()
+            .is_none_or(|l| l.iter().zip(q).any(|(a, b)| (a - b).abs() > 1e-9))
+        {
+            out.push(q.clone());
+        }
+    }
+    out
+}
+
+fn push(points: &mut Vec<TrajectoryPoint>, p: TrajectoryPoint) {
+    if points.last().is_none_or(|l| p.t > l.t + 1e-9) {
+        points.push(p);
+    }
+}
+
+fn hold(points: &mut Vec<TrajectoryPoint>, q: &[f64], start: f64, end: f64, dt: f64) {
+    let n = ((end - start) / dt).ceil().max(1.0) as usize;
+    for i in 0..=n {
+        let t = if i == n {
+            end
+        } else {
+            start + (end - start) * i as f64 / n as f64
+        };
+        push(
+            points,
+            TrajectoryPoint {
+                t,
+                q: q.to_vec(),
+                qd: vec![0.0; q.len()],
+                qdd: vec![0.0; q.len()],
+            },
+        );
+    }
+}
+
+/// Every arm's trajectory over `[0, makespan]`, keyed by arm name.
+pub fn trajectories(
+    g: &CellGrounding,
+    cell: &Workcell,
+    schedule: &Schedule,
+    opts: &PlanOptions,
+) -> Result<BTreeMap<String, Trajectory>, PlanError> {
+    let dt = opts.dt.clamp(1e-3, 0.05);
+    let options = Options {
+        grid_points: opts.grid_points,
+    };
+    let mut out = BTreeMap::new();
+    for (a, tl) in schedule.timelines.iter().enumerate() {
+        let Some(arm) = cell.arms().get(a) else {
+            continue;
+        };
+        let name = g.layout.arms[a].clone();
+        let limits = arm_limits(arm);
+        let rm = &g.roadmaps.roadmaps[a];
+        let mut points = Vec::new();
+        for seg in tl {
+            match seg.occupancy {
+                Occupancy::Dwell(s) => {
+                    let q = &rm.vertices[g.station_vertex[a][s]];
+                    hold(&mut points, q, seg.start, seg.end, dt);
+                }
+                Occupancy::Travel(f, t) => {
+                    let err = |e: crate::timescale::TimescaleError| PlanError::Timescale {
+                        arm: name.clone(),
+                        what: format!("travel {f} -> {t} at {:.3} s", seg.start),
+                        reason: e.to_string(),
+                    };
+                    let path = JointPath::new(travel_path(g, a, f, t), opts.corner_tolerance)
+                        .map_err(err)?;
+                    let slot = seg.end - seg.start;
+                    // clarabel can stall on long blended paths: fall back to the
+                    // reachability solver's time-optimal scaling, then hold still.
+                    let scaled = match fit_to_duration(&path, &limits, slot, opts.fit, &options) {
+                        Ok(s) => s,
+                        Err(_) => {
+                            time_optimal_reachability(&path, &limits, &options).map_err(err)?
+                        }
+                    };
+                    if scaled.duration() > slot + 1e-6 {
+                        return Err(err(crate::timescale::TimescaleError::AllotmentTooShort {
+                            allotted: slot,
+                            optimal: scaled.duration(),
+                            short_by: scaled.duration() - slot,
+                        }));
+                    }
+                    let tr = scaled.trajectory(seg.start, dt).map_err(err)?;
+                    let last = tr.points.last().map(|p| (p.t, p.q.clone()));
+                    for p in tr.points {
+                        push(&mut points, p);
+                    }
+                    if let Some((te, q)) = last
+                        && te < seg.end - 1e-9
+                    {
+                        hold(&mut points, &q, te, seg.end, dt);
+                    }
+                }
+            }
+        }
+        out.insert(
+            name,
+            Trajectory {
+                joint_names: limits.joint_names.clone(),
+                points,
+            },
+        );
+    }
+    Ok(out)
+}

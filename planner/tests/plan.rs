@@ -1,0 +1,63 @@
+//! End-to-end planning on the real workcells, every plan through the independent validator.
+
+#![allow(clippy::unwrap_used)]
+
+use std::time::Duration;
+
+use duet_planner::language::{compile, showcases::showcase};
+use duet_planner::plan::{PlanOptions, plan, validate_plan};
+use duet_planner::staams::SolveOptions;
+use duet_protocol::Constraint;
+use duet_robots::Workcell;
+
+fn cell(name: &str) -> Workcell {
+    Workcell::load(format!(
+        "{}/../workcells/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+}
+
+fn opts(secs: f64) -> PlanOptions {
+    PlanOptions {
+        solve: SolveOptions {
+            time_limit: Duration::from_secs_f64(secs),
+            ..SolveOptions::default()
+        },
+        ..PlanOptions::default()
+    }
+}
+
+#[test]
+fn showcase_1_plans_and_validates_on_both_cells() {
+    let problem = compile(&showcase(1)).unwrap();
+    for name in ["bench", "cell-b"] {
+        let c = cell(name);
+        let p = plan(&problem, &c, &opts(0.5), &mut |_| {}).unwrap();
+        validate_plan(&p, &problem, &c).unwrap();
+        assert_eq!(p.trajectories.len(), 2, "{name}");
+        assert!(p.makespan >= p.lower_bound && p.lower_bound > 0.0, "{name}");
+        // A tampered plan is caught: an action moved away from where the arm is.
+        let mut bad = p.clone();
+        bad.schedule[0].start += 0.5;
+        bad.schedule[0].end += 0.5;
+        assert!(validate_plan(&bad, &problem, &c).is_err(), "{name}");
+    }
+}
+
+#[test]
+fn max_gap_shorter_than_travel_is_explained() {
+    let mut problem = compile(&showcase(1)).unwrap();
+    for o in &mut problem.ovcs {
+        o.arms = Some(vec!["left".into()]);
+    }
+    let (a, b) = (problem.ovcs[0].name.clone(), problem.ovcs[1].name.clone());
+    problem.constraints.push(Constraint {
+        kind: "starts_after_end".into(),
+        first: a,
+        then: b,
+        max_gap: Some(0.001),
+    });
+    let e = plan(&problem, &cell("bench"), &opts(0.5), &mut |_| {}).unwrap_err();
+    assert!(e.to_string().contains("max_gap"), "{e}");
+}
