@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod compile;
+mod plan;
 mod record;
 pub mod workcell;
 
@@ -32,6 +33,8 @@ enum Command {
     /// Workcell descriptions: check a file, see what its arms reach.
     #[command(subcommand)]
     Workcell(workcell::WorkcellCommand),
+    /// Plan a problem on a workcell (STAAMS): schedule, trajectories, Gantt chart.
+    Plan(plan::PlanArgs),
 }
 
 /// An error with the exit code it deserves.
@@ -77,6 +80,7 @@ pub fn run() -> ExitCode {
         Command::Compile(args) => compile::compile(args),
         Command::Check(args) => compile::check(args),
         Command::Showcase(args) => compile::showcase(args),
+        Command::Plan(args) => plan::run(args),
         Command::Workcell(cmd) => match workcell::run(cmd) {
             Ok(code) => return code,
             Err(e) => Err(CliError::input(e)),

@@ -97,6 +97,34 @@ pub fn plan(
     Ok(plan)
 }
 
+/// Raises every travel time of `g.instance` to the certified duration of its scaled path
+/// (see [`PlanOptions::scale_all_travels`]); returns how many were raised. Use it before
+/// [`crate::staams::compare`] so the baselines are timed like the plan.
+pub fn raise_travel_times(g: &mut CellGrounding, cell: &Workcell, opts: &PlanOptions) -> usize {
+    let limits: Vec<_> = cell.arms().iter().map(arm_limits).collect();
+    let mut raised = 0;
+    for (a, lim) in limits.iter().enumerate() {
+        let n = g.instance.arms[a].stations.len();
+        for f in 0..n {
+            for t in 0..n {
+                if f == t {
+                    continue;
+                }
+                let need = JointPath::new(travel_path(g, a, f, t), opts.corner_tolerance)
+                    .ok()
+                    .map(|p| needed(&p, lim, opts));
+                if let Some(need) = need
+                    && need > g.instance.arms[a].travel(f, t)
+                {
+                    g.instance.arms[a].raise_travel(f, t, need * 1.001);
+                    raised += 1;
+                }
+            }
+        }
+    }
+    raised
+}
+
 /// Penalty travel time (s) of a path no scaling could be certified for: the solver
 /// avoids it.
 pub const UNSCALABLE_TRAVEL: f64 = 1.0e6;
@@ -132,26 +160,10 @@ pub fn solve_scaled(
     let limits: Vec<_> = cell.arms().iter().map(arm_limits).collect();
     let mut raised = 0;
     if opts.scale_all_travels {
-        for (a, lim) in limits.iter().enumerate() {
-            let n = g.instance.arms[a].stations.len();
-            for f in 0..n {
-                for t in 0..n {
-                    if f == t {
-                        continue;
-                    }
-                    let need = JointPath::new(travel_path(g, a, f, t), opts.corner_tolerance)
-                        .ok()
-                        .map(|p| needed(&p, lim, opts));
-                    if let Some(need) = need
-                        && need > g.instance.arms[a].travel(f, t)
-                    {
-                        g.instance.arms[a].raise_travel(f, t, need * 1.001);
-                        raised += 1;
-                    }
-                }
-            }
-        }
+        raised += raise_travel_times(g, cell, opts);
     }
+    // The solver's time limit starts once the travel times are known.
+    let t0 = t0.max(Instant::now());
     let mut round = 0;
     loop {
         let remaining = opts.solve.time_limit.saturating_sub(t0.elapsed());

@@ -1,0 +1,165 @@
+//! `duet plan PROBLEM --workcell FILE`: ground, solve and time-scale a problem into a
+//! CONTRACTS §3 plan. PROBLEM is JSON or `.ovc` text, or a `.jsonl`/`.mcap` recording
+//! compiled on the fly. Progress (incumbent, bound) goes to stderr; bad input exits 2
+//! with nothing written.
+
+use std::io::Write as _;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+use anyhow::Context as _;
+use clap::Args;
+use duet_planner::language::{Language, SessionOptions, compile_with, ovc_text};
+use duet_planner::plan::{PlanOptions, plan, raise_travel_times};
+use duet_planner::staams::{compare, ground_on_workcell};
+use duet_protocol::Problem;
+use duet_robots::Workcell;
+
+use super::compile::write_atomically;
+use super::{CliError, CliResult};
+
+/// `duet plan PROBLEM`.
+#[derive(Debug, Args)]
+pub struct PlanArgs {
+    /// A problem (`.json`, `.ovc`) or a recording (`.jsonl`, `.mcap`).
+    pub problem: PathBuf,
+    /// The workcell description (TOML).
+    #[arg(long)]
+    pub workcell: PathBuf,
+    /// Solver time limit (s).
+    #[arg(long, default_value_t = 10.0)]
+    pub time_limit: f64,
+    /// Output format (only `json`).
+    #[arg(long, default_value = "json", value_parser = ["json"])]
+    pub format: String,
+    /// Write the plan here (atomically) instead of standard output.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Write a Gantt chart (SVG) of the schedule.
+    #[arg(long)]
+    pub gantt: Option<PathBuf>,
+    /// Also print the four strategies' makespans (STAAMS, demonstrated order, single arm).
+    #[arg(long)]
+    pub compare: bool,
+}
+
+fn load_problem(path: &PathBuf) -> Result<Problem, CliError> {
+    let name = path.display().to_string();
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    if matches!(ext, "jsonl" | "mcap") {
+        let rec = duet_edge::read_recording(path).map_err(CliError::input)?;
+        let s = compile_with(
+            &rec,
+            Arc::new(Language::builtin()),
+            SessionOptions::default(),
+        )
+        .map_err(|e| CliError::input(anyhow::Error::new(e).context(name.clone())))?;
+        return Ok(s.problem());
+    }
+    let text = std::fs::read_to_string(path)
+        .with_context(|| format!("reading {name}"))
+        .map_err(CliError::input)?;
+    ovc_text::read_checked(&text, &name).map_err(CliError::input)
+}
+
+/// Runs `duet plan`.
+pub fn run(args: PlanArgs) -> CliResult {
+    if !(args.time_limit.is_finite() && args.time_limit > 0.0) {
+        return Err(CliError::input(anyhow::anyhow!(
+            "--time-limit {} must be a positive number of seconds",
+            args.time_limit
+        )));
+    }
+    let problem = load_problem(&args.problem)?;
+    let cell = Workcell::load(&args.workcell).map_err(CliError::input)?;
+    let mut opts = PlanOptions::default();
+    opts.solve.time_limit = Duration::from_secs_f64(args.time_limit);
+    let mut last = std::time::Instant::now();
+    let p = plan(&problem, &cell, &opts, &mut |pr| {
+        if last.elapsed() > Duration::from_millis(200) {
+            last = std::time::Instant::now();
+            let inc = pr.incumbent.map_or("–".into(), |x| format!("{x:.2}"));
+            eprint!(
+                "\r[{:5.1} s] incumbent {inc} s, bound {:.2} s   ",
+                pr.elapsed, pr.lower_bound
+            );
+        }
+    })
+    .map_err(CliError::input)?;
+    eprintln!(
+        "\rplan: makespan {:.2} s, lower bound {:.2} s{}, {:.1} s",
+        p.makespan,
+        p.lower_bound,
+        if p.optimal { " (optimal)" } else { "" },
+        p.solve_time
+    );
+    let mut outputs: Vec<(PathBuf, Vec<u8>)> = Vec::new();
+    if let Some(g) = &args.gantt {
+        let svg = gantt_from_plan(&p);
+        outputs.push((g.clone(), svg.into_bytes()));
+    }
+    if args.compare {
+        let mut gr = ground_on_workcell(&problem, &cell, &opts.roadmap).map_err(CliError::input)?;
+        raise_travel_times(&mut gr, &cell, &opts);
+        let c = compare(&gr.instance, &opts.solve).map_err(CliError::input)?;
+        let demo = c.strategies.get(1).and_then(|s| s.makespan());
+        for s in &c.strategies {
+            let m = s.makespan();
+            let red = match (m, demo) {
+                (Some(a), Some(b)) if b > 0.0 => {
+                    format!(" ({:+.0} % vs demonstrated)", 100.0 * (a - b) / b)
+                }
+                _ => String::new(),
+            };
+            eprintln!(
+                "{:<24} {}{red}",
+                s.name,
+                m.map_or("infeasible".into(), |x| format!("{x:.2} s"))
+            );
+        }
+    }
+    let text = serde_json::to_string_pretty(&p).context("serialising the plan")? + "\n";
+    for (path, bytes) in &outputs {
+        write_atomically(path, bytes)?;
+    }
+    match &args.out {
+        Some(path) => write_atomically(path, text.as_bytes())?,
+        None => std::io::stdout()
+            .write_all(text.as_bytes())
+            .context("writing standard output")?,
+    }
+    Ok(())
+}
+
+/// A Gantt chart of a plan's schedule (one row per arm, one bar per action).
+fn gantt_from_plan(p: &duet_protocol::Plan) -> String {
+    let w = 1000.0;
+    let scale = if p.makespan > 0.0 {
+        (w - 100.0) / p.makespan
+    } else {
+        1.0
+    };
+    let arms: Vec<&String> = p.trajectories.keys().collect();
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{}\">\n",
+        40 * arms.len() + 40
+    );
+    for (i, a) in arms.iter().enumerate() {
+        let y = 20 + 40 * i;
+        s += &format!("<text x=\"5\" y=\"{}\">{a}</text>\n", y + 20);
+        for e in p.schedule.iter().filter(|e| &e.arm == *a) {
+            s += &format!(
+                "<rect x=\"{:.1}\" y=\"{y}\" width=\"{:.1}\" height=\"30\" fill=\"#4a90d9\"><title>{} {} {} {:.2}-{:.2}</title></rect>\n",
+                90.0 + e.start * scale,
+                ((e.end - e.start) * scale).max(1.0),
+                e.ovc,
+                e.kind,
+                e.location,
+                e.start,
+                e.end
+            );
+        }
+    }
+    s + "</svg>\n"
+}
