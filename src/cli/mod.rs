@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 
 mod compile;
 mod edge;
+mod plan;
 mod planner;
 mod record;
 pub mod workcell;
@@ -40,6 +41,8 @@ enum Command {
     Workcell(workcell::WorkcellCommand),
     /// Run the planner service: follow benches, keep templates, take jobs (over Zenoh).
     Planner(planner::PlannerArgs),
+    /// Plan a problem on a workcell (STAAMS): schedule, trajectories, Gantt chart.
+    Plan(plan::PlanArgs),
 }
 
 /// An error with the exit code it deserves.
@@ -88,6 +91,7 @@ pub fn run() -> ExitCode {
         Command::Edge(cmd) => edge::run(cmd),
         Command::Workcell(cmd) => return workcell::run(cmd),
         Command::Planner(args) => planner::run(args),
+        Command::Plan(args) => plan::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

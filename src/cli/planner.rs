@@ -5,7 +5,8 @@ use std::sync::Arc;
 
 use anyhow::Context;
 use clap::Args;
-use duet_planner::service::{DEFAULT_STORE, NoPlanner, PlannerService, ServiceOptions};
+use duet_planner::plan::StaamsPlanner;
+use duet_planner::service::{DEFAULT_STORE, PlannerService, ServiceOptions};
 
 use super::{CliError, CliResult};
 
@@ -47,7 +48,7 @@ pub fn run(args: PlannerArgs) -> CliResult {
         opts.benches = (!args.benches.is_empty()).then_some(args.benches);
         opts.jobs = !args.no_jobs;
         // the STAAMS planning function is wired in here once it lands
-        let service = PlannerService::start(&session, opts, Arc::new(NoPlanner))
+        let service = PlannerService::start(&session, opts, Arc::new(StaamsPlanner::default()))
             .await
             .with_context(|| format!("starting the planner (store {})", args.store.display()))?;
         eprintln!(
