@@ -1,6 +1,6 @@
-//! The planning function a job runs: problem + workcell (with the target's detected frames)
-//! + time limit → plan. The STAAMS planner ([`crate::plan::StaamsPlanner`]) implements it;
-//! the planner service takes any implementation as a trait object.
+//! The planning function a job runs: problem, workcell (with the target's detected frames)
+//! and time limit in, plan out. The STAAMS planner ([`crate::plan::StaamsPlanner`])
+//! implements it; the planner service takes any implementation as a trait object.
 
 use duet_protocol::{Plan, Problem};
 use duet_robots::Workcell;

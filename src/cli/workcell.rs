@@ -50,7 +50,7 @@ fn check(file: &std::path::Path, problem: Option<&std::path::Path>) -> anyhow::R
             let Some(problem_path) = problem else {
                 return Ok(ExitCode::SUCCESS);
             };
-            let text = std::fs::read_to_string(&problem_path)
+            let text = std::fs::read_to_string(problem_path)
                 .with_context(|| format!("cannot read {}", problem_path.display()))?;
             let problem: duet_protocol::Problem = serde_json::from_str(&text)
                 .with_context(|| format!("{}: not a compiled problem", problem_path.display()))?;

@@ -302,10 +302,7 @@ impl Follower {
         }
         self.ensure_lang();
         let ending = self.end.is_some() && (!self.gap || self.recovered);
-        loop {
-            let Some(lang) = self.lang.as_mut() else {
-                break;
-            };
+        while let Some(lang) = self.lang.as_mut() {
             let Some(u) = self.utterances.get(&self.next_seq) else {
                 let more = self.utterances.range(self.next_seq..).next().is_some();
                 if ending && more {
