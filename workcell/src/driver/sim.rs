@@ -12,6 +12,8 @@ use crate::driver::{ArmDriver, ArmState, DriverError, JointCommand};
 
 /// Position gain of the simulated tracker (1/s).
 const GAIN: f64 = 40.0;
+/// Largest integration step (s): GAIN · SUB_STEP = 0.04, far inside Euler's stability bound.
+const SUB_STEP: f64 = 0.001;
 
 /// A fault to inject into a running [`SimArm`].
 #[derive(Debug, Clone, PartialEq)]
@@ -52,16 +54,23 @@ impl Inner {
         let dt = (now - self.last).max(0.0);
         self.last = now;
         let hold = self.stopped || matches!(self.fault, Some(SimFault::Stuck | SimFault::Error(_)));
-        for j in 0..self.q.len() {
-            let v = match (&self.target, hold) {
-                (Some(t), false) => {
-                    let v = t.qd[j] + GAIN * (t.q[j] - self.q[j]);
-                    v.clamp(-self.v_max[j], self.v_max[j])
-                }
-                _ => 0.0,
-            };
-            self.qd[j] = v;
-            self.q[j] += v * dt;
+        // Explicit Euler is only stable for GAIN · h < 2; a caller that polls rarely (a
+        // stalled loop, a test that sleeps) must not make the arm overshoot its target, so
+        // integrate in sub-steps of at most SUB_STEP.
+        let steps = (dt / SUB_STEP).ceil().max(1.0) as usize;
+        let h = dt / steps as f64;
+        for _ in 0..steps {
+            for j in 0..self.q.len() {
+                let v = match (&self.target, hold) {
+                    (Some(t), false) => {
+                        let v = t.qd[j] + GAIN * (t.q[j] - self.q[j]);
+                        v.clamp(-self.v_max[j], self.v_max[j])
+                    }
+                    _ => 0.0,
+                };
+                self.qd[j] = v;
+                self.q[j] += v * h;
+            }
         }
     }
 }
