@@ -268,14 +268,7 @@ impl Bounds {
                 let total: f64 = base.iter().sum::<f64>() + two + ret_min.iter().sum::<f64>();
                 let mut both = total / 2.0;
                 // Each arm also carries at least its forced tasks.
-                for a in 0..na {
-                    let forced: Vec<TaskId> =
-                        (0..n).filter(|&t| inst.capable_arms(t) == [a]).collect();
-                    if !forced.is_empty() {
-                        let f: f64 = forced.iter().map(|&t| cost[t][a]).sum();
-                        both = both.max(f + ret_min[a]);
-                    }
-                }
+                both = both.max(forced_load(inst, &cost, &ret_min));
                 cases = cases.min(both);
             }
             for a in 0..na {
@@ -343,14 +336,7 @@ impl Bounds {
                         upper.map(|u| 2.0 * u - sum_p),
                     ))
                     / 2.0;
-                for a in 0..na {
-                    let forced: Vec<TaskId> =
-                        (0..n).filter(|&t| inst.capable_arms(t) == [a]).collect();
-                    if !forced.is_empty() {
-                        let f: f64 = forced.iter().map(|&t| cost[t][a]).sum();
-                        both = both.max(f + ret_min[a]);
-                    }
-                }
+                both = both.max(forced_load(inst, &cost, &ret_min));
                 hk = hk.min(both);
             }
             for a in 0..na {
@@ -390,4 +376,20 @@ impl Bounds {
             lower_bound: lb,
         }
     }
+}
+
+/// The largest load of one arm's forced tasks (those only it can do) plus its cheapest
+/// return home: a lower bound on the makespan whatever the allocation of the others.
+fn forced_load(inst: &Instance, cost: &[Vec<f64>], ret_min: &[f64]) -> f64 {
+    let mut best = 0.0_f64;
+    for (a, ret) in ret_min.iter().enumerate() {
+        let forced: Vec<TaskId> = (0..cost.len())
+            .filter(|&t| inst.capable_arms(t) == [a])
+            .collect();
+        if !forced.is_empty() {
+            let f: f64 = forced.iter().map(|&t| cost[t][a]).sum();
+            best = best.max(f + ret);
+        }
+    }
+    best
 }
