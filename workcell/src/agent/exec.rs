@@ -38,6 +38,8 @@ pub(crate) struct Execution {
     pub announced: bool,
     /// Planner tokens alive when the plan was accepted (a lost link is all of them gone).
     pub planners_at_start: usize,
+    /// Plan seconds per wall-clock second (the drivers' [`ArmDriver::clock_rate`]).
+    pub clock_rate: f64,
     stamps: BTreeMap<String, (f64, Instant)>,
 }
 
@@ -47,6 +49,7 @@ impl Execution {
         start: Instant,
         parts: BTreeMap<String, Trajectory>,
         planners: usize,
+        clock_rate: f64,
     ) -> Self {
         let end_t = parts.values().map(end_time).fold(0.0, f64::max);
         Execution {
@@ -56,17 +59,19 @@ impl Execution {
             end_t,
             announced: false,
             planners_at_start: planners,
+            clock_rate,
             stamps: BTreeMap::new(),
         }
     }
 
-    /// Seconds since the agreed start (negative before it).
+    /// Plan seconds since the agreed start (negative before it), at the drivers' clock rate.
     pub fn t(&self, now: Instant) -> f64 {
-        if now >= self.start {
+        let wall = if now >= self.start {
             now.duration_since(self.start).as_secs_f64()
         } else {
             -self.start.duration_since(now).as_secs_f64()
-        }
+        };
+        wall * self.clock_rate
     }
 
     /// One control tick: read every arm, check it, command the plan's arms. `states`

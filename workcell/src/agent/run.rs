@@ -139,6 +139,7 @@ struct Agent {
     exec: Option<Execution>,
     planners: BTreeSet<Key>,
     epoch: Instant,
+    clock_rate: f64,
 }
 
 impl WorkcellAgent {
@@ -174,6 +175,24 @@ impl WorkcellAgent {
                 arm.name.clone(),
                 Limited::new(&arm.name, d, arm.limits.clone())?,
             );
+        }
+        // one clock for the whole cell: every arm at the same rate (1 for real hardware)
+        let clock_rate = limited
+            .values()
+            .map(|d| d.clock_rate())
+            .next()
+            .unwrap_or(1.0);
+        if let Some((arm, d)) = limited
+            .iter()
+            .find(|(_, d)| d.clock_rate() != clock_rate || !(d.clock_rate() > 0.0))
+        {
+            return Err(AgentError::Drivers {
+                arm: arm.clone(),
+                detail: format!(
+                    "driver clock rate {} differs from the cell's {clock_rate} (all arms must share one clock)",
+                    d.clock_rate()
+                ),
+            });
         }
         if let Some(extra) = drivers.keys().next() {
             return Err(AgentError::Drivers {
@@ -246,6 +265,7 @@ impl WorkcellAgent {
             exec: None,
             planners: BTreeSet::new(),
             epoch: Instant::now(),
+            clock_rate,
         };
         let (shutdown_tx, shutdown_rx) = oneshot::channel();
         let task = tokio::spawn(async move {
@@ -418,7 +438,13 @@ impl Agent {
         let start = Instant::now() + self.opts.start_delay;
         let arms: Vec<String> = parts.keys().cloned().collect();
         let trajs = parts.into_iter().map(|(a, p)| (a, p.trajectory)).collect();
-        let exec = Execution::new(plan.clone(), start, trajs, self.planners.len());
+        let exec = Execution::new(
+            plan.clone(),
+            start,
+            trajs,
+            self.planners.len(),
+            self.clock_rate,
+        );
         let msg = format!(
             "verified; arms {arms:?} start together in {} ms, {:.2} s of motion",
             self.opts.start_delay.as_millis(),

@@ -151,7 +151,8 @@ impl<D: ArmDriver> ArmDriver for Limited<D> {
         let now = Instant::now();
         let mut limited = cmd.clone();
         if let Some((t, prev)) = &self.last {
-            let dt = now.duration_since(*t).as_secs_f64();
+            // the arm's time: a time-lapse simulation moves further per wall second
+            let dt = now.duration_since(*t).as_secs_f64() * self.inner.clock_rate();
             for (j, l) in self.limits.iter().enumerate() {
                 let max_step = l.v_max * dt;
                 let step = limited.q[j] - prev[j];
@@ -170,6 +171,10 @@ impl<D: ArmDriver> ArmDriver for Limited<D> {
     fn stop(&mut self) -> Result<(), DriverError> {
         self.last = None;
         self.inner.stop()
+    }
+
+    fn clock_rate(&self) -> f64 {
+        self.inner.clock_rate()
     }
 }
 

@@ -47,6 +47,13 @@ pub trait ArmDriver: Send {
     /// Stops now and holds the current position. Must succeed whenever possible, even after
     /// another call failed.
     fn stop(&mut self) -> Result<(), DriverError>;
+    /// Seconds of the arm's time per wall-clock second: 1 for real hardware (the default).
+    /// A simulated arm may run faster ([`SimArm::with_clock_rate`]) so a long plan executes
+    /// as a time-lapse; the agent then advances the plan's clock at the same rate and the
+    /// safety wrapper measures speeds in the arm's time.
+    fn clock_rate(&self) -> f64 {
+        1.0
+    }
 }
 
 /// Boxed drivers are drivers (the agent holds `Box<dyn ArmDriver>`).
@@ -62,6 +69,9 @@ impl<D: ArmDriver + ?Sized> ArmDriver for Box<D> {
     }
     fn stop(&mut self) -> Result<(), DriverError> {
         (**self).stop()
+    }
+    fn clock_rate(&self) -> f64 {
+        (**self).clock_rate()
     }
 }
 

@@ -36,6 +36,8 @@ struct Inner {
     target: Option<JointCommand>,
     v_max: Vec<f64>,
     epoch: Instant,
+    /// Simulated seconds per wall-clock second.
+    rate: f64,
     last: f64,
     fault: Option<SimFault>,
     stopped: bool,
@@ -45,7 +47,7 @@ struct Inner {
 
 impl Inner {
     fn advance(&mut self) {
-        let now = self.epoch.elapsed().as_secs_f64();
+        let now = self.epoch.elapsed().as_secs_f64() * self.rate;
         if matches!(self.fault, Some(SimFault::Freeze)) {
             // time stands still for the outside world
             self.qd.iter_mut().for_each(|v| *v = 0.0);
@@ -92,6 +94,20 @@ fn lock(m: &Mutex<Inner>) -> MutexGuard<'_, Inner> {
 }
 
 impl SimArm {
+    /// Runs the simulation `rate` simulated seconds per wall-clock second (a time-lapse;
+    /// speeds stay within `v_max` in simulated time, stamps stay monotonic). Non-positive or non-finite rates are
+    /// ignored (the clock stays at 1).
+    pub fn with_clock_rate(self, rate: f64) -> SimArm {
+        if rate.is_finite() && rate > 0.0 {
+            let mut s = lock(&self.inner);
+            s.advance();
+            // the simulated clock restarts at the time reached so far
+            s.epoch = Instant::now() - std::time::Duration::from_secs_f64(s.last / rate);
+            s.rate = rate;
+        }
+        self
+    }
+
     /// An arm named `name` at `q0`, with per-joint speed limits `v_max` (rad/s).
     pub fn new(
         name: &str,
@@ -108,6 +124,7 @@ impl SimArm {
             target: None,
             v_max,
             epoch: Instant::now(),
+            rate: 1.0,
             last: 0.0,
             fault: None,
             stopped: false,
@@ -170,6 +187,10 @@ impl ArmDriver for SimArm {
         s.qd.iter_mut().for_each(|v| *v = 0.0);
         Ok(())
     }
+
+    fn clock_rate(&self) -> f64 {
+        lock(&self.inner).rate
+    }
 }
 
 impl SimControl {
@@ -184,7 +205,7 @@ impl SimControl {
     pub fn clear(&self) {
         let mut s = lock(&self.inner);
         s.fault = None;
-        s.last = s.epoch.elapsed().as_secs_f64();
+        s.last = s.epoch.elapsed().as_secs_f64() * s.rate;
     }
 
     /// The simulated joint positions now.
@@ -250,6 +271,30 @@ mod tests {
         std::thread::sleep(std::time::Duration::from_millis(100));
         let s = a.state().unwrap();
         assert!(s.q[0] < 0.05 + 1.0 * 0.2, "{:?}", s.q);
+    }
+
+    #[test]
+    fn a_time_lapse_arm_moves_in_its_own_time_within_its_own_speed_limits() {
+        let (a, _c) = arm();
+        let mut a = a.with_clock_rate(10.0);
+        assert_eq!(a.clock_rate(), 10.0);
+        let s0 = a.state().unwrap();
+        a.command(&JointCommand {
+            q: vec![10.0, 0.0],
+            qd: vec![0.0, 0.0],
+        })
+        .unwrap();
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        let s = a.state().unwrap();
+        let sim_dt = s.stamp - s0.stamp;
+        // 100 ms of wall time is about 1 s of simulated time
+        assert!(sim_dt > 0.9, "{sim_dt}");
+        // and the arm moved no faster than v_max = 1 rad/s in simulated time
+        assert!(s.q[0] <= 1.0 * sim_dt + 1e-9, "{} after {sim_dt}", s.q[0]);
+        assert!(s.q[0] > 0.8, "{}", s.q[0]);
+        // a bad rate is ignored
+        let (b, _) = arm();
+        assert_eq!(b.with_clock_rate(f64::NAN).clock_rate(), 1.0);
     }
 
     #[test]
