@@ -1,5 +1,8 @@
-//! Sampling a time-stamped trajectory at any time: cubic Hermite between samples (positions
-//! and velocities match at every sample), held at the ends.
+//! Sampling a time-stamped trajectory at any time: positions by cubic Hermite between
+//! samples (positions and velocities match at every sample), velocities linear between
+//! samples (so a commanded velocity never exceeds the larger of its two neighbours, which
+//! the planner validated against the limits; a Hermite derivative can overshoot them), held
+//! at the ends.
 
 use duet_protocol::Trajectory;
 
@@ -30,17 +33,11 @@ pub fn sample(traj: &Trajectory, t: f64) -> (Vec<f64>, Vec<f64>) {
         -2.0 * s3 + 3.0 * s2,
         s3 - s2,
     );
-    let (d00, d10, d01, d11) = (
-        6.0 * s2 - 6.0 * s,
-        3.0 * s2 - 4.0 * s + 1.0,
-        -6.0 * s2 + 6.0 * s,
-        3.0 * s2 - 2.0 * s,
-    );
     let mut q = Vec::with_capacity(n);
     let mut qd = Vec::with_capacity(n);
     for j in 0..n {
         q.push(h00 * a.q[j] + h10 * h * a.qd[j] + h01 * b.q[j] + h11 * h * b.qd[j]);
-        qd.push((d00 * a.q[j] + d10 * h * a.qd[j] + d01 * b.q[j] + d11 * h * b.qd[j]) / h);
+        qd.push((1.0 - s) * a.qd[j] + s * b.qd[j]);
     }
     (q, qd)
 }
@@ -68,6 +65,35 @@ mod tests {
                     qdd: vec![],
                 })
                 .collect(),
+        }
+    }
+
+    #[test]
+    fn the_commanded_velocity_stays_between_the_neighbouring_samples() {
+        // two samples at the 1 rad/s limit whose positions are 0.4 % further apart than the
+        // velocities imply (rounding in a time-scaled trajectory): the Hermite derivative
+        // would command 1.006 rad/s mid-way, beyond the limit (seen in `duet demo`)
+        let tr = Trajectory {
+            joint_names: vec!["j".into()],
+            points: vec![
+                TrajectoryPoint {
+                    t: 0.0,
+                    q: vec![0.0],
+                    qd: vec![1.0],
+                    qdd: vec![],
+                },
+                TrajectoryPoint {
+                    t: 0.05,
+                    q: vec![0.0502],
+                    qd: vec![1.0],
+                    qdd: vec![],
+                },
+            ],
+        };
+        for i in 1..50 {
+            let (q, qd) = sample(&tr, i as f64 * 0.001);
+            assert!(qd[0] <= 1.0 + 1e-12, "qd {} at step {i}", qd[0]);
+            assert!(q[0] > 0.0 && q[0] < 0.0502);
         }
     }
 
