@@ -7,6 +7,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod compile;
+mod demo;
 mod edge;
 mod plan;
 mod planner;
@@ -24,6 +25,9 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The whole system in one process: teach showcase 4 at the bench, plan it for
+    /// `cell-b`, execute on simulated arms, print what happened.
+    Demo(demo::DemoArgs),
     /// Inspect and convert demonstration recordings (JSONL, MCAP).
     #[command(subcommand)]
     Record(record::RecordCommand),
@@ -84,6 +88,7 @@ pub fn run() -> ExitCode {
         .with_writer(std::io::stderr)
         .init();
     let result = match cli.command {
+        Command::Demo(args) => demo::run(args),
         Command::Record(cmd) => record::run(cmd),
         Command::Compile(args) => compile::compile(args),
         Command::Check(args) => compile::check(args),

@@ -96,7 +96,7 @@ pub fn run(args: PlanArgs) -> CliResult {
     );
     let mut outputs: Vec<(PathBuf, Vec<u8>)> = Vec::new();
     if let Some(g) = &args.gantt {
-        let svg = gantt_from_plan(&p);
+        let svg = duet_planner::plan::gantt::svg(&p);
         outputs.push((g.clone(), svg.into_bytes()));
     }
     if args.compare {
@@ -130,36 +130,4 @@ pub fn run(args: PlanArgs) -> CliResult {
             .context("writing standard output")?,
     }
     Ok(())
-}
-
-/// A Gantt chart of a plan's schedule (one row per arm, one bar per action).
-fn gantt_from_plan(p: &duet_protocol::Plan) -> String {
-    let w = 1000.0;
-    let scale = if p.makespan > 0.0 {
-        (w - 100.0) / p.makespan
-    } else {
-        1.0
-    };
-    let arms: Vec<&String> = p.trajectories.keys().collect();
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{}\">\n",
-        40 * arms.len() + 40
-    );
-    for (i, a) in arms.iter().enumerate() {
-        let y = 20 + 40 * i;
-        s += &format!("<text x=\"5\" y=\"{}\">{a}</text>\n", y + 20);
-        for e in p.schedule.iter().filter(|e| &e.arm == *a) {
-            s += &format!(
-                "<rect x=\"{:.1}\" y=\"{y}\" width=\"{:.1}\" height=\"30\" fill=\"#4a90d9\"><title>{} {} {} {:.2}-{:.2}</title></rect>\n",
-                90.0 + e.start * scale,
-                ((e.end - e.start) * scale).max(1.0),
-                e.ovc,
-                e.kind,
-                e.location,
-                e.start,
-                e.end
-            );
-        }
-    }
-    s + "</svg>\n"
 }

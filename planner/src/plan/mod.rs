@@ -17,6 +17,7 @@
 //! [`validate_plan`] re-checks a plan independently of all of this.
 
 mod error;
+pub mod gantt;
 mod service;
 mod trajectory;
 mod validate;
