@@ -2,8 +2,11 @@
 //! faults a test can inject through its [`SimControl`].
 //!
 //! Model, per joint, every `state()`/`command()` call advances the simulation to now:
-//! `qd = clamp(qd_ff + gain · (q_target − q), ±v_max)`, `q += qd · dt` (a velocity-limited
-//! first-order tracker: it follows a smooth trajectory closely and lags a jump).
+//! `qd = clamp(qd_ff + gain · (q_target(τ) − q), ±v_max)`, `q += qd · dt` (a velocity-limited
+//! first-order tracker: it follows a smooth trajectory closely and lags a jump). Like a
+//! real controller's interpolator, the set-point is extrapolated along its feed-forward
+//! velocity until the next one arrives, `q_target(τ) = q_cmd + qd_ff · (τ − τ_cmd)` (for at
+//! most [`EXTRAPOLATE`]), so a late control tick does not make the arm fall behind.
 
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
@@ -14,6 +17,9 @@ use crate::driver::{ArmDriver, ArmState, DriverError, JointCommand};
 const GAIN: f64 = 40.0;
 /// Largest integration step (s): GAIN · SUB_STEP = 0.04, far inside Euler's stability bound.
 const SUB_STEP: f64 = 0.001;
+
+/// Longest a set-point is extrapolated along its velocity (simulated seconds).
+const EXTRAPOLATE: f64 = 0.25;
 
 /// A fault to inject into a running [`SimArm`].
 #[derive(Debug, Clone, PartialEq)]
@@ -34,6 +40,8 @@ struct Inner {
     q: Vec<f64>,
     qd: Vec<f64>,
     target: Option<JointCommand>,
+    /// Simulated time the target was commanded.
+    target_t: f64,
     v_max: Vec<f64>,
     epoch: Instant,
     /// Simulated seconds per wall-clock second.
@@ -61,11 +69,14 @@ impl Inner {
         // integrate in sub-steps of at most SUB_STEP.
         let steps = (dt / SUB_STEP).ceil().max(1.0) as usize;
         let h = dt / steps as f64;
-        for _ in 0..steps {
+        let t0 = now - dt;
+        for i in 0..steps {
+            let ahead = (t0 + (i + 1) as f64 * h - self.target_t).clamp(0.0, EXTRAPOLATE);
             for j in 0..self.q.len() {
                 let v = match (&self.target, hold) {
                     (Some(t), false) => {
-                        let v = t.qd[j] + GAIN * (t.q[j] - self.q[j]);
+                        let goal = t.q[j] + t.qd[j] * ahead;
+                        let v = t.qd[j] + GAIN * (goal - self.q[j]);
                         v.clamp(-self.v_max[j], self.v_max[j])
                     }
                     _ => 0.0,
@@ -122,6 +133,7 @@ impl SimArm {
             qd: vec![0.0; n],
             q: q0,
             target: None,
+            target_t: 0.0,
             v_max,
             epoch: Instant::now(),
             rate: 1.0,
@@ -175,6 +187,7 @@ impl ArmDriver for SimArm {
         s.stopped = false;
         s.commands += 1;
         s.target = Some(cmd.clone());
+        s.target_t = s.last;
         Ok(())
     }
 
@@ -271,6 +284,26 @@ mod tests {
         std::thread::sleep(std::time::Duration::from_millis(100));
         let s = a.state().unwrap();
         assert!(s.q[0] < 0.05 + 1.0 * 0.2, "{:?}", s.q);
+    }
+
+    #[test]
+    fn a_late_tick_does_not_make_the_arm_fall_behind() {
+        // moving at 0.5 rad/s, the next set-point is 100 ms late: the arm keeps going
+        let (mut a, _c) = arm();
+        a.command(&JointCommand {
+            q: vec![0.0, 0.0],
+            qd: vec![0.5, 0.0],
+        })
+        .unwrap();
+        let t0 = a.state().unwrap().stamp;
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        let s = a.state().unwrap();
+        let expected = 0.5 * (s.stamp - t0);
+        assert!(
+            (s.q[0] - expected).abs() < 0.01,
+            "q {} expected {expected}",
+            s.q[0]
+        );
     }
 
     #[test]
