@@ -48,13 +48,13 @@ pub struct DemoArgs {
     #[arg(long, value_name = "FILE", default_value = "workcells/cell-b.toml")]
     pub workcell: PathBuf,
     /// Replay speed of the teaching session (1 = as taught).
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
     pub teach_speed: f64,
     /// The simulated arms run this many times faster than real time (1 = real time).
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
     pub time_lapse: f64,
     /// Planner time limit (seconds).
-    #[arg(long, default_value_t = 5.0)]
+    #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
     pub time_limit: f64,
     /// Where the Gantt chart goes (SVG).
     #[arg(long, value_name = "FILE", default_value = "demo.svg")]
