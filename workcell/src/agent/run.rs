@@ -182,10 +182,9 @@ impl WorkcellAgent {
             .map(|d| d.clock_rate())
             .next()
             .unwrap_or(1.0);
-        if let Some((arm, d)) = limited
-            .iter()
-            .find(|(_, d)| d.clock_rate() != clock_rate || !(d.clock_rate() > 0.0))
-        {
+        if let Some((arm, d)) = limited.iter().find(|(_, d)| {
+            d.clock_rate() != clock_rate || !d.clock_rate().is_finite() || d.clock_rate() <= 0.0
+        }) {
             return Err(AgentError::Drivers {
                 arm: arm.clone(),
                 detail: format!(
