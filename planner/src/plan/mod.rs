@@ -85,7 +85,9 @@ pub fn plan(
 ) -> Result<Plan, PlanError> {
     let t0 = Instant::now();
     let mut g = ground_on_workcell(problem, cell, &opts.roadmap)?;
-    let (outcome, _) = solve_scaled(&mut g, cell, opts, progress, t0)?;
+    let grounded = t0.elapsed();
+    let (outcome, raised) = solve_scaled(&mut g, cell, opts, progress, t0)?;
+    let solved = t0.elapsed();
     let mut plan = crate::staams::to_plan(
         &g.instance,
         &outcome,
@@ -95,6 +97,14 @@ pub fn plan(
     );
     plan.trajectories = trajectory::trajectories(&g, cell, &outcome.schedule, opts)?;
     plan.solve_time = t0.elapsed().as_secs_f64();
+    tracing::info!(
+        ground_s = grounded.as_secs_f64(),
+        scale_and_solve_s = (solved - grounded).as_secs_f64(),
+        trajectories_s = plan.solve_time - solved.as_secs_f64(),
+        raised,
+        makespan = plan.makespan,
+        "planned"
+    );
     Ok(plan)
 }
 
