@@ -368,3 +368,44 @@ fn determinism_with_seeds() {
     .unwrap();
     assert_eq!(g.positions, g2.positions);
 }
+
+/// Certified (time-scaled) travel times need not obey the triangle inequality: here going
+/// home straight from o1's station is penalised (an unscalable path), going via another
+/// station is cheap. Bounds must still hold and the optimum still be found.
+#[test]
+fn bounds_hold_when_travel_times_break_the_triangle_inequality() {
+    let mut inst = line(Arc::new(NoClash), Some(30.0));
+    for arm in &mut inst.arms {
+        arm.raise_travel(1, 0, 1.0e6);
+        arm.raise_travel(0, 1, 1.0e6);
+    }
+    let bf = brute_force(&inst).unwrap();
+    assert!(bf < 1.0e5, "the optimum avoids the penalised travel: {bf}");
+    let out = solve(&inst, &opts(5.0), &mut |_| {}).unwrap();
+    validate(&inst, &out.schedule).unwrap();
+    assert!(
+        out.lower_bound <= bf + 1e-6,
+        "bound {} > optimum {bf}",
+        out.lower_bound
+    );
+    assert!(
+        (out.makespan - bf).abs() < 1e-6,
+        "{} vs brute force {bf}",
+        out.makespan
+    );
+    for a in 0..inst.arms.len() {
+        let one = inst.only_arm(a);
+        if let (Some(bf1), Ok(o)) = (brute_force(&one), solve(&one, &opts(5.0), &mut |_| {})) {
+            assert!(
+                o.lower_bound <= bf1 + 1e-6,
+                "arm {a}: bound {} > {bf1}",
+                o.lower_bound
+            );
+            assert!(
+                (o.makespan - bf1).abs() < 1e-6,
+                "arm {a}: {} vs {bf1}",
+                o.makespan
+            );
+        }
+    }
+}

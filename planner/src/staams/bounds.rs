@@ -82,6 +82,9 @@ impl Bounds {
     /// [`Bounds::new`], steering the Held–Karp ascent with a known plan's makespan.
     #[allow(clippy::needless_range_loop)]
     pub fn with_upper(inst: &Instance, upper: Option<f64>) -> Bounds {
+        // every bound below reasons about routes, so it needs the triangle inequality
+        let closed = inst.metric_closure();
+        let inst = &closed;
         let n = inst.tasks.len();
         let na = inst.arms.len();
         let inf = f64::INFINITY;

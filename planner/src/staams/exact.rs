@@ -37,6 +37,10 @@ type StateKey = (Vec<u64>, Vec<StationId>, Vec<u64>);
 
 struct Search<'a> {
     inst: &'a Instance,
+    /// `inst` with metric-closed travel times ([`Instance::metric_closure`]): every
+    /// relaxed time and bound uses these, so pruning stays sound when certified travel
+    /// times break the triangle inequality; leaves are timed on `inst` itself.
+    relax: &'a Instance,
     b: &'a Bounds,
     pmin: Vec<f64>,
     station: Vec<StationId>,
@@ -101,7 +105,7 @@ impl Search<'_> {
     }
 
     fn timing(&self, t: TaskId, a: ArmId, chain: &[StationId]) -> (f64, f64) {
-        let arm = &self.inst.arms[a];
+        let arm = &self.relax.arms[a];
         let release = self
             .inst
             .preds(t)
@@ -130,7 +134,7 @@ impl Search<'_> {
         let na = inst.arms.len();
         let mut lb: f64 = 0.0;
         for a in 0..na {
-            lb = lb.max(self.time[a] + inst.arms[a].travel(self.station[a], HOME));
+            lb = lb.max(self.time[a] + self.relax.arms[a].travel(self.station[a], HOME));
         }
         let n = inst.tasks.len();
         let mut head = vec![0.0f64; n];
@@ -153,7 +157,7 @@ impl Search<'_> {
                 cap += 1;
                 only = a;
                 capable[a] = true;
-                let arm = &inst.arms[a];
+                let arm = &self.relax.arms[a];
                 for &(s0, _) in &self.b.from_first[t][a] {
                     reach = reach.min(self.time[a] + arm.travel(self.station[a], s0));
                 }
@@ -175,7 +179,7 @@ impl Search<'_> {
                 if !inst.can_do(t, a) {
                     continue;
                 }
-                let arm = &inst.arms[a];
+                let arm = &self.relax.arms[a];
                 let mut ca = self.b.from_first[t][a]
                     .iter()
                     .map(|&(s0, pf)| arm.travel(self.station[a], s0) + pf)
@@ -203,7 +207,7 @@ impl Search<'_> {
                     let back = if self.station[a] == HOME {
                         0.0
                     } else {
-                        inst.arms[a]
+                        self.relax.arms[a]
                             .travel(self.station[a], HOME)
                             .min(self.b.ret_min[a])
                     };
@@ -240,7 +244,7 @@ impl Search<'_> {
             dist[2 * i] = (0..inst.arms.len())
                 .filter(|&a| inst.can_do(t, a))
                 .flat_map(|a| {
-                    let arm = &inst.arms[a];
+                    let arm = &self.relax.arms[a];
                     let from = self.station[a];
                     inst.stations(t, a, 0)
                         .iter()
@@ -287,7 +291,7 @@ impl Search<'_> {
 
     fn leaf(&mut self) {
         let relaxed = (0..self.inst.arms.len())
-            .map(|a| self.time[a] + self.inst.arms[a].travel(self.station[a], HOME))
+            .map(|a| self.time[a] + self.relax.arms[a].travel(self.station[a], HOME))
             .fold(0.0, f64::max);
         if relaxed >= self.ub - EPS {
             return;
@@ -476,8 +480,10 @@ pub fn branch_and_bound(
         .iter()
         .map(|r| r.iter().copied().fold(f64::INFINITY, f64::min))
         .collect();
+    let closed = inst.metric_closure();
     let mut s = Search {
         inst,
+        relax: &closed,
         b: bounds,
         pmin,
         station: vec![HOME; na],

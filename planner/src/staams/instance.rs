@@ -70,6 +70,29 @@ impl Arm {
         self.travel[from * n + to]
     }
 
+    /// The travel matrix closed under stops at other stations (Floyd–Warshall):
+    /// `closed(f, t) = min over k of closed(f, k) + closed(k, t)`. Certified travel times
+    /// need not obey the triangle inequality (a straight path that cannot be time-scaled is
+    /// penalised, a detour through another station is not), so bounds use this.
+    fn close_travel(&mut self) {
+        let n = self.stations.len();
+        let d = &mut self.travel;
+        for k in 0..n {
+            for f in 0..n {
+                let dfk = d[f * n + k];
+                if !dfk.is_finite() || f == k {
+                    continue;
+                }
+                for t in 0..n {
+                    let via = dfk + d[k * n + t];
+                    if via < d[f * n + t] {
+                        d[f * n + t] = via;
+                    }
+                }
+            }
+        }
+    }
+
     /// Raises the travel time from `from` to `to` to at least `time` (e.g. when the
     /// time-scaled path needs longer than the roadmap's estimate). Out-of-range ids are
     /// ignored.
@@ -219,6 +242,17 @@ impl Instance {
     /// The location of `arm`'s station `s` (`None` for home).
     pub fn location_of(&self, arm: ArmId, s: StationId) -> Option<LocationId> {
         self.arms.get(arm)?.stations.get(s)?.location
+    }
+
+    /// A copy whose travel times are closed under intermediate stops: a lower bound on the
+    /// time of any route between two stations, which is what a sound bound needs (the
+    /// instance's own travel times need not obey the triangle inequality).
+    pub fn metric_closure(&self) -> Instance {
+        let mut inst = self.clone();
+        for arm in &mut inst.arms {
+            arm.close_travel();
+        }
+        inst
     }
 
     /// A copy where only `arm` may do tasks (the other arm stays home): the single-arm

@@ -13,6 +13,9 @@ use super::instance::Instance;
 use super::local::improve;
 use super::schedule::Schedule;
 
+/// Up to this many tasks the branch and bound usually completes within a second.
+const EXACT_FAST: usize = 12;
+
 /// Solver settings.
 #[derive(Debug, Clone)]
 pub struct SolveOptions {
@@ -191,8 +194,12 @@ pub fn solve(
         progress,
     );
     let small = inst.tasks.len() <= opts.exact_up_to;
-    let ls_deadline = if small {
+    // The branch and bound proves small instances fast; from a dozen tasks on it rarely
+    // finishes, and the local search's incumbent is what the user gets, so it gets half.
+    let ls_deadline = if small && inst.tasks.len() <= EXACT_FAST {
         (t0 + opts.time_limit.mul_f64(0.1).min(Duration::from_millis(100))).min(deadline)
+    } else if small {
+        (t0 + opts.time_limit.mul_f64(0.5)).min(deadline)
     } else {
         deadline
     };
