@@ -61,3 +61,40 @@ fn max_gap_shorter_than_travel_is_explained() {
     let e = plan(&problem, &cell("bench"), &opts(0.5), &mut |_| {}).unwrap_err();
     assert!(e.to_string().contains("max_gap"), "{e}");
 }
+
+/// Showcase 4 (25 OVCs, 36 locations): before the roadmap's connection phase, loc_32 and
+/// loc_33 had IK solutions but no path from home on either arm, so no arm could do them.
+#[test]
+fn showcase_4_plans_and_validates_on_both_cells() {
+    let problem = compile(&showcase(4)).unwrap();
+    for name in ["bench", "cell-b"] {
+        let c = cell(name);
+        let p = plan(&problem, &c, &opts(1.0), &mut |_| {}).unwrap();
+        validate_plan(&p, &problem, &c).unwrap();
+        assert_eq!(
+            p.schedule
+                .iter()
+                .map(|e| &e.ovc)
+                .collect::<std::collections::BTreeSet<_>>()
+                .len(),
+            25,
+            "{name}"
+        );
+        assert!(p.makespan >= p.lower_bound && p.lower_bound > 0.0, "{name}");
+    }
+}
+
+#[test]
+fn a_location_without_a_path_from_home_is_explained_as_such() {
+    let problem = compile(&showcase(4)).unwrap();
+    let mut o = opts(0.5);
+    o.roadmap.connect_samples = 0;
+    let e = plan(&problem, &cell("bench"), &o, &mut |_| {})
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("IK solutions exist")
+            && e.contains("no collision-free path from home found within 0 samples"),
+        "{e}"
+    );
+}

@@ -44,5 +44,7 @@ pub use arm::{Arm, Tool};
 pub use error::RobotsError;
 pub use kinematics::IkOptions;
 pub use model::{Chain, JointLimits};
-pub use roadmap::{CollisionTable, Roadmap, RoadmapOptions, Roadmaps, Target};
+pub use roadmap::{
+    CollisionTable, IkCount, Roadmap, RoadmapOptions, Roadmaps, Target, TargetReach,
+};
 pub use workcell::{Obstacle, Workcell, isometry_from_pose, pose_from_isometry};

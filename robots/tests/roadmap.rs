@@ -2,7 +2,7 @@
 mod common;
 
 use duet_robots::roadmap::VertexKind;
-use duet_robots::{RoadmapOptions, Roadmaps, Target, Workcell};
+use duet_robots::{RoadmapOptions, Roadmaps, Target, TargetReach, Workcell};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rand::{Rng, SeedableRng};
 
@@ -209,4 +209,87 @@ fn cache_hits_on_the_same_inputs_and_misses_on_changed_ones() {
         })
         .count();
     assert_eq!(leftovers, 0);
+}
+
+fn showcase_targets(cell: &Workcell, file: &str) -> Vec<Target> {
+    let text = std::fs::read_to_string(common::root().join("robots/tests/data").join(file))
+        .expect("problem file");
+    let problem: duet_protocol::Problem = serde_json::from_str(&text).expect("problem JSON");
+    problem
+        .locations
+        .keys()
+        .map(|name| Target {
+            name: name.clone(),
+            world_from_tcp: cell.ground_location(&problem, name).expect("grounds"),
+        })
+        .collect()
+}
+
+/// Showcase 4 has 36 locations: their target vertices exceed what the chains' vertex budget
+/// covers, and before the connection phase loc_32/loc_33 were in components without home.
+#[test]
+fn every_showcase_4_target_with_a_free_ik_solution_is_connected_to_home() {
+    for cell in [common::bench(), common::cell_b()] {
+        let t = showcase_targets(&cell, "showcase4-problem.json");
+        assert_eq!(t.len(), 36);
+        let options = RoadmapOptions::default();
+        let r = Roadmaps::build(&cell, &t, &options);
+        for (ai, m) in r.roadmaps.iter().enumerate() {
+            assert!(m.unconnected.is_empty(), "{}: {:?}", m.arm, m.unconnected);
+            let comps = m.components();
+            for (ti, target) in t.iter().enumerate() {
+                if m.target_ik[ti].free == 0 {
+                    continue;
+                }
+                assert_eq!(
+                    m.reach(ti),
+                    TargetReach::Connected,
+                    "{} {}",
+                    m.arm,
+                    target.name
+                );
+                let v = m.target_vertices(ti);
+                assert!(v.iter().any(|&v| comps[v] == comps[0]), "{}", target.name);
+            }
+            // Every edge, connection edges included, is free and within the displacement
+            // limit unless it is a forced (target-approach or chain) edge.
+            let arm = &cell.arms()[ai];
+            for &(u, v, _) in &m.edges {
+                let (qu, qv) = (&m.vertices[u as usize], &m.vertices[v as usize]);
+                assert!(cell.motion_free(ai, qu, qv));
+                let dq: Vec<f64> = qv.iter().zip(qu).map(|(a, b)| a - b).collect();
+                let sample = |w: u32| m.kinds[w as usize] == VertexKind::Sample;
+                if u as usize >= options.vertices_per_arm || v as usize >= options.vertices_per_arm
+                {
+                    assert!(sample(u.max(v)));
+                    assert!(arm.displacement_bound(&dq) <= options.max_edge_displacement + 1e-12);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn a_target_without_a_path_from_home_is_reported_as_such() {
+    let cell = common::bench();
+    let t = showcase_targets(&cell, "showcase4-problem.json");
+    // No connection budget: the targets the chains do not cover stay apart.
+    let options = RoadmapOptions {
+        connect_samples: 0,
+        ..RoadmapOptions::default()
+    };
+    let r = Roadmaps::build(&cell, &t, &options);
+    let m = &r.roadmaps[0];
+    assert!(!m.unconnected.is_empty());
+    for &ti in &m.unconnected {
+        assert!(m.target_ik[ti].free > 0);
+        assert_eq!(m.reach(ti), TargetReach::NoPathFromHome);
+    }
+    // A pose far outside the workspace is out of reach, not unconnected.
+    let far = Target {
+        name: "far".into(),
+        world_from_tcp: Isometry3::translation(5.0, 0.0, 0.0),
+    };
+    let r = Roadmaps::build(&cell, &[far], &options);
+    assert_eq!(r.roadmaps[0].reach(0), TargetReach::OutOfReach);
 }

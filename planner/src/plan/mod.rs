@@ -97,9 +97,12 @@ pub fn plan(
     Ok(plan)
 }
 
-/// Raises every travel time of `g.instance` to the certified duration of its scaled path
-/// (see [`PlanOptions::scale_all_travels`]); returns how many were raised. Use it before
-/// [`crate::staams::compare`] so the baselines are timed like the plan.
+/// Sets every travel time of `g.instance` to the certified duration of its scaled path
+/// (see [`PlanOptions::scale_all_travels`]): the roadmap's estimate (a sum of rest-to-rest
+/// edge times) is usually far longer than the blended path needs, and sometimes shorter;
+/// the certified duration is what the fitted trajectory takes. Returns how many were
+/// changed. Use it before [`crate::staams::compare`] so the baselines are timed like the
+/// plan.
 pub fn raise_travel_times(g: &mut CellGrounding, cell: &Workcell, opts: &PlanOptions) -> usize {
     let limits: Vec<_> = cell.arms().iter().map(arm_limits).collect();
     let mut raised = 0;
@@ -114,9 +117,9 @@ pub fn raise_travel_times(g: &mut CellGrounding, cell: &Workcell, opts: &PlanOpt
                     .ok()
                     .map(|p| needed(&p, lim, opts));
                 if let Some(need) = need
-                    && need > g.instance.arms[a].travel(f, t)
+                    && need * 1.001 != g.instance.arms[a].travel(f, t)
                 {
-                    g.instance.arms[a].raise_travel(f, t, need * 1.001);
+                    g.instance.arms[a].set_travel(f, t, need * 1.001);
                     raised += 1;
                 }
             }

@@ -72,10 +72,16 @@ pub fn check(inst: &Instance) -> Result<(), StaamsError> {
                         .enumerate()
                         .filter(|(k, _)| inst.stations(t, a, *k).is_empty())
                         .map(|(k, act)| {
-                            let names: Vec<&str> = act
+                            let names: Vec<String> = act
                                 .locations
                                 .iter()
-                                .map(|&l| inst.locations[l].name.as_str())
+                                .map(|&l| {
+                                    let name = &inst.locations[l].name;
+                                    match inst.unreachable.get(&(a, l)) {
+                                        Some(why) => format!("{name} ({why})"),
+                                        None => name.clone(),
+                                    }
+                                })
                                 .collect();
                             format!("action {k} ({}) at {}", act.kind, names.join("/"))
                         })

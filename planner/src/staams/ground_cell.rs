@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use duet_protocol::{Pose, Problem};
 use duet_robots::roadmap::VertexKind;
-use duet_robots::{RoadmapOptions, Roadmaps, Target, Workcell, pose_from_isometry};
+use duet_robots::{RoadmapOptions, Roadmaps, Target, TargetReach, Workcell, pose_from_isometry};
 
 use super::clash::{ClashOracle, NoClash, VertexClash};
 use super::error::StaamsError;
@@ -48,6 +48,35 @@ fn path_to(preds: &[Option<usize>], from: usize, to: usize) -> Vec<usize> {
     }
     v.reverse();
     v
+}
+
+/// Why each arm has no station at a location (targets are in layout location order).
+fn unreachable_reasons(
+    roadmaps: &Roadmaps,
+    options: &RoadmapOptions,
+) -> BTreeMap<(usize, usize), String> {
+    let mut out = BTreeMap::new();
+    for (a, rm) in roadmaps.roadmaps.iter().enumerate() {
+        for t in 0..roadmaps.targets.len() {
+            let ik = rm.target_ik.get(t).copied().unwrap_or_default();
+            let why = match rm.reach(t) {
+                TargetReach::Connected => continue,
+                TargetReach::OutOfReach => {
+                    "out of reach: no IK solution within the joint limits".to_string()
+                }
+                TargetReach::Colliding => format!(
+                    "all {} IK solutions collide with the arm itself or the workcell",
+                    ik.solutions
+                ),
+                TargetReach::NoPathFromHome => format!(
+                    "IK solutions exist ({} collision-free) but no collision-free path from home found within {} samples",
+                    ik.free, options.connect_samples
+                ),
+            };
+            out.insert((a, t), why);
+        }
+    }
+    out
 }
 
 /// Grounds `problem` on `cell` with roadmaps built by `options`.
@@ -154,7 +183,8 @@ pub fn ground_on_workcell(
             .is_some_and(|arm| arm.tool().capabilities.contains(kind))
     };
     let travel = |a: usize, f: usize, t: usize| times[a][f][t];
-    let instance = layout.build(problem, capable, travel, clash)?;
+    let mut instance = layout.build(problem, capable, travel, clash)?;
+    instance.unreachable = unreachable_reasons(&roadmaps, options);
     Ok(CellGrounding {
         instance,
         layout,

@@ -6,6 +6,7 @@
 //! overall). A *station* is one configuration of one arm at one location (a location can
 //! have several IK solutions per arm); station 0 of every arm is its home.
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use super::clash::ClashOracle;
@@ -68,6 +69,16 @@ impl Arm {
             return f64::INFINITY;
         }
         self.travel[from * n + to]
+    }
+
+    /// Sets the travel time from `from` to `to` to `time` (e.g. the certified duration of
+    /// the time-scaled path, which the trajectory then meets exactly). Out-of-range ids,
+    /// `from == to` and negative or non-finite times are ignored.
+    pub fn set_travel(&mut self, from: StationId, to: StationId, time: f64) {
+        let n = self.stations.len();
+        if from < n && to < n && from != to && time.is_finite() && time >= 0.0 {
+            self.travel[from * n + to] = time;
+        }
     }
 
     /// Raises the travel time from `from` to `to` to at least `time` (e.g. when the
@@ -144,6 +155,10 @@ pub struct Instance {
     pub tasks: Vec<Task>,
     /// Ordering constraints.
     pub precedences: Vec<Precedence>,
+    /// Why an arm has no station at a location, when grounding knows more than "out of
+    /// reach" (e.g. IK solutions exist but no path from home was found); used by
+    /// [`super::check`]'s explanations.
+    pub unreachable: BTreeMap<(ArmId, LocationId), String>,
     clash: Arc<dyn ClashOracle>,
     /// `[task][arm][action]` → candidate stations (empty when the arm cannot do it).
     options: Vec<Vec<Vec<Vec<StationId>>>>,
@@ -474,6 +489,7 @@ impl InstanceBuilder {
             arms,
             tasks,
             precedences: self.precedences,
+            unreachable: BTreeMap::new(),
             clash,
             options,
             preds,

@@ -20,6 +20,8 @@ use super::TimescaleError;
 
 /// Waypoints closer than this (rad) are merged.
 const MERGE_DISTANCE: f64 = 1e-12;
+/// Line pieces shorter than this (rad) are left out (rounding remainders between blends).
+const MIN_LINE: f64 = 1e-9;
 /// Corners turning by less than this (rad) are treated as straight.
 const STRAIGHT_ANGLE: f64 = 1e-9;
 /// Corners turning by more than `π −` this (rad) are reversals: kept sharp.
@@ -197,7 +199,10 @@ impl JointPath {
                 None => corner.clone(),
             };
             let len = norm(&sub(&line_end, &cursor));
-            if len > 0.0 {
+            // Two blends that each take half of a segment leave a rounding-sized line
+            // between them; a span that short would stall the scaling's grid (b = 0 on
+            // both of its ends), so it is dropped (the gap is below `MIN_LINE`).
+            if len > MIN_LINE {
                 self.spans.push(Span {
                     s0: s,
                     len,

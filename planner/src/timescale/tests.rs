@@ -279,3 +279,16 @@ fn random_paths_agree_validate_and_fit() {
         validate(&fit.trajectory(0.0, 0.01).unwrap(), &limits);
     }
 }
+
+/// A roadmap path (home, a collinear chain, blends meeting head to head) whose blends left
+/// line spans of ~1e-17 rad between them; the scaling stalled there (infinite duration).
+#[test]
+fn blends_meeting_head_to_head_scale_to_a_finite_duration() {
+    let w: Vec<Vec<f64>> =
+        serde_json::from_str(include_str!("../../tests/data/chain_path.json")).unwrap();
+    let path = JointPath::new(w, 0.01).unwrap();
+    assert!(path.spans().iter().all(|s| s.len > 1e-12));
+    let limits = Limits::iiwa14("");
+    let d = estimate_duration(&path, &limits).unwrap();
+    assert!(d.is_finite() && d > 0.0, "{d}");
+}

@@ -5,8 +5,11 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+use std::collections::BTreeSet;
+
+use super::connect::{Connect, Growing, connect_components};
 use super::table::CollisionTable;
-use super::{Roadmap, RoadmapOptions, Roadmaps, Target, VertexKind};
+use super::{IkCount, Roadmap, RoadmapOptions, Roadmaps, Target, VertexKind};
 use crate::collision::PosedArm;
 use crate::{Arm, Workcell};
 
@@ -55,15 +58,13 @@ pub fn build_roadmap(
     let mut forced_edges: Vec<(usize, usize)> = Vec::new();
 
     // Target seeds, in parallel over targets.
-    let seeds: Vec<Vec<Seed>> = targets
+    let seeds: Vec<(IkCount, Vec<Seed>)> = targets
         .par_iter()
         .map(|t| target_seeds(cell, arm_index, arm, t, options))
         .collect();
-    for (ti, list) in seeds.into_iter().enumerate() {
+    let ik_counts: Vec<IkCount> = seeds.iter().map(|(c, _)| *c).collect();
+    for (ti, (_, list)) in seeds.into_iter().enumerate() {
         for (q, approach) in list {
-            if vertices.len() >= options.vertices_per_arm {
-                break;
-            }
             let at = vertices.len();
             vertices.push(q);
             kinds.push(VertexKind::Target {
@@ -71,14 +72,12 @@ pub fn build_roadmap(
                 approach: false,
             });
             if let Some(a) = approach {
-                if vertices.len() < options.vertices_per_arm {
-                    vertices.push(a);
-                    kinds.push(VertexKind::Target {
-                        target: ti,
-                        approach: true,
-                    });
-                    forced_edges.push((at, at + 1));
-                }
+                vertices.push(a);
+                kinds.push(VertexKind::Target {
+                    target: ti,
+                    approach: true,
+                });
+                forced_edges.push((at, at + 1));
             }
         }
     }
@@ -224,6 +223,11 @@ pub fn build_roadmap(
         })
         .collect();
 
+    let mut edges = edges;
+    let unconnected = connect_targets(cell, arm_index, &mut vertices, &mut edges, &kinds, options);
+    kinds.resize(vertices.len(), VertexKind::Sample);
+    let n = vertices.len();
+
     // Paddings from half of every incident edge.
     let bodies = arm.dof() + 1;
     let mut padding = vec![vec![0.0; bodies]; n];
@@ -249,6 +253,8 @@ pub fn build_roadmap(
         kinds,
         edges,
         padding,
+        target_ik: ik_counts,
+        unconnected,
         adjacency: Vec::new(),
     };
     roadmap.rebuild_adjacency();
@@ -263,12 +269,17 @@ fn target_seeds(
     arm: &Arm,
     target: &Target,
     options: &RoadmapOptions,
-) -> Vec<Seed> {
-    let sols: Vec<Vec<f64>> = arm
-        .ik(&target.world_from_tcp, arm.home())
+) -> (IkCount, Vec<Seed>) {
+    let all = arm.ik(&target.world_from_tcp, arm.home());
+    let found = all.len();
+    let sols: Vec<Vec<f64>> = all
         .into_iter()
         .filter(|q| cell.config_free(arm_index, q))
         .collect();
+    let count = IkCount {
+        solutions: found,
+        free: sols.len(),
+    };
     // Greedy farthest-point selection starting from the solution nearest to home.
     let mut chosen: Vec<Vec<f64>> = Vec::new();
     let mut rest = sols;
@@ -288,7 +299,7 @@ fn target_seeds(
         };
         chosen.push(rest.swap_remove(pick));
     }
-    chosen
+    let seeds = chosen
         .into_iter()
         .map(|q| {
             let approach = if options.approach_distance > 0.0 {
@@ -301,7 +312,103 @@ fn target_seeds(
             };
             (q, approach)
         })
-        .collect()
+        .collect();
+    (count, seeds)
+}
+
+/// The connection phase (see [`super::connect`]): every target that has vertices but none
+/// in home's component gets its vertices joined to home's component, one after the other
+/// until one succeeds. New vertices and edges are appended (edges with their travel times).
+/// Returns the targets that stay unconnected.
+fn connect_targets(
+    cell: &Workcell,
+    arm_index: usize,
+    vertices: &mut Vec<Vec<f64>>,
+    edges: &mut Vec<(u32, u32, f64)>,
+    kinds: &[VertexKind],
+    options: &RoadmapOptions,
+) -> Vec<usize> {
+    let arm = &cell.arms()[arm_index];
+    let mut label = component_labels(
+        vertices.len(),
+        edges.iter().map(|e| (e.0 as usize, e.1 as usize)),
+    );
+    let targets: BTreeSet<usize> = kinds
+        .iter()
+        .filter_map(|k| match k {
+            VertexKind::Target { target, .. } => Some(*target),
+            _ => None,
+        })
+        .collect();
+    let mut new_edges: Vec<(usize, usize)> = Vec::new();
+    let mut unconnected = Vec::new();
+    for ti in targets {
+        let mine: Vec<usize> = (0..kinds.len())
+            .filter(|&v| {
+                kinds[v]
+                    == VertexKind::Target {
+                        target: ti,
+                        approach: false,
+                    }
+            })
+            .collect();
+        if mine.iter().any(|&v| label[v] == label[0]) {
+            continue;
+        }
+        let mut joined = false;
+        for (k, &v) in mine.iter().enumerate() {
+            let seed = options.seed
+                ^ (arm_index as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+                ^ ((ti as u64) << 20 | k as u64).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            let mut g = Growing {
+                vertices,
+                edges: &mut new_edges,
+                label: &mut label,
+            };
+            if connect_components(cell, arm_index, &mut g, v, 0, options, seed) == Connect::Joined {
+                joined = true;
+                break;
+            }
+        }
+        if !joined {
+            unconnected.push(ti);
+        }
+    }
+    for (u, v) in new_edges {
+        let dq: Vec<f64> = vertices[v]
+            .iter()
+            .zip(&vertices[u])
+            .map(|(a, b)| a - b)
+            .collect();
+        edges.push((u as u32, v as u32, arm.travel_time(&dq)));
+    }
+    unconnected
+}
+
+/// Component label of every vertex (the smallest vertex index of its component).
+fn component_labels(n: usize, edges: impl Iterator<Item = (usize, usize)>) -> Vec<usize> {
+    let mut adj = vec![Vec::new(); n];
+    for (u, v) in edges {
+        adj[u].push(v);
+        adj[v].push(u);
+    }
+    let mut label = vec![usize::MAX; n];
+    for s in 0..n {
+        if label[s] != usize::MAX {
+            continue;
+        }
+        label[s] = s;
+        let mut stack = vec![s];
+        while let Some(u) = stack.pop() {
+            for &w in &adj[u] {
+                if label[w] == usize::MAX {
+                    label[w] = s;
+                    stack.push(w);
+                }
+            }
+        }
+    }
+    label
 }
 
 /// The collision table between arm `a`'s and arm `b`'s roadmaps (rows parallel).

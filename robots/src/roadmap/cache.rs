@@ -6,7 +6,7 @@ use super::{RoadmapOptions, Roadmaps, Target};
 use crate::{RobotsError, Workcell};
 
 /// Bumped whenever the stored layout or the build algorithm changes.
-const FORMAT_VERSION: u32 = 1;
+const FORMAT_VERSION: u32 = 2;
 
 /// Hex key of a build: BLAKE3 over the format version, the workcell's sources, every target
 /// (name and pose) and the options.

@@ -16,6 +16,17 @@
 //! [`RoadmapOptions::max_edge_displacement`] along it. Edge weight = [`crate::Arm::travel_time`]
 //! (rest to rest at the joint velocity and acceleration limits); shortest paths by Dijkstra.
 //!
+//! # Connection
+//! The vertex budget ([`RoadmapOptions::vertices_per_arm`]) caps chains and random samples,
+//! never target vertices, so with many targets some chains are left out and a target's
+//! vertices can end up in a component without home. A last phase joins each such target to
+//! home's component by RRT-Connect (two trees grown towards each other, every step an
+//! ordinary roadmap edge: displacement at most [`RoadmapOptions::max_edge_displacement`],
+//! [`crate::Workcell::motion_free`]), at most [`RoadmapOptions::connect_samples`] samples per
+//! target vertex tried. A target still apart afterwards is listed in
+//! [`Roadmap::unconnected`]; [`Roadmap::reach`] tells it apart from a target out of reach.
+//! These vertices may take a roadmap beyond its budget.
+//!
 //! # Collision table (sound for motions, not only for dwells)
 //! Each vertex `u` gets a padding per body `b`: `pad_b(u) = max over edges (u, w) of
 //! bound_b((q_w − q_u) / 2)`, where `bound_b(Δq) = Σ_{j<b} reach(j, b)·|Δq_j|` bounds how far
@@ -39,6 +50,7 @@
 
 mod build;
 mod cache;
+mod connect;
 mod graph;
 mod table;
 
@@ -73,10 +85,33 @@ pub enum VertexKind {
     Sample,
 }
 
+/// IK solutions of one target for one arm.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct IkCount {
+    /// Solutions within the joint limits.
+    pub solutions: usize,
+    /// Of those, free of self- and environment collision.
+    pub free: usize,
+}
+
+/// How an arm's roadmap reaches a target.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TargetReach {
+    /// No IK solution within the joint limits.
+    OutOfReach,
+    /// IK solutions exist but every one collides (self or environment).
+    Colliding,
+    /// Collision-free IK solutions exist but none is connected to home.
+    NoPathFromHome,
+    /// At least one target vertex is in home's component.
+    Connected,
+}
+
 /// Build parameters (the defaults are what the benchmarks measure).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RoadmapOptions {
-    /// Vertices per arm in total (home and target vertices included).
+    /// Vertices per arm that chains and random samples fill up to (home and target vertices
+    /// count; target and connection vertices are kept beyond it).
     pub vertices_per_arm: usize,
     /// Nearest neighbours each vertex tries to connect to.
     pub neighbors: usize,
@@ -92,6 +127,9 @@ pub struct RoadmapOptions {
     pub sample_step: f64,
     /// Home-to-target chains are cut into pieces of at most this displacement bound (m).
     pub chain_spacing: f64,
+    /// Samples the connection phase may draw per target vertex it tries to join to home's
+    /// component (see the module docs, *Connection*).
+    pub connect_samples: usize,
 }
 
 impl Default for RoadmapOptions {
@@ -105,6 +143,7 @@ impl Default for RoadmapOptions {
             seed: 7,
             sample_step: 0.06,
             chain_spacing: 0.12,
+            connect_samples: 2000,
         }
     }
 }
@@ -122,6 +161,11 @@ pub struct Roadmap {
     pub edges: Vec<(u32, u32, f64)>,
     /// `padding[u][b]`: collision-table padding of body `b` at vertex `u` (m).
     pub padding: Vec<Vec<f64>>,
+    /// Per target: IK solutions found and how many of them are collision-free.
+    pub target_ik: Vec<IkCount>,
+    /// Targets with collision-free IK vertices none of which the connection phase could
+    /// join to home's component within its budget.
+    pub unconnected: Vec<usize>,
     adjacency: Vec<Vec<(u32, f64)>>,
 }
 
@@ -152,6 +196,26 @@ impl Roadmap {
             })
             .map(|(i, _)| i)
             .collect()
+    }
+
+    /// How this roadmap reaches `target` (see [`TargetReach`]).
+    pub fn reach(&self, target: usize) -> TargetReach {
+        let ik = self.target_ik.get(target).copied().unwrap_or_default();
+        let comps = self.components();
+        let home = self.kinds.iter().position(|k| *k == VertexKind::Home);
+        if ik.solutions == 0 {
+            TargetReach::OutOfReach
+        } else if ik.free == 0 {
+            TargetReach::Colliding
+        } else if self
+            .target_vertices(target)
+            .iter()
+            .any(|&v| home.is_some_and(|h| comps[v] == comps[h]))
+        {
+            TargetReach::Connected
+        } else {
+            TargetReach::NoPathFromHome
+        }
     }
 
     /// Neighbours of `u` with edge travel times.
