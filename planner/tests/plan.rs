@@ -64,23 +64,25 @@ fn max_gap_shorter_than_travel_is_explained() {
 
 /// Showcase 4 (25 OVCs, 36 locations): before the roadmap's connection phase, loc_32 and
 /// loc_33 had IK solutions but no path from home on either arm, so no arm could do them.
+/// Showcase 3: its `max_gap`s of 10 s were shorter than the roadmap's travel estimates
+/// (sums of rest-to-rest edge times); the certified durations of the blended paths fit.
 #[test]
-fn showcase_4_plans_and_validates_on_both_cells() {
-    let problem = compile(&showcase(4)).unwrap();
-    for name in ["bench", "cell-b"] {
-        let c = cell(name);
-        let p = plan(&problem, &c, &opts(1.0), &mut |_| {}).unwrap();
-        validate_plan(&p, &problem, &c).unwrap();
-        assert_eq!(
-            p.schedule
-                .iter()
-                .map(|e| &e.ovc)
-                .collect::<std::collections::BTreeSet<_>>()
-                .len(),
-            25,
-            "{name}"
-        );
-        assert!(p.makespan >= p.lower_bound && p.lower_bound > 0.0, "{name}");
+fn showcases_3_and_4_plan_and_validate_on_both_cells() {
+    for n in [3, 4] {
+        let problem = compile(&showcase(n)).unwrap();
+        for name in ["bench", "cell-b"] {
+            let c = cell(name);
+            let p = plan(&problem, &c, &opts(1.0), &mut |_| {})
+                .unwrap_or_else(|e| panic!("showcase {n} on {name}: {e}"));
+            validate_plan(&p, &problem, &c).unwrap();
+            let ovcs: std::collections::BTreeSet<&String> =
+                p.schedule.iter().map(|e| &e.ovc).collect();
+            assert_eq!(ovcs.len(), problem.ovcs.len(), "{n} {name}");
+            assert!(
+                p.makespan >= p.lower_bound && p.lower_bound > 0.0,
+                "{n} {name}"
+            );
+        }
     }
 }
 

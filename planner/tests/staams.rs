@@ -368,3 +368,72 @@ fn determinism_with_seeds() {
     .unwrap();
     assert_eq!(g.positions, g2.positions);
 }
+
+/// Two tasks taught in the order o1 (at A), o2 (at B); each arm's travel A → B is unusable
+/// (its path cannot be time-scaled), B → A is fine. On bench showcase 1 the demonstrated
+/// baselines reported 1 001 063 s: they took such a travel. Now no strategy ever does: the
+/// optimised ones go B first, the demonstrated ones have no feasible plan.
+#[test]
+fn baselines_never_use_an_unusable_travel() {
+    use duet_planner::staams::UNUSABLE_TRAVEL;
+    let mut b = InstanceBuilder::new();
+    let arms = [b.arm("left"), b.arm("right")];
+    let (la, lb) = (b.location("A", None), b.location("B", None));
+    for &a in &arms {
+        b.station(a, la);
+        b.station(a, lb);
+    }
+    let o1 = b.task("o1", vec![], vec![ActionSpec::new("glue", None, vec![la])]);
+    let o2 = b.task("o2", vec![], vec![ActionSpec::new("glue", None, vec![lb])]);
+    // o1 before o2: a single arm must go A -> B, two arms need not.
+    b.precedence(vec![o1], vec![o2], Some(0.5));
+    let inst = b
+        .build(
+            |_, f, t| {
+                if (f, t) == (1, 2) {
+                    UNUSABLE_TRAVEL
+                } else {
+                    1.0
+                }
+            },
+            Arc::new(NoClash),
+        )
+        .unwrap();
+    let c = compare(&inst, &SolveOptions::default()).unwrap();
+    for s in &c.strategies {
+        if let Some(m) = s.makespan() {
+            assert!(m < 1000.0, "{} took an unusable travel: {m}", s.name);
+        }
+    }
+    // Two arms: o2's arm waits at B while the other glues A.
+    assert!(c.strategies[0].makespan().is_some());
+    assert!(c.strategies[1].makespan().is_some());
+    // The single-arm strategies (before: about 1e6 s) have no feasible plan.
+    assert!(c.strategies[2].makespan().is_none());
+    assert!(c.strategies[3].makespan().is_none());
+    // One arm only: nothing is feasible, and the solver says why.
+    let mut b1 = InstanceBuilder::new();
+    let arm = b1.arm("solo");
+    let (la, lb) = (b1.location("A", None), b1.location("B", None));
+    b1.station(arm, la);
+    b1.station(arm, lb);
+    let o1 = b1.task("o1", vec![], vec![ActionSpec::new("glue", None, vec![la])]);
+    let o2 = b1.task("o2", vec![], vec![ActionSpec::new("glue", None, vec![lb])]);
+    b1.precedence(vec![o1], vec![o2], None);
+    let solo = b1
+        .build(
+            |_, f, t| {
+                if (f, t) == (1, 2) {
+                    UNUSABLE_TRAVEL
+                } else {
+                    1.0
+                }
+            },
+            Arc::new(NoClash),
+        )
+        .unwrap();
+    let e = solve(&solo, &SolveOptions::default(), &mut |_| {}).unwrap_err();
+    assert!(e.to_string().contains("cannot be time-scaled"), "{e}");
+    let c = compare(&solo, &SolveOptions::default()).unwrap_err();
+    assert!(c.to_string().contains("cannot be time-scaled"), "{c}");
+}

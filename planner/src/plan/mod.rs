@@ -128,9 +128,9 @@ pub fn raise_travel_times(g: &mut CellGrounding, cell: &Workcell, opts: &PlanOpt
     raised
 }
 
-/// Penalty travel time (s) of a path no scaling could be certified for: the solver
-/// avoids it.
-pub const UNSCALABLE_TRAVEL: f64 = 1.0e6;
+/// Travel time (s) given to a path no scaling could be certified for: the solver and the
+/// baselines treat it as unusable ([`crate::staams::UNUSABLE_TRAVEL`]).
+pub const UNSCALABLE_TRAVEL: f64 = crate::staams::UNUSABLE_TRAVEL;
 
 /// The time a travel along `path` needs: [`estimate_duration`], or when that fails on
 /// its coarse grid, the reachability optimum on a 4× finer grid; [`UNSCALABLE_TRAVEL`]

@@ -10,7 +10,7 @@
 //! last-ending task of `first`; what cannot be repaired is returned as `violation`.
 
 use super::clash::Occupancy;
-use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
+use super::instance::{ArmId, HOME, Instance, StationId, TaskId, UNUSABLE_TRAVEL};
 use super::schedule::{Entry, Schedule, Segment, Sequences};
 
 const EPS: f64 = 1e-9;
@@ -33,6 +33,9 @@ pub struct Evaluation {
     pub schedule: Schedule,
     /// Sum over `max_gap` constraints of the seconds by which they are missed.
     pub violation: f64,
+    /// Travels used whose time is at least [`UNUSABLE_TRAVEL`] (paths that cannot be
+    /// time-scaled): a schedule with any is not feasible.
+    pub unusable_travels: usize,
 }
 
 impl Evaluation {
@@ -42,7 +45,7 @@ impl Evaluation {
     }
     /// True when every constraint holds.
     pub fn feasible(&self) -> bool {
-        self.violation <= 1e-6
+        self.violation <= 1e-6 && self.unusable_travels == 0
     }
 }
 
@@ -373,13 +376,29 @@ pub fn evaluate_within(
             }
         }
         let done = violation <= 1e-9;
+        let unusable_travels = unusable_travels(inst, &sched);
         last = Some(Evaluation {
             schedule: sched,
             violation,
+            unusable_travels,
         });
         if done {
             break;
         }
     }
     last.ok_or(DecodeError::Deadlock)
+}
+
+/// Travels of `sched` whose time is at least [`UNUSABLE_TRAVEL`].
+fn unusable_travels(inst: &Instance, sched: &Schedule) -> usize {
+    sched
+        .timelines
+        .iter()
+        .enumerate()
+        .flat_map(|(a, tl)| tl.iter().map(move |seg| (a, seg)))
+        .filter(|(a, seg)| match seg.occupancy {
+            Occupancy::Travel(f, t) => inst.arms[*a].travel(f, t) >= UNUSABLE_TRAVEL,
+            Occupancy::Dwell(_) => false,
+        })
+        .count()
 }

@@ -51,6 +51,11 @@ pub struct Station {
     pub location: Option<LocationId>,
 }
 
+/// A travel time at or above this (s) marks a travel that must not be used (its path
+/// cannot be time-scaled): schedules using one are infeasible ([`super::evaluate`]), and
+/// constructive rules pass such stations over.
+pub const UNUSABLE_TRAVEL: f64 = 1.0e6;
+
 /// One arm: its stations and the travel times between them.
 #[derive(Debug, Clone)]
 pub struct Arm {

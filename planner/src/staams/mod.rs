@@ -78,7 +78,7 @@ pub use ground::{StationLayout, to_plan};
 pub use ground_cell::{CellGrounding, ground_on_workcell};
 pub use instance::{
     ActionSpec, Arm, ArmId, HOME, Instance, InstanceBuilder, Location, LocationId, Precedence,
-    Station, StationId, Task, TaskId, default_duration,
+    Station, StationId, Task, TaskId, UNUSABLE_TRAVEL, default_duration,
 };
 pub use schedule::{Entry, Schedule, Segment, Sequences, Visit};
 pub use solve::{Method, Outcome, Progress, SolveOptions, solve};

@@ -4,6 +4,7 @@
 use std::time::{Duration, Instant};
 
 use super::bounds::Bounds;
+use super::clash::Occupancy;
 use super::decode::{Evaluation, evaluate};
 use super::error::StaamsError;
 use super::exact::branch_and_bound;
@@ -109,7 +110,8 @@ fn missed(inst: &Instance, ev: &Evaluation) -> String {
         st[e.task] = st[e.task].min(e.start);
         en[e.task] = en[e.task].max(e.end);
     }
-    inst.precedences
+    let mut reasons: Vec<String> = inst
+        .precedences
         .iter()
         .filter_map(|p| {
             let g = p.max_gap?;
@@ -122,8 +124,26 @@ fn missed(inst: &Instance, ev: &Evaluation) -> String {
                 )
             })
         })
-        .collect::<Vec<_>>()
-        .join("; ")
+        .collect();
+    for (a, tl) in s.timelines.iter().enumerate() {
+        for seg in tl {
+            if let Occupancy::Travel(f, t) = seg.occupancy
+                && inst.arms[a].travel(f, t) >= super::instance::UNUSABLE_TRAVEL
+            {
+                let at = |s: usize| {
+                    inst.location_of(a, s)
+                        .map_or("home".to_string(), |l| inst.locations[l].name.clone())
+                };
+                reasons.push(format!(
+                    "arm `{}` must travel {} -> {} on a path that cannot be time-scaled",
+                    inst.arms[a].name,
+                    at(f),
+                    at(t)
+                ));
+            }
+        }
+    }
+    reasons.join("; ")
 }
 
 /// Solves `inst` for minimum makespan within `opts.time_limit`, reporting progress.
