@@ -1,5 +1,7 @@
-//! Roadmaps (500 vertices per arm) + collision table for the bench workcell, 18 targets
-//! (a 4 x 3 grid on the workpiece board and 3 slots in each storage), no cache.
+//! Roadmaps (500 vertices per arm) + collision table for the bench workcell, no cache:
+//! 18 targets (a 4 x 3 grid on the workpiece board and 3 slots in each storage), and the
+//! 36 locations of showcase 4 (more target vertices than the chain budget covers, so the
+//! connection phase runs).
 //!
 //! `cargo bench -p duet-robots --bench roadmap`.
 #![allow(missing_docs)]
@@ -55,14 +57,16 @@ fn bench(c: &mut Criterion) {
         let reached: usize = (0..targets.len())
             .filter(|&t| m.target_vertices(t).iter().any(|&v| comps[v] == home_comp))
             .count();
+        let with_ik = m.target_ik.iter().filter(|c| c.free > 0).count();
         eprintln!(
-            "arm {}: {} vertices, {} edges, {} in home's component, {}/{} targets connected to home",
+            "arm {}: {} vertices, {} edges, {} in home's component, {}/{} targets connected to home ({} have a free IK solution)",
             m.arm,
             m.vertices.len(),
             m.edges.len(),
             in_home,
             reached,
-            targets.len()
+            targets.len(),
+            with_ik
         );
     }
     if let Some(t) = &r.table {
@@ -73,10 +77,37 @@ fn bench(c: &mut Criterion) {
             100.0 * t.density()
         );
     }
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/data/showcase4-problem.json"
+    ))
+    .expect("showcase 4 problem");
+    let problem: duet_protocol::Problem = serde_json::from_str(&text).expect("problem JSON");
+    let showcase4: Vec<Target> = problem
+        .locations
+        .keys()
+        .map(|name| Target {
+            name: name.clone(),
+            world_from_tcp: cell.ground_location(&problem, name).expect("grounds"),
+        })
+        .collect();
+    let r4 = Roadmaps::build(&cell, &showcase4, &options);
+    for m in &r4.roadmaps {
+        eprintln!(
+            "showcase 4, arm {}: {} vertices ({} beyond the budget), {} unconnected targets",
+            m.arm,
+            m.vertices.len(),
+            m.vertices.len().saturating_sub(options.vertices_per_arm),
+            m.unconnected.len()
+        );
+    }
     let mut group = c.benchmark_group("roadmap");
     group.sample_size(10);
     group.bench_function("bench_500_vertices_per_arm_with_table", |b| {
         b.iter(|| black_box(Roadmaps::build(&cell, &targets, &options)))
+    });
+    group.bench_function("bench_showcase4_36_targets_with_table", |b| {
+        b.iter(|| black_box(Roadmaps::build(&cell, &showcase4, &options)))
     });
     group.finish();
 }
