@@ -100,3 +100,58 @@ fn a_location_without_a_path_from_home_is_explained_as_such() {
         "{e}"
     );
 }
+
+/// The at-rest refinement of the clash oracle stays sound: whenever arm 0 dwelling at a
+/// station and arm 1 travelling between two stations are allowed together, no configuration
+/// along arm 1's roadmap path (edges interpolated finely) touches arm 0 — and likewise with
+/// the roles swapped.
+#[test]
+fn dwell_versus_travel_clearances_are_sound() {
+    use duet_planner::plan::travel_path;
+    use duet_planner::staams::{Occupancy, ground_on_workcell};
+    use rand::{Rng, SeedableRng};
+    let problem = compile(&showcase(3)).unwrap();
+    let c = cell("bench");
+    let g = ground_on_workcell(&problem, &c, &PlanOptions::default().roadmap).unwrap();
+    let inst = &g.instance;
+    let n = [inst.arms[0].stations.len(), inst.arms[1].stations.len()];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let mut checked = 0;
+    for _ in 0..3000 {
+        let rest_arm = rng.random_range(0..2usize);
+        let moving = 1 - rest_arm;
+        let s = rng.random_range(0..n[rest_arm]);
+        let (f, t) = (
+            rng.random_range(0..n[moving]),
+            rng.random_range(0..n[moving]),
+        );
+        if f == t {
+            continue;
+        }
+        let (a0, a1) = if rest_arm == 0 {
+            (Occupancy::Dwell(s), Occupancy::Travel(f, t))
+        } else {
+            (Occupancy::Travel(f, t), Occupancy::Dwell(s))
+        };
+        if inst.clash_oracle().clash(a0, a1) {
+            continue;
+        }
+        checked += 1;
+        let q_rest = &g.roadmaps.roadmaps[rest_arm].vertices[g.station_vertex[rest_arm][s]];
+        let path = travel_path(&g, moving, f, t);
+        for w in path.windows(2) {
+            for k in 0..=20 {
+                let q: Vec<f64> = w[0]
+                    .iter()
+                    .zip(&w[1])
+                    .map(|(x, y)| x + (y - x) * k as f64 / 20.0)
+                    .collect();
+                assert!(
+                    !c.arms_collide(rest_arm, q_rest, moving, &q),
+                    "arm {rest_arm} at station {s}, arm {moving} on {f} -> {t}"
+                );
+            }
+        }
+    }
+    assert!(checked > 20, "{checked}");
+}

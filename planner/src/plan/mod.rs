@@ -7,11 +7,13 @@
 //! 2. solve ([`solve`]) for minimum makespan;
 //! 3. time-scale every travel of each arm: the roadmap path's configurations become a
 //!    [`JointPath`] (corners blended within [`PlanOptions::corner_tolerance`] of the
-//!    collision-checked edges) fitted to the slot the schedule allots ([`FitMode::Exact`]). When a
-//!    used travel's certified [`estimate_duration`] exceeds the roadmap's travel time,
-//!    that travel time is raised in the instance and the problem solved again (at most
-//!    [`PlanOptions::rescale_rounds`] times), so the schedule's slots are always long
-//!    enough; dwells hold still, both arms start and end at home;
+//!    collision-checked edges) fitted to the slot the schedule allots ([`FitMode::Exact`]).
+//!    Before solving, every travel time is set to its path's time-optimal duration on the
+//!    fitting grid ([`raise_travel_times`]; the roadmap's sum of rest-to-rest edge times is
+//!    far longer). When a used travel still needs more than its slot, that travel time is
+//!    raised and the problem solved again (at most [`PlanOptions::rescale_rounds`] times),
+//!    so the schedule's slots are always long enough; dwells hold still, both arms start
+//!    and end at home;
 //! 4. per-arm [`Trajectory`]s sampled at most [`PlanOptions::dt`] apart.
 //!
 //! [`validate_plan`] re-checks a plan independently of all of this.
@@ -27,7 +29,7 @@ use duet_protocol::{Plan, Problem};
 use duet_robots::{RoadmapOptions, Workcell};
 
 use crate::staams::{CellGrounding, Outcome, Progress, SolveOptions, ground_on_workcell, solve};
-use crate::timescale::{FitMode, JointPath, estimate_duration};
+use crate::timescale::{FitMode, JointPath};
 
 pub use error::PlanError;
 pub use service::{Planner, StaamsPlanner};
@@ -52,8 +54,8 @@ pub struct PlanOptions {
     /// Corner blend tolerance of travel paths (rad); the blends stay this close to the
     /// collision-checked roadmap edges (the collision table's padding covers it).
     pub corner_tolerance: f64,
-    /// Before solving, raise every travel time to its scaled path's certified
-    /// [`estimate_duration`] (cost: one estimate per station pair); otherwise only the
+    /// Before solving, set every travel time to its scaled path's time-optimal duration on
+    /// the fitting grid (cost: one reachability solve per station pair); otherwise only the
     /// travels a solution uses are raised, round by round.
     pub scale_all_travels: bool,
 }
@@ -132,18 +134,17 @@ pub fn raise_travel_times(g: &mut CellGrounding, cell: &Workcell, opts: &PlanOpt
 /// baselines treat it as unusable ([`crate::staams::UNUSABLE_TRAVEL`]).
 pub const UNSCALABLE_TRAVEL: f64 = crate::staams::UNUSABLE_TRAVEL;
 
-/// The time a travel along `path` needs: [`estimate_duration`], or when that fails on
-/// its coarse grid, the reachability optimum on a 4× finer grid; [`UNSCALABLE_TRAVEL`]
-/// when neither works.
+/// The time a travel along `path` needs: the time-optimal duration (reachability solver)
+/// on the grid the slot fitting uses ([`PlanOptions::grid_points`]), so the fitted
+/// trajectory is sure to make it (a coarser grid checks fewer points and can come out
+/// shorter than the fit's optimum); when that fails, the optimum on a 4× finer grid;
+/// [`UNSCALABLE_TRAVEL`] when neither works.
 fn needed(path: &JointPath, limits: &crate::timescale::Limits, opts: &PlanOptions) -> f64 {
-    let fine = crate::timescale::Options {
-        grid_points: opts.grid_points * 4,
-    };
-    estimate_duration(path, limits)
-        .ok()
-        .filter(|d| d.is_finite())
-        .or_else(|| {
-            crate::timescale::time_optimal_reachability(path, limits, &fine)
+    [opts.grid_points, opts.grid_points * 4]
+        .into_iter()
+        .find_map(|grid_points| {
+            let o = crate::timescale::Options { grid_points };
+            crate::timescale::time_optimal_reachability(path, limits, &o)
                 .ok()
                 .map(|s| s.duration())
                 .filter(|d| d.is_finite())

@@ -60,6 +60,10 @@ impl Bits {
 /// Each station is a roadmap vertex; each travel is the vertex list of its roadmap path
 /// (inclusive of both ends). Arm 0's occupancies are stored as the set of arm-1 vertices
 /// they clash with, arm 1's as their own vertex sets, so a query is a few word ANDs.
+///
+/// With [`VertexClash::with_rest`], a dwelling arm counts unpadded (it does not move):
+/// dwell-versus-travel uses the resting arm's exact shape against the travelling arm's
+/// padded vertices, dwell-versus-dwell the exact shapes of both.
 #[derive(Debug, Clone)]
 pub struct VertexClash {
     n0: usize,
@@ -72,6 +76,31 @@ pub struct VertexClash {
     dwell1: Vec<Bits>,
     /// arm 1: per travel, its vertices.
     travel1: Vec<Bits>,
+    /// At-rest refinement, when known.
+    rest: Option<Rest>,
+}
+
+/// The at-rest sets of [`VertexClash::with_rest`].
+#[derive(Debug, Clone)]
+struct Rest {
+    /// arm 0 resting at a station: arm-1 vertices (padded) it clashes with.
+    dwell0: Vec<Bits>,
+    /// arm 1 resting at a station: arm-0 vertices (padded) it clashes with.
+    dwell1: Vec<Bits>,
+    /// arm 0: per travel, its vertices.
+    travel0_own: Vec<Bits>,
+    /// `both[s0 * n1 + s1]`: both arms resting at these stations collide.
+    both: Vec<bool>,
+}
+
+/// Inputs of [`VertexClash::with_rest`]: the at-rest clash predicates.
+pub struct RestClash<'a> {
+    /// `arm0(s0, v1)`: arm 0 resting at its station `s0` vs arm 1 at vertex `v1` padded.
+    pub arm0: &'a dyn Fn(StationId, usize) -> bool,
+    /// `arm1(v0, s1)`: arm 0 at vertex `v0` padded vs arm 1 resting at its station `s1`.
+    pub arm1: &'a dyn Fn(usize, StationId) -> bool,
+    /// `both(s0, s1)`: both arms resting at these stations collide.
+    pub both: &'a dyn Fn(StationId, StationId) -> bool,
 }
 
 impl VertexClash {
@@ -138,12 +167,96 @@ impl VertexClash {
             travel0,
             dwell1,
             travel1,
+            rest: None,
         }
+    }
+
+    /// [`VertexClash::new`] refined by at-rest predicates: `rest` must be sound (a resting
+    /// arm is exactly at its station's configuration).
+    pub fn with_rest(
+        vertices: [usize; 2],
+        station_vertex: [&[usize]; 2],
+        path: impl Fn(usize, StationId, StationId) -> Vec<usize>,
+        clashing: impl Fn(usize, usize) -> bool,
+        rest: RestClash<'_>,
+    ) -> Self {
+        let mut me = VertexClash::new(vertices, station_vertex, &path, clashing);
+        let (n0, n1) = (me.n0, me.n1);
+        let dwell0 = (0..n0)
+            .map(|s| {
+                let mut b = Bits::new(vertices[1]);
+                for v in 0..vertices[1] {
+                    if (rest.arm0)(s, v) {
+                        b.set(v);
+                    }
+                }
+                b
+            })
+            .collect();
+        let dwell1 = (0..n1)
+            .map(|s| {
+                let mut b = Bits::new(vertices[0]);
+                for v in 0..vertices[0] {
+                    if (rest.arm1)(v, s) {
+                        b.set(v);
+                    }
+                }
+                b
+            })
+            .collect();
+        let mut travel0_own = Vec::with_capacity(n0 * n0);
+        for f in 0..n0 {
+            for t in 0..n0 {
+                let mut b = Bits::new(vertices[0]);
+                for v in path(0, f, t) {
+                    if v < vertices[0] {
+                        b.set(v);
+                    }
+                }
+                travel0_own.push(b);
+            }
+        }
+        let mut both = Vec::with_capacity(n0 * n1);
+        for s0 in 0..n0 {
+            for s1 in 0..n1 {
+                both.push((rest.both)(s0, s1));
+            }
+        }
+        me.rest = Some(Rest {
+            dwell0,
+            dwell1,
+            travel0_own,
+            both,
+        });
+        me
     }
 }
 
 impl ClashOracle for VertexClash {
     fn clash(&self, arm0: Occupancy, arm1: Occupancy) -> bool {
+        if let Some(r) = &self.rest {
+            let known = match (arm0, arm1) {
+                (Occupancy::Dwell(s0), Occupancy::Dwell(s1)) => {
+                    (s0 < self.n0 && s1 < self.n1).then(|| r.both[s0 * self.n1 + s1])
+                }
+                (Occupancy::Dwell(s0), Occupancy::Travel(f, t)) => {
+                    match (r.dwell0.get(s0), self.travel1.get(f * self.n1 + t)) {
+                        (Some(a), Some(b)) if f < self.n1 && t < self.n1 => Some(a.meets(b)),
+                        _ => None,
+                    }
+                }
+                (Occupancy::Travel(f, t), Occupancy::Dwell(s1)) => {
+                    match (r.travel0_own.get(f * self.n0 + t), r.dwell1.get(s1)) {
+                        (Some(a), Some(b)) if f < self.n0 && t < self.n0 => Some(a.meets(b)),
+                        _ => None,
+                    }
+                }
+                (Occupancy::Travel(..), Occupancy::Travel(..)) => None,
+            };
+            if let Some(k) = known {
+                return k;
+            }
+        }
         let a = match arm0 {
             Occupancy::Dwell(s) => self.dwell0.get(s),
             Occupancy::Travel(f, t) => self.travel0.get(f * self.n0 + t),

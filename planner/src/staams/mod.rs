@@ -66,7 +66,9 @@ mod validate;
 
 pub use baselines::{Comparison, Strategy, compare};
 pub use bounds::Bounds;
-pub use clash::{ClashOracle, NoClash, Occupancy, PlanarClash, VertexClash, segment_distance};
+pub use clash::{
+    ClashOracle, NoClash, Occupancy, PlanarClash, RestClash, VertexClash, segment_distance,
+};
 pub use decode::{DecodeError, Evaluation, evaluate};
 pub use error::StaamsError;
 pub use explain::{check, topo_order};

@@ -476,3 +476,19 @@ pub fn collision_table(
         .collect();
     CollisionTable::from_rows(cols, rows)
 }
+
+/// Clashes of arm `a` *at rest* at configuration `qa` (no padding: it does not move) with
+/// every vertex of arm `b`'s roadmap, each grown by its padding (arm `b` dwelling there or
+/// moving along any edge through it). Sound by the padding argument of [`super`] with a
+/// zero padding on the resting side; much less conservative than the vertex table when one
+/// arm works while the other travels.
+pub fn rest_clashes(cell: &Workcell, a: usize, qa: &[f64], b: usize, rb: &Roadmap) -> Vec<bool> {
+    let posed_a = cell.arms()[a].posed(qa);
+    let zero = vec![0.0; posed_a.spheres.len()];
+    let arm_b = &cell.arms()[b];
+    rb.vertices
+        .par_iter()
+        .zip(&rb.padding)
+        .map(|(qb, pad)| posed_a.clashes_with(&zero, &arm_b.posed(qb), pad))
+        .collect()
+}

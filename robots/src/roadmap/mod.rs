@@ -44,6 +44,11 @@
 //! "path vs path" and "path vs dwell" as "any vertex pair of the two clashes"
 //! ([`CollisionTable::paths_clash`]). The converse does not hold (the table is conservative).
 //!
+//! *At rest.* An arm that dwells at `u` does not move, so its padding there can be 0:
+//! [`rest_clashes`] checks it unpadded against the other arm's padded vertices, and two
+//! resting arms need only [`crate::Workcell::arms_collide`]. Schedulers use these for
+//! dwell-versus-travel and dwell-versus-dwell, the table for travel-versus-travel.
+//!
 //! # Cache
 //! [`Roadmaps::build_cached`] stores the result (bincode) under
 //! `roadmaps-<key>.bin`, `key` = BLAKE3 of the workcell's sources, the targets and the options.
@@ -57,6 +62,7 @@ mod table;
 use nalgebra::Isometry3;
 use serde::{Deserialize, Serialize};
 
+pub use build::rest_clashes;
 pub use graph::Path;
 pub use table::CollisionTable;
 
