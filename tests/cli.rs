@@ -146,3 +146,41 @@ fn version_is_printed() {
     let out = duet(&["--version"]);
     assert!(String::from_utf8(out.stdout).unwrap().starts_with("duet "));
 }
+
+/// `duet plan` rejects a bad problem file and an unknown workcell file with exit code 2, a
+/// message naming the file, and no `--out` file.
+#[test]
+fn plan_rejects_bad_inputs_with_exit_code_2_and_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let bench = root.join("workcells/bench.toml");
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, "{\"version\": 1, \"ovcs\": [oops\n").unwrap();
+    let out_path = dir.path().join("plan.json");
+    let plan = |problem: &Path, cell: &Path| {
+        duet(&[
+            "plan",
+            problem.to_str().unwrap(),
+            "--workcell",
+            cell.to_str().unwrap(),
+            "--time-limit",
+            "0.5",
+            "--out",
+            out_path.to_str().unwrap(),
+        ])
+    };
+    let out = plan(&bad, &bench);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("bad.json:1:"), "{err}");
+    assert!(!out_path.exists());
+    assert!(out.stdout.is_empty());
+
+    let missing = dir.path().join("no-such-cell.toml");
+    let out = plan(&root.join("recordings/showcase1.jsonl"), &missing);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no-such-cell.toml"), "{err}");
+    assert!(!out_path.exists());
+    assert!(out.stdout.is_empty());
+}
