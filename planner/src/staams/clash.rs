@@ -80,25 +80,24 @@ pub struct VertexClash {
     rest: Option<Rest>,
 }
 
-/// The at-rest sets of [`VertexClash::with_rest`].
+/// The at-rest tables of [`VertexClash::with_rest`].
 #[derive(Debug, Clone)]
 struct Rest {
-    /// arm 0 resting at a station: arm-1 vertices (padded) it clashes with.
-    dwell0: Vec<Bits>,
-    /// arm 1 resting at a station: arm-0 vertices (padded) it clashes with.
-    dwell1: Vec<Bits>,
-    /// arm 0: per travel, its vertices.
-    travel0_own: Vec<Bits>,
+    /// `dwell_travel[s0 * n1² + f * n1 + t]`: arm 0 resting at `s0`, arm 1 on `f → t`.
+    dwell_travel: Vec<bool>,
+    /// `travel_dwell[(f * n0 + t) * n1 + s1]`: arm 0 on `f → t`, arm 1 resting at `s1`.
+    travel_dwell: Vec<bool>,
     /// `both[s0 * n1 + s1]`: both arms resting at these stations collide.
     both: Vec<bool>,
 }
 
-/// Inputs of [`VertexClash::with_rest`]: the at-rest clash predicates.
+/// Inputs of [`VertexClash::with_rest`]: sound clash predicates for a resting arm (exactly
+/// at its station's configuration) against the other arm's dwell or travel.
 pub struct RestClash<'a> {
-    /// `arm0(s0, v1)`: arm 0 resting at its station `s0` vs arm 1 at vertex `v1` padded.
-    pub arm0: &'a dyn Fn(StationId, usize) -> bool,
-    /// `arm1(v0, s1)`: arm 0 at vertex `v0` padded vs arm 1 resting at its station `s1`.
-    pub arm1: &'a dyn Fn(usize, StationId) -> bool,
+    /// `dwell_travel(s0, f, t)`: arm 0 resting at its station `s0`, arm 1 travelling `f → t`.
+    pub dwell_travel: &'a dyn Fn(StationId, StationId, StationId) -> bool,
+    /// `travel_dwell(f, t, s1)`: arm 0 travelling `f → t`, arm 1 resting at its station `s1`.
+    pub travel_dwell: &'a dyn Fn(StationId, StationId, StationId) -> bool,
     /// `both(s0, s1)`: both arms resting at these stations collide.
     pub both: &'a dyn Fn(StationId, StationId) -> bool,
 }
@@ -171,8 +170,8 @@ impl VertexClash {
         }
     }
 
-    /// [`VertexClash::new`] refined by at-rest predicates: `rest` must be sound (a resting
-    /// arm is exactly at its station's configuration).
+    /// [`VertexClash::new`] refined by at-rest predicates (evaluated for every station
+    /// and travel pair); `rest` must be sound.
     pub fn with_rest(
         vertices: [usize; 2],
         station_vertex: [&[usize]; 2],
@@ -180,52 +179,24 @@ impl VertexClash {
         clashing: impl Fn(usize, usize) -> bool,
         rest: RestClash<'_>,
     ) -> Self {
-        let mut me = VertexClash::new(vertices, station_vertex, &path, clashing);
+        let mut me = VertexClash::new(vertices, station_vertex, path, clashing);
         let (n0, n1) = (me.n0, me.n1);
-        let dwell0 = (0..n0)
-            .map(|s| {
-                let mut b = Bits::new(vertices[1]);
-                for v in 0..vertices[1] {
-                    if (rest.arm0)(s, v) {
-                        b.set(v);
-                    }
-                }
-                b
+        let dwell_travel = (0..n0 * n1 * n1)
+            .map(|i| {
+                let (s0, f, t) = (i / (n1 * n1), (i / n1) % n1, i % n1);
+                f != t && (rest.dwell_travel)(s0, f, t)
             })
             .collect();
-        let dwell1 = (0..n1)
-            .map(|s| {
-                let mut b = Bits::new(vertices[0]);
-                for v in 0..vertices[0] {
-                    if (rest.arm1)(v, s) {
-                        b.set(v);
-                    }
-                }
-                b
+        let travel_dwell = (0..n0 * n0 * n1)
+            .map(|i| {
+                let (f, t, s1) = (i / (n0 * n1), (i / n1) % n0, i % n1);
+                f != t && (rest.travel_dwell)(f, t, s1)
             })
             .collect();
-        let mut travel0_own = Vec::with_capacity(n0 * n0);
-        for f in 0..n0 {
-            for t in 0..n0 {
-                let mut b = Bits::new(vertices[0]);
-                for v in path(0, f, t) {
-                    if v < vertices[0] {
-                        b.set(v);
-                    }
-                }
-                travel0_own.push(b);
-            }
-        }
-        let mut both = Vec::with_capacity(n0 * n1);
-        for s0 in 0..n0 {
-            for s1 in 0..n1 {
-                both.push((rest.both)(s0, s1));
-            }
-        }
+        let both = (0..n0 * n1).map(|i| (rest.both)(i / n1, i % n1)).collect();
         me.rest = Some(Rest {
-            dwell0,
-            dwell1,
-            travel0_own,
+            dwell_travel,
+            travel_dwell,
             both,
         });
         me
@@ -235,23 +206,22 @@ impl VertexClash {
 impl ClashOracle for VertexClash {
     fn clash(&self, arm0: Occupancy, arm1: Occupancy) -> bool {
         if let Some(r) = &self.rest {
+            let (n0, n1) = (self.n0, self.n1);
             let known = match (arm0, arm1) {
-                (Occupancy::Dwell(s0), Occupancy::Dwell(s1)) => {
-                    (s0 < self.n0 && s1 < self.n1).then(|| r.both[s0 * self.n1 + s1])
+                (Occupancy::Dwell(s0), Occupancy::Dwell(s1)) if s0 < n0 && s1 < n1 => {
+                    Some(r.both[s0 * n1 + s1])
                 }
-                (Occupancy::Dwell(s0), Occupancy::Travel(f, t)) => {
-                    match (r.dwell0.get(s0), self.travel1.get(f * self.n1 + t)) {
-                        (Some(a), Some(b)) if f < self.n1 && t < self.n1 => Some(a.meets(b)),
-                        _ => None,
-                    }
+                (Occupancy::Dwell(s0), Occupancy::Travel(f, t))
+                    if s0 < n0 && f < n1 && t < n1 && f != t =>
+                {
+                    Some(r.dwell_travel[s0 * n1 * n1 + f * n1 + t])
                 }
-                (Occupancy::Travel(f, t), Occupancy::Dwell(s1)) => {
-                    match (r.travel0_own.get(f * self.n0 + t), r.dwell1.get(s1)) {
-                        (Some(a), Some(b)) if f < self.n0 && t < self.n0 => Some(a.meets(b)),
-                        _ => None,
-                    }
+                (Occupancy::Travel(f, t), Occupancy::Dwell(s1))
+                    if f < n0 && t < n0 && s1 < n1 && f != t =>
+                {
+                    Some(r.travel_dwell[(f * n0 + t) * n1 + s1])
                 }
-                (Occupancy::Travel(..), Occupancy::Travel(..)) => None,
+                _ => None,
             };
             if let Some(k) = known {
                 return k;

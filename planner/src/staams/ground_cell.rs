@@ -8,12 +8,13 @@ use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use duet_protocol::{Pose, Problem};
-use duet_robots::roadmap::{VertexKind, rest_clashes};
+use duet_robots::roadmap::VertexKind;
 use duet_robots::{RoadmapOptions, Roadmaps, Target, TargetReach, Workcell, pose_from_isometry};
 
 use super::clash::{ClashOracle, NoClash, RestClash, VertexClash};
 use super::error::StaamsError;
 use super::ground::StationLayout;
+use super::ground_rest::RestOracle;
 use super::instance::Instance;
 
 /// A problem grounded on a workcell.
@@ -166,17 +167,10 @@ pub fn ground_on_workcell(
             let sv = &station_vertex;
             let path = |a: usize, f: usize, t: usize| path_to(&preds[a][f], sv[a][f], sv[a][t]);
             let (r0, r1) = (&roadmaps.roadmaps[0], &roadmaps.roadmaps[1]);
-            // At rest an arm needs no padding (see `duet_robots::roadmap`, *At rest*).
-            let rest0: Vec<Vec<bool>> = sv[0]
-                .iter()
-                .map(|&u| rest_clashes(cell, 0, &r0.vertices[u], 1, r1))
-                .collect();
-            let rest1: Vec<Vec<bool>> = sv[1]
-                .iter()
-                .map(|&v| rest_clashes(cell, 1, &r1.vertices[v], 0, r0))
-                .collect();
-            let arm0 = |s0: usize, v1: usize| rest0[s0][v1];
-            let arm1 = |v0: usize, s1: usize| rest1[s1][v0];
+            // A resting arm needs no padding, a travel only its own path's (ground_rest).
+            let rest = RestOracle::new(cell, &roadmaps, sv, &path);
+            let dwell_travel = |s0: usize, f: usize, t: usize| rest.rest_vs_travel(0, s0, f, t);
+            let travel_dwell = |f: usize, t: usize, s1: usize| rest.rest_vs_travel(1, s1, f, t);
             let both = |s0: usize, s1: usize| {
                 cell.arms_collide(0, &r0.vertices[sv[0][s0]], 1, &r1.vertices[sv[1][s1]])
             };
@@ -186,8 +180,8 @@ pub fn ground_on_workcell(
                 path,
                 |u, v| table.clash(u, v),
                 RestClash {
-                    arm0: &arm0,
-                    arm1: &arm1,
+                    dwell_travel: &dwell_travel,
+                    travel_dwell: &travel_dwell,
                     both: &both,
                 },
             ))

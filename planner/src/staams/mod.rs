@@ -56,6 +56,7 @@ mod generate;
 mod greedy;
 mod ground;
 mod ground_cell;
+mod ground_rest;
 mod heldkarp;
 mod instance;
 mod local;
