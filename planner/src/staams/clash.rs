@@ -60,6 +60,10 @@ impl Bits {
 /// Each station is a roadmap vertex; each travel is the vertex list of its roadmap path
 /// (inclusive of both ends). Arm 0's occupancies are stored as the set of arm-1 vertices
 /// they clash with, arm 1's as their own vertex sets, so a query is a few word ANDs.
+///
+/// With [`VertexClash::with_rest`], a dwelling arm counts unpadded (it does not move):
+/// dwell-versus-travel uses the resting arm's exact shape against the travelling arm's
+/// padded vertices, dwell-versus-dwell the exact shapes of both.
 #[derive(Debug, Clone)]
 pub struct VertexClash {
     n0: usize,
@@ -72,6 +76,30 @@ pub struct VertexClash {
     dwell1: Vec<Bits>,
     /// arm 1: per travel, its vertices.
     travel1: Vec<Bits>,
+    /// At-rest refinement, when known.
+    rest: Option<Rest>,
+}
+
+/// The at-rest tables of [`VertexClash::with_rest`].
+#[derive(Debug, Clone)]
+struct Rest {
+    /// `dwell_travel[s0 * n1² + f * n1 + t]`: arm 0 resting at `s0`, arm 1 on `f → t`.
+    dwell_travel: Vec<bool>,
+    /// `travel_dwell[(f * n0 + t) * n1 + s1]`: arm 0 on `f → t`, arm 1 resting at `s1`.
+    travel_dwell: Vec<bool>,
+    /// `both[s0 * n1 + s1]`: both arms resting at these stations collide.
+    both: Vec<bool>,
+}
+
+/// Inputs of [`VertexClash::with_rest`]: sound clash predicates for a resting arm (exactly
+/// at its station's configuration) against the other arm's dwell or travel.
+pub struct RestClash<'a> {
+    /// `dwell_travel(s0, f, t)`: arm 0 resting at its station `s0`, arm 1 travelling `f → t`.
+    pub dwell_travel: &'a dyn Fn(StationId, StationId, StationId) -> bool,
+    /// `travel_dwell(f, t, s1)`: arm 0 travelling `f → t`, arm 1 resting at its station `s1`.
+    pub travel_dwell: &'a dyn Fn(StationId, StationId, StationId) -> bool,
+    /// `both(s0, s1)`: both arms resting at these stations collide.
+    pub both: &'a dyn Fn(StationId, StationId) -> bool,
 }
 
 impl VertexClash {
@@ -138,12 +166,67 @@ impl VertexClash {
             travel0,
             dwell1,
             travel1,
+            rest: None,
         }
+    }
+
+    /// [`VertexClash::new`] refined by at-rest predicates (evaluated for every station
+    /// and travel pair); `rest` must be sound.
+    pub fn with_rest(
+        vertices: [usize; 2],
+        station_vertex: [&[usize]; 2],
+        path: impl Fn(usize, StationId, StationId) -> Vec<usize>,
+        clashing: impl Fn(usize, usize) -> bool,
+        rest: RestClash<'_>,
+    ) -> Self {
+        let mut me = VertexClash::new(vertices, station_vertex, path, clashing);
+        let (n0, n1) = (me.n0, me.n1);
+        let dwell_travel = (0..n0 * n1 * n1)
+            .map(|i| {
+                let (s0, f, t) = (i / (n1 * n1), (i / n1) % n1, i % n1);
+                f != t && (rest.dwell_travel)(s0, f, t)
+            })
+            .collect();
+        let travel_dwell = (0..n0 * n0 * n1)
+            .map(|i| {
+                let (f, t, s1) = (i / (n0 * n1), (i / n1) % n0, i % n1);
+                f != t && (rest.travel_dwell)(f, t, s1)
+            })
+            .collect();
+        let both = (0..n0 * n1).map(|i| (rest.both)(i / n1, i % n1)).collect();
+        me.rest = Some(Rest {
+            dwell_travel,
+            travel_dwell,
+            both,
+        });
+        me
     }
 }
 
 impl ClashOracle for VertexClash {
     fn clash(&self, arm0: Occupancy, arm1: Occupancy) -> bool {
+        if let Some(r) = &self.rest {
+            let (n0, n1) = (self.n0, self.n1);
+            let known = match (arm0, arm1) {
+                (Occupancy::Dwell(s0), Occupancy::Dwell(s1)) if s0 < n0 && s1 < n1 => {
+                    Some(r.both[s0 * n1 + s1])
+                }
+                (Occupancy::Dwell(s0), Occupancy::Travel(f, t))
+                    if s0 < n0 && f < n1 && t < n1 && f != t =>
+                {
+                    Some(r.dwell_travel[s0 * n1 * n1 + f * n1 + t])
+                }
+                (Occupancy::Travel(f, t), Occupancy::Dwell(s1))
+                    if f < n0 && t < n0 && s1 < n1 && f != t =>
+                {
+                    Some(r.travel_dwell[(f * n0 + t) * n1 + s1])
+                }
+                _ => None,
+            };
+            if let Some(k) = known {
+                return k;
+            }
+        }
         let a = match arm0 {
             Occupancy::Dwell(s) => self.dwell0.get(s),
             Occupancy::Travel(f, t) => self.travel0.get(f * self.n0 + t),

@@ -9,11 +9,12 @@ use std::sync::Arc;
 
 use duet_protocol::{Pose, Problem};
 use duet_robots::roadmap::VertexKind;
-use duet_robots::{RoadmapOptions, Roadmaps, Target, Workcell, pose_from_isometry};
+use duet_robots::{RoadmapOptions, Roadmaps, Target, TargetReach, Workcell, pose_from_isometry};
 
-use super::clash::{ClashOracle, NoClash, VertexClash};
+use super::clash::{ClashOracle, NoClash, RestClash, VertexClash};
 use super::error::StaamsError;
 use super::ground::StationLayout;
+use super::ground_rest::RestOracle;
 use super::instance::Instance;
 
 /// A problem grounded on a workcell.
@@ -48,6 +49,35 @@ fn path_to(preds: &[Option<usize>], from: usize, to: usize) -> Vec<usize> {
     }
     v.reverse();
     v
+}
+
+/// Why each arm has no station at a location (targets are in layout location order).
+fn unreachable_reasons(
+    roadmaps: &Roadmaps,
+    options: &RoadmapOptions,
+) -> BTreeMap<(usize, usize), String> {
+    let mut out = BTreeMap::new();
+    for (a, rm) in roadmaps.roadmaps.iter().enumerate() {
+        for t in 0..roadmaps.targets.len() {
+            let ik = rm.target_ik.get(t).copied().unwrap_or_default();
+            let why = match rm.reach(t) {
+                TargetReach::Connected => continue,
+                TargetReach::OutOfReach => {
+                    "out of reach: no IK solution within the joint limits".to_string()
+                }
+                TargetReach::Colliding => format!(
+                    "all {} IK solutions collide with the arm itself or the workcell",
+                    ik.solutions
+                ),
+                TargetReach::NoPathFromHome => format!(
+                    "IK solutions exist ({} collision-free) but no collision-free path from home found within {} samples",
+                    ik.free, options.connect_samples
+                ),
+            };
+            out.insert((a, t), why);
+        }
+    }
+    out
 }
 
 /// Grounds `problem` on `cell` with roadmaps built by `options`.
@@ -136,14 +166,24 @@ pub fn ground_on_workcell(
         (Some(table), 2) => {
             let sv = &station_vertex;
             let path = |a: usize, f: usize, t: usize| path_to(&preds[a][f], sv[a][f], sv[a][t]);
-            Arc::new(VertexClash::new(
-                [
-                    roadmaps.roadmaps[0].vertices.len(),
-                    roadmaps.roadmaps[1].vertices.len(),
-                ],
+            let (r0, r1) = (&roadmaps.roadmaps[0], &roadmaps.roadmaps[1]);
+            // A resting arm needs no padding, a travel only its own path's (ground_rest).
+            let rest = RestOracle::new(cell, &roadmaps, sv, &path);
+            let dwell_travel = |s0: usize, f: usize, t: usize| rest.rest_vs_travel(0, s0, f, t);
+            let travel_dwell = |f: usize, t: usize, s1: usize| rest.rest_vs_travel(1, s1, f, t);
+            let both = |s0: usize, s1: usize| {
+                cell.arms_collide(0, &r0.vertices[sv[0][s0]], 1, &r1.vertices[sv[1][s1]])
+            };
+            Arc::new(VertexClash::with_rest(
+                [r0.vertices.len(), r1.vertices.len()],
                 [&station_vertex[0], &station_vertex[1]],
                 path,
                 |u, v| table.clash(u, v),
+                RestClash {
+                    dwell_travel: &dwell_travel,
+                    travel_dwell: &travel_dwell,
+                    both: &both,
+                },
             ))
         }
         _ => Arc::new(NoClash),
@@ -154,7 +194,8 @@ pub fn ground_on_workcell(
             .is_some_and(|arm| arm.tool().capabilities.contains(kind))
     };
     let travel = |a: usize, f: usize, t: usize| times[a][f][t];
-    let instance = layout.build(problem, capable, travel, clash)?;
+    let mut instance = layout.build(problem, capable, travel, clash)?;
+    instance.unreachable = unreachable_reasons(&roadmaps, options);
     Ok(CellGrounding {
         instance,
         layout,

@@ -6,6 +6,7 @@
 //! overall). A *station* is one configuration of one arm at one location (a location can
 //! have several IK solutions per arm); station 0 of every arm is its home.
 
+use std::collections::BTreeMap;
 use std::sync::Arc;
 
 use super::clash::ClashOracle;
@@ -50,6 +51,11 @@ pub struct Station {
     pub location: Option<LocationId>,
 }
 
+/// A travel time at or above this (s) marks a travel that must not be used (its path
+/// cannot be time-scaled): schedules using one are infeasible ([`super::evaluate`]), and
+/// constructive rules pass such stations over.
+pub const UNUSABLE_TRAVEL: f64 = 1.0e6;
+
 /// One arm: its stations and the travel times between them.
 #[derive(Debug, Clone)]
 pub struct Arm {
@@ -90,6 +96,16 @@ impl Arm {
                     }
                 }
             }
+        }
+    }
+
+    /// Sets the travel time from `from` to `to` to `time` (e.g. the certified duration of
+    /// the time-scaled path, which the trajectory then meets exactly). Out-of-range ids,
+    /// `from == to` and negative or non-finite times are ignored.
+    pub fn set_travel(&mut self, from: StationId, to: StationId, time: f64) {
+        let n = self.stations.len();
+        if from < n && to < n && from != to && time.is_finite() && time >= 0.0 {
+            self.travel[from * n + to] = time;
         }
     }
 
@@ -167,6 +183,10 @@ pub struct Instance {
     pub tasks: Vec<Task>,
     /// Ordering constraints.
     pub precedences: Vec<Precedence>,
+    /// Why an arm has no station at a location, when grounding knows more than "out of
+    /// reach" (e.g. IK solutions exist but no path from home was found); used by
+    /// [`super::check`]'s explanations.
+    pub unreachable: BTreeMap<(ArmId, LocationId), String>,
     clash: Arc<dyn ClashOracle>,
     /// `[task][arm][action]` → candidate stations (empty when the arm cannot do it).
     options: Vec<Vec<Vec<Vec<StationId>>>>,
@@ -508,6 +528,7 @@ impl InstanceBuilder {
             arms,
             tasks,
             precedences: self.precedences,
+            unreachable: BTreeMap::new(),
             clash,
             options,
             preds,

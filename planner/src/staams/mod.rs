@@ -56,6 +56,7 @@ mod generate;
 mod greedy;
 mod ground;
 mod ground_cell;
+mod ground_rest;
 mod heldkarp;
 mod instance;
 mod local;
@@ -66,7 +67,9 @@ mod validate;
 
 pub use baselines::{Comparison, Strategy, compare};
 pub use bounds::Bounds;
-pub use clash::{ClashOracle, NoClash, Occupancy, PlanarClash, VertexClash, segment_distance};
+pub use clash::{
+    ClashOracle, NoClash, Occupancy, PlanarClash, RestClash, VertexClash, segment_distance,
+};
 pub use decode::{DecodeError, Evaluation, evaluate};
 pub use error::StaamsError;
 pub use explain::{check, topo_order};
@@ -78,7 +81,7 @@ pub use ground::{StationLayout, to_plan};
 pub use ground_cell::{CellGrounding, ground_on_workcell};
 pub use instance::{
     ActionSpec, Arm, ArmId, HOME, Instance, InstanceBuilder, Location, LocationId, Precedence,
-    Station, StationId, Task, TaskId, default_duration,
+    Station, StationId, Task, TaskId, UNUSABLE_TRAVEL, default_duration,
 };
 pub use schedule::{Entry, Schedule, Segment, Sequences, Visit};
 pub use solve::{Method, Outcome, Progress, SolveOptions, solve};
