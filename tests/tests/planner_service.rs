@@ -1,6 +1,7 @@
 //! The planner service over real Zenoh on loopback: showcase replay with feedback per
 //! utterance, a rejected utterance, fleet templates across benches and planner instances,
-//! a planner killed and restarted mid-session, and jobs from a plain Zenoh client.
+//! a planner killed and restarted mid-replay (it recovers what it missed from the bench
+//! agent's log), and jobs from a plain Zenoh client.
 //! Every await has a timeout (`within`).
 
 #![allow(clippy::unwrap_used)]
@@ -10,16 +11,16 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use duet_edge::bench_log::BenchLog;
+use duet_edge::agent::{ReplayOptions, ReplayReport};
 use duet_net::testing::within;
 use duet_net::{LocalNet, Publisher, Session, Subscriber, get, get_one, put, serve};
 use duet_planner::service::{PlannerService, ServiceOptions};
 use duet_protocol::keys::patterns;
 use duet_protocol::messages::{
     ArmTrajectory, DetectedFrames, ExecutionState, ExecutionStatus, Feedback, Job, JobState,
-    JobStatus, PlanMessage, ProblemMessage, ProblemRef, SessionBegin, SessionEnd, StaticFrame,
-    TemplateMessage, ToolPose, TriggerEvent, Utterance, WorkcellDescription,
+    JobStatus, PlanMessage, ProblemMessage, ProblemRef, TemplateMessage, WorkcellDescription,
 };
+use duet_protocol::recording::{ButtonRecord, FrameRecord, Header, PoseRecord, SpeechRecord};
 use duet_protocol::{Key, Plan, Pose, Problem, Record, Recording, ScheduledAction, Trajectory};
 
 const T: Duration = Duration::from_secs(20);
@@ -32,221 +33,25 @@ fn recording(n: u32) -> Recording {
     duet_edge::read_recording(&path).unwrap()
 }
 
-/// One timed bench message.
-#[derive(Clone)]
-enum Out {
-    Frame(StaticFrame),
-    Pose(ToolPose),
-    Button(TriggerEvent),
-    Utterance(Utterance),
+/// How the tests replay a session through the real bench agent (`duet_edge::agent::replay`,
+/// which serves its `BenchLog` for recovery): waits up to `T` for the planner on each key
+/// and for the last feedback.
+fn replay_opts(id: &str, speed: f64) -> ReplayOptions {
+    let mut o = ReplayOptions::new(id);
+    o.speed = speed;
+    o.match_timeout = Some(T);
+    o.feedback_timeout = T;
+    o
 }
 
-/// The messages of a recording at their send times (utterances when they end), as a live
-/// bench publishes them.
-fn schedule(rec: &Recording, session: &str) -> Vec<(f64, Out)> {
-    let mut out = Vec::new();
-    let mut pose_seq: BTreeMap<String, u64> = BTreeMap::new();
-    let mut useq = 0;
-    for r in &rec.records {
-        match r {
-            Record::Header(_) => {}
-            Record::Frame(f) => out.push((
-                f.t,
-                Out::Frame(StaticFrame {
-                    session: session.into(),
-                    t: f.t,
-                    name: f.name.clone(),
-                    parent: f.parent.clone(),
-                    pose: f.pose,
-                }),
-            )),
-            Record::Pose(p) => {
-                let seq = pose_seq.entry(p.device.clone()).or_insert(0);
-                out.push((
-                    p.t,
-                    Out::Pose(ToolPose {
-                        session: session.into(),
-                        t: p.t,
-                        device: p.device.clone(),
-                        parent: p.parent.clone(),
-                        pose: p.pose,
-                        seq: *seq,
-                    }),
-                ));
-                *seq += 1;
-            }
-            Record::Button(b) => out.push((
-                b.t,
-                Out::Button(TriggerEvent {
-                    session: session.into(),
-                    t: b.t,
-                    device: b.device.clone(),
-                    pressed: b.pressed,
-                }),
-            )),
-            Record::Speech(s) => {
-                let end = s.words.last().map_or(s.t, |w| w.t1);
-                out.push((
-                    end,
-                    Out::Utterance(Utterance {
-                        session: session.into(),
-                        seq: useq,
-                        t: s.t,
-                        text: s.text.clone(),
-                        words: s.words.clone(),
-                    }),
-                ));
-                useq += 1;
-            }
-        }
-    }
-    out.sort_by(|a, b| a.0.total_cmp(&b.0));
-    out
-}
-
-/// A bench publishing with duet-net (what the edge agent does), recording into a served
-/// [`BenchLog`].
-struct Bench {
-    name: String,
-    session: Session,
-    log: BenchLog,
-    _log_q: duet_net::Queryable,
-    begin: Publisher<SessionBegin>,
-    end: Publisher<SessionEnd>,
-    frame: BTreeMap<String, Publisher<StaticFrame>>,
-    pose: Publisher<ToolPose>,
-    button: Publisher<TriggerEvent>,
-    speech: Publisher<Utterance>,
-}
-
-impl Bench {
-    async fn new(session: &Session, name: &str) -> Bench {
-        let log = BenchLog::new(name);
-        let log_q = within(T, log.serve(session)).await.unwrap();
-        let b = name.to_string();
-        let begin = Publisher::declare(session, Key::BenchSession { bench: b.clone() });
-        let begin = within(T, begin).await.unwrap();
-        let end = within(
-            T,
-            Publisher::declare(session, Key::BenchSession { bench: b.clone() }),
-        )
-        .await
-        .unwrap();
-        let pose = Key::BenchPose {
-            bench: b.clone(),
-            device: "tool".into(),
-        };
-        let pose = within(T, Publisher::declare(session, pose)).await.unwrap();
-        let button = Key::BenchButton {
-            bench: b.clone(),
-            device: "tool".into(),
-        };
-        let button = within(T, Publisher::declare(session, button))
-            .await
-            .unwrap();
-        let speech = within(
-            T,
-            Publisher::declare(session, Key::BenchSpeech { bench: b.clone() }),
-        )
-        .await
-        .unwrap();
-        Bench {
-            name: b,
-            session: session.clone(),
-            log,
-            _log_q: log_q,
-            begin,
-            end,
-            frame: BTreeMap::new(),
-            pose,
-            button,
-            speech,
-        }
-    }
-
-    async fn wait_planner(&self) {
-        within(T, self.begin.wait_matched(T)).await.unwrap();
-        within(T, self.speech.wait_matched(T)).await.unwrap();
-        within(T, self.pose.wait_matched(T)).await.unwrap();
-    }
-
-    async fn begin(&mut self, session: &str) {
-        let m = SessionBegin {
-            bench: self.name.clone(),
-            session: session.into(),
-            reference_frame: "bench".into(),
-        };
-        self.log.begin(&m);
-        within(T, self.begin.put(&m)).await.unwrap();
-    }
-
-    async fn end(&mut self, session: &str, t: f64, utterances: u64) {
-        let m = SessionEnd {
-            bench: self.name.clone(),
-            session: session.into(),
-            t,
-            utterances,
-        };
-        self.log.end(&m);
-        within(T, self.end.put(&m)).await.unwrap();
-    }
-
-    async fn send(&mut self, m: &Out) {
-        match m {
-            Out::Frame(f) => {
-                self.log.frame(f);
-                if !self.frame.contains_key(&f.name) {
-                    let key = Key::BenchFrame {
-                        bench: self.name.clone(),
-                        name: f.name.clone(),
-                    };
-                    let p = within(T, Publisher::declare(&self.session, key))
-                        .await
-                        .unwrap();
-                    within(T, p.wait_matched(T)).await.unwrap();
-                    self.frame.insert(f.name.clone(), p);
-                }
-                let p = self.frame.get_mut(&f.name).unwrap();
-                within(T, p.put(f)).await.unwrap();
-            }
-            Out::Pose(p) => {
-                self.log.pose(p);
-                within(T, self.pose.put(p)).await.unwrap();
-            }
-            Out::Button(b) => {
-                self.log.button(b);
-                within(T, self.button.put(b)).await.unwrap();
-            }
-            Out::Utterance(u) => {
-                self.log.utterance(u);
-                within(T, self.speech.put(u)).await.unwrap();
-            }
-        }
-    }
-
-    /// Publishes a whole recording as session `id`; `speed` scales time (∞: no waiting).
-    /// `on_utterance(seq)` runs after each utterance was sent.
-    async fn replay(&mut self, rec: &Recording, id: &str, speed: f64) -> u64 {
-        let plan = schedule(rec, id);
-        self.begin(id).await;
-        let start = tokio::time::Instant::now();
-        let mut n = 0;
-        let mut last_t = 0.0;
-        for (t, m) in &plan {
-            if speed.is_finite() {
-                tokio::time::sleep_until(start + Duration::from_secs_f64(t / speed)).await;
-            } else if n % 200 == 0 {
-                tokio::task::yield_now().await;
-            }
-            if matches!(m, Out::Utterance(_)) {
-                n += 1;
-            }
-            self.send(m).await;
-            last_t = *t;
-        }
-        self.end(id, last_t, n).await;
-        n
-    }
+/// Replays `rec` as session `id` at `speed` through the bench agent.
+async fn replay(s: &Session, rec: &Recording, id: &str, speed: f64) -> ReplayReport {
+    within(
+        Duration::from_secs(90),
+        duet_edge::agent::replay(s, rec, &replay_opts(id, speed), |_| {}),
+    )
+    .await
+    .unwrap()
 }
 
 async fn feedback_sub(s: &Session, bench: &str) -> Subscriber<Feedback> {
@@ -317,14 +122,13 @@ async fn a_replayed_showcase_gets_feedback_per_utterance_and_the_compiled_proble
         within(T, net.join()).await.unwrap(),
     );
     let planner = start(&ps, opts(dir.path(), "p.redb")).await;
-    let mut bench = Bench::new(&bs, "bench-a").await;
-    bench.wait_planner().await;
     let fb = feedback_sub(&bs, "bench-a").await;
     let rec = recording(4);
     // 20x real time: 3 minutes of teaching in ~9 s
     let sent = Instant::now();
-    let n = within(Duration::from_secs(60), bench.replay(&rec, "s4", 20.0)).await;
-    let feedback = collect_feedback(&fb, "s4", n as usize).await;
+    let report = replay(&bs, &rec, "s4", 20.0).await;
+    assert_eq!(report.utterances, 12);
+    let feedback = collect_feedback(&fb, "s4", report.utterances as usize).await;
     let wall = sent.elapsed();
     assert_eq!(feedback.len(), 12);
     for (i, f) in feedback.iter().enumerate() {
@@ -375,101 +179,75 @@ fn p(x: f64, y: f64) -> Pose {
     }
 }
 
-/// A tiny session: a workpiece frame, one press per location, then the utterances.
-async fn small_session(bench: &mut Bench, id: &str, spots: &[(f64, f64)], texts: &[&str]) {
-    bench.begin(id).await;
-    bench
-        .send(&Out::Frame(StaticFrame {
-            session: id.into(),
-            t: 0.0,
-            name: "workpiece".into(),
+/// A tiny session at `bench`: a workpiece frame, one press per `here` (cycling through
+/// `spots`), the tool stream going on past each utterance, then the next.
+fn small_recording(bench: &str, spots: &[(f64, f64)], texts: &[&str]) -> Recording {
+    let mut records = vec![Record::Frame(FrameRecord {
+        t: 0.0,
+        name: "workpiece".into(),
+        parent: "bench".into(),
+        pose: Pose {
+            p: [0.55, 0.02, 0.03],
+            q: [0.0, 0.0, 0.0, 1.0],
+        },
+    })];
+    let pose = |t: f64, (x, y): (f64, f64)| {
+        Record::Pose(PoseRecord {
+            t,
+            device: "tool".into(),
             parent: "bench".into(),
-            pose: Pose {
-                p: [0.55, 0.02, 0.03],
-                q: [0.0, 0.0, 0.0, 1.0],
-            },
-        }))
-        .await;
+            pose: p(x, y),
+        })
+    };
+    let button = |t: f64, pressed: bool| {
+        Record::Button(ButtonRecord {
+            t,
+            device: "tool".into(),
+            pressed,
+        })
+    };
     let mut t = 0.0;
-    let mut seq = 0;
-    let mut useq = 0;
+    let mut spot = spots.iter().cycle();
     for text in texts {
         let t0 = t + 0.5;
-        let words: Vec<&str> = text.split_whitespace().collect();
-        let heres = words.iter().filter(|w| **w == "here").count();
-        let mut spot = spots.iter().cycle();
         let mut wt = t0;
-        let mut ws = Vec::new();
-        for w in &words {
-            ws.push(duet_protocol::recording::Word {
+        let mut words = Vec::new();
+        for w in text.split_whitespace() {
+            words.push(duet_protocol::recording::Word {
                 w: w.to_string(),
                 t0: wt,
                 t1: wt + 0.3,
             });
-            if *w == "here" {
-                let (x, y) = *spot.next().unwrap();
-                for k in 0..3 {
-                    let tp = wt + 0.1 * k as f64;
-                    bench
-                        .send(&Out::Pose(ToolPose {
-                            session: id.into(),
-                            t: tp,
-                            device: "tool".into(),
-                            parent: "bench".into(),
-                            pose: p(x, y),
-                            seq,
-                        }))
-                        .await;
-                    seq += 1;
-                }
-                bench
-                    .send(&Out::Button(TriggerEvent {
-                        session: id.into(),
-                        t: wt + 0.05,
-                        device: "tool".into(),
-                        pressed: true,
-                    }))
-                    .await;
-                bench
-                    .send(&Out::Button(TriggerEvent {
-                        session: id.into(),
-                        t: wt + 0.15,
-                        device: "tool".into(),
-                        pressed: false,
-                    }))
-                    .await;
+            if w == "here" {
+                let at = *spot.next().unwrap();
+                records.push(pose(wt, at));
+                records.push(button(wt + 0.05, true));
+                records.push(pose(wt + 0.1, at));
+                records.push(button(wt + 0.15, false));
+                records.push(pose(wt + 0.2, at));
             }
             wt += 0.3;
         }
-        let _ = heres;
+        records.push(Record::Speech(SpeechRecord {
+            t: t0,
+            text: text.to_string(),
+            words,
+        }));
         // the stream goes on past ready_at (last word + 1.5 s)
         for k in 0..12 {
-            let tp = wt + 0.2 * k as f64;
-            bench
-                .send(&Out::Pose(ToolPose {
-                    session: id.into(),
-                    t: tp,
-                    device: "tool".into(),
-                    parent: "bench".into(),
-                    pose: p(0.3, 0.0),
-                    seq,
-                }))
-                .await;
-            seq += 1;
+            records.push(pose(wt + 0.2 * k as f64, (0.3, 0.0)));
         }
-        bench
-            .send(&Out::Utterance(Utterance {
-                session: id.into(),
-                seq: useq,
-                t: t0,
-                text: text.to_string(),
-                words: ws,
-            }))
-            .await;
-        useq += 1;
         t = wt + 2.4;
     }
-    bench.end(id, t, useq).await;
+    records.sort_by(|a, b| a.t().total_cmp(&b.t()));
+    Recording {
+        header: Some(Header {
+            version: 1,
+            bench: bench.into(),
+            reference_frame: "bench".into(),
+        }),
+        records,
+    }
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
@@ -481,19 +259,16 @@ async fn a_bad_utterance_gets_an_error_and_changes_nothing() {
         within(T, net.join()).await.unwrap(),
     );
     let planner = start(&ps, opts(dir.path(), "p.redb")).await;
-    let mut bench = Bench::new(&bs, "bench-a").await;
-    bench.wait_planner().await;
     let fb = feedback_sub(&bs, "bench-a").await;
-    small_session(
-        &mut bench,
-        "bad",
+    let rec = small_recording(
+        "bench-a",
         &[(0.5, 0.0), (0.6, 0.1)],
         &[
             "first glue a point here and then glue a point here",
             "glue a frobnicator here",
         ],
-    )
-    .await;
+    );
+    replay(&bs, &rec, "bad", 50.0).await;
     let feedback = collect_feedback(&fb, "bad", 2).await;
     assert_eq!(feedback[0].error, None);
     assert_eq!(feedback[0].tasks.len(), 2);
@@ -521,14 +296,8 @@ async fn a_template_taught_at_bench_a_is_used_at_bench_b_through_another_planner
     o2.jobs = false;
     let p1 = start(&s1, o1).await;
     let p2 = start(&s2, o2.clone()).await;
-    let mut a = Bench::new(&bs, "bench-a").await;
-    a.wait_planner().await;
     let fa = feedback_sub(&bs, "bench-a").await;
-    within(
-        Duration::from_secs(60),
-        a.replay(&recording(4), "a1", f64::INFINITY),
-    )
-    .await;
+    replay(&bs, &recording(4), "a1", 1000.0).await;
     collect_feedback(&fa, "a1", 12).await;
     // p2 has the library (subscription), survives a restart, and seeds bench-b's session
     let deadline = Instant::now() + T;
@@ -539,10 +308,9 @@ async fn a_template_taught_at_bench_a_is_used_at_bench_b_through_another_planner
     within(T, p2.stop()).await;
     let p2 = start(&s2, o2).await;
     assert_eq!(p2.store().latest_templates().unwrap().len(), 2);
-    let mut b = Bench::new(&bs, "bench-b").await;
-    b.wait_planner().await;
     let fb = feedback_sub(&bs, "bench-b").await;
-    small_session(&mut b, "b1", &[(0.5, 0.05)], &["glue a small bolt here"]).await;
+    let rec = small_recording("bench-b", &[(0.5, 0.05)], &["glue a small bolt here"]);
+    replay(&bs, &rec, "b1", 50.0).await;
     let f = collect_feedback(&fb, "b1", 1).await;
     assert_eq!(f[0].error, None, "{:?}", f[0]);
     assert!(!f[0].tasks.is_empty(), "{:?}", f[0]);
@@ -559,27 +327,34 @@ async fn a_template_taught_at_bench_a_is_used_at_bench_b_through_another_planner
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 4)]
-async fn a_planner_killed_and_restarted_mid_session_ends_with_the_full_problem() {
+async fn a_planner_killed_and_restarted_mid_replay_loses_no_utterance() {
     let dir = tempfile::tempdir().unwrap();
     let net = within(T, LocalNet::start()).await.unwrap();
     let ps = within(T, net.join()).await.unwrap();
     let bs = within(T, net.join()).await.unwrap();
     let o = opts(dir.path(), "p.redb");
     let planner = start(&ps, o.clone()).await;
-    let mut bench = Bench::new(&bs, "bench-a").await;
-    bench.wait_planner().await;
     let fb = feedback_sub(&bs, "bench-a").await;
     let rec = recording(4);
+    let bench = bs.clone();
+    // the real bench agent: it keeps publishing (and logging) while the planner is down
     let replay = tokio::spawn(async move {
-        bench.replay(&rec, "k4", 40.0).await;
-        bench
+        duet_edge::agent::replay(&bench, &rec, &replay_opts("k4", 40.0), |_| {}).await
     });
     // after 4 answered utterances (2 templates taught), the planner dies
     collect_feedback(&fb, "k4", 4).await;
     within(T, planner.kill()).await;
     tokio::time::sleep(Duration::from_millis(600)).await; // the bench goes on meanwhile
     let planner = start(&ps, o).await;
-    let _bench = within(Duration::from_secs(60), replay).await.unwrap();
+    let report = within(Duration::from_secs(90), replay)
+        .await
+        .unwrap()
+        .unwrap();
+    assert_eq!(report.utterances, 12);
+    // every utterance was answered (some by the restarted planner, from the bench's log)
+    let answered: std::collections::BTreeSet<u64> = report.feedback.iter().map(|f| f.seq).collect();
+    assert_eq!(answered, (0..12).collect(), "{:?}", report.feedback);
+    assert!(report.feedback.iter().all(|f| f.error.is_none()));
     let expected = duet_planner::language::compile(&recording(4)).unwrap();
     let got = wait_problem(&bs, "k4", |p| p.ovcs.len() == expected.ovcs.len()).await;
     assert_eq!(got, expected);

@@ -17,6 +17,7 @@ use crate::agent::error::AgentError;
 use crate::agent::feedback::{FeedbackLog, format_feedback};
 use crate::agent::publishers::BenchPublishers;
 use crate::agent::replay::SECONDS_PER_WORD;
+use crate::bench_log::BenchLog;
 
 /// How a live session runs.
 #[derive(Debug, Clone)]
@@ -64,7 +65,8 @@ pub struct LiveReport {
 }
 
 /// Runs a live session reading `input` line by line; `output` receives the text to show
-/// (feedback, status).
+/// (feedback, status). Everything sent is also served in the bench's
+/// [`BenchLog`](crate::bench_log::BenchLog) for planner recovery while the session runs.
 pub async fn live<R: AsyncBufRead + Unpin>(
     session: &Session,
     opts: &LiveOptions,
@@ -81,7 +83,10 @@ pub async fn live<R: AsyncBufRead + Unpin>(
         },
     )
     .await?;
-    let mut pubs = BenchPublishers::new(session, &opts.bench, opts.match_timeout, false);
+    // what this bench published, served for a planner that missed some of it
+    let log = BenchLog::new(&opts.bench);
+    let _log_queryable = log.serve(session).await?;
+    let mut pubs = BenchPublishers::new(session, log, &opts.bench, opts.match_timeout, false);
     pubs.begin(&SessionBegin {
         bench: opts.bench.clone(),
         session: opts.session.clone(),

@@ -1,5 +1,6 @@
 //! One typed publisher per bench key, declared on first use and (optionally) waited on until
-//! it matches before its first put.
+//! it matches before its first put; every message put is then recorded in the bench's
+//! [`BenchLog`] (served on `Key::BenchLog`), so a planner that missed it recovers it.
 
 use std::collections::BTreeMap;
 use std::time::Duration;
@@ -11,10 +12,12 @@ use duet_protocol::messages::{
 use duet_protocol::{Key, WireMessage};
 
 use crate::agent::error::AgentError;
+use crate::bench_log::BenchLog;
 
-/// The bench's publishers, one per key.
+/// The bench's publishers, one per key, and the log of what they published.
 pub(crate) struct BenchPublishers {
     session: Session,
+    log: BenchLog,
     bench: String,
     match_timeout: Option<Duration>,
     require_match: bool,
@@ -29,12 +32,14 @@ pub(crate) struct BenchPublishers {
 impl BenchPublishers {
     pub(crate) fn new(
         session: &Session,
+        log: BenchLog,
         bench: &str,
         match_timeout: Option<Duration>,
         require_match: bool,
     ) -> Self {
         BenchPublishers {
             session: session.clone(),
+            log,
             bench: bench.to_string(),
             match_timeout,
             require_match,
@@ -76,6 +81,7 @@ impl BenchPublishers {
         }
         if let Some(p) = self.session_key.as_mut() {
             p.put(msg).await?;
+            self.log.begin(msg);
         }
         Ok(())
     }
@@ -89,6 +95,7 @@ impl BenchPublishers {
         }
         if let Some(p) = self.session_end.as_mut() {
             p.put(msg).await?;
+            self.log.end(msg);
         }
         Ok(())
     }
@@ -104,6 +111,7 @@ impl BenchPublishers {
         }
         if let Some(p) = self.frames.get_mut(&msg.name) {
             p.put(msg).await?;
+            self.log.frame(msg);
         }
         Ok(())
     }
@@ -119,6 +127,7 @@ impl BenchPublishers {
         }
         if let Some(p) = self.poses.get_mut(&msg.device) {
             p.put(msg).await?;
+            self.log.pose(msg);
         }
         Ok(())
     }
@@ -134,6 +143,7 @@ impl BenchPublishers {
         }
         if let Some(p) = self.buttons.get_mut(&msg.device) {
             p.put(msg).await?;
+            self.log.button(msg);
         }
         Ok(())
     }
@@ -147,6 +157,7 @@ impl BenchPublishers {
         }
         if let Some(p) = self.speech.as_mut() {
             p.put(msg).await?;
+            self.log.utterance(msg);
         }
         Ok(())
     }

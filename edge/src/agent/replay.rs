@@ -12,6 +12,7 @@ use duet_protocol::{Record, Recording};
 use crate::agent::error::AgentError;
 use crate::agent::feedback::FeedbackLog;
 use crate::agent::publishers::BenchPublishers;
+use crate::bench_log::BenchLog;
 
 /// Seconds per word assumed for an utterance without word times (when it ends).
 pub const SECONDS_PER_WORD: f64 = 0.3;
@@ -149,7 +150,9 @@ pub fn schedule(recording: &Recording, session: &str) -> Vec<(f64, Outgoing)> {
 
 /// Publishes `recording` as bench `header.bench` would live: SessionBegin, every message at
 /// its time divided by `speed`, SessionEnd; then waits for the feedback on every utterance.
-/// `on_feedback` sees each feedback as it arrives.
+/// `on_feedback` sees each feedback as it arrives. While it runs, the bench's [`BenchLog`]
+/// (every message published so far) is served on `Key::BenchLog{bench}`, so a planner
+/// restarted mid-session recovers what it missed.
 pub async fn replay(
     session: &Session,
     recording: &Recording,
@@ -168,8 +171,15 @@ pub async fn replay(
         ..ReplayReport::default()
     };
     let mut feedback = FeedbackLog::follow(session, &bench, &opts.session).await?;
-    let mut pubs =
-        BenchPublishers::new(session, &bench, opts.match_timeout, opts.require_subscriber);
+    let log = BenchLog::new(&bench);
+    let _log_queryable = log.serve(session).await?;
+    let mut pubs = BenchPublishers::new(
+        session,
+        log,
+        &bench,
+        opts.match_timeout,
+        opts.require_subscriber,
+    );
     pubs.begin(&SessionBegin {
         bench: bench.clone(),
         session: opts.session.clone(),
