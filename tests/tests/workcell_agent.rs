@@ -1,15 +1,19 @@
 //! The workcell agent over real zenoh sessions on loopback (a timeout on every await):
 //! a 2-arm plan executed with joint states ≥ 100 Hz, a plan over the limits rejected
 //! without moving, a fault stopping both arms, a stalled controller and a lost planner
-//! link stopping both arms, and a late-started agent fetching the stored plan.
+//! link stopping both arms (a test token, and the real planner service), a late-started
+//! agent fetching the stored plan, a plan whose arms collide rejected with the time, and a
+//! restarted agent that re-runs neither a finished nor an interrupted plan.
 #![allow(clippy::unwrap_used)] // test helpers outside #[test] fns
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use duet_net::testing::{TEST_TIMEOUT, within};
 use duet_net::{LatestStore, LocalNet, Publisher, Session, Subscriber, Token};
+use duet_planner::service::{NoPlanner, PlannerService, ServiceOptions};
 use duet_protocol::keys::patterns;
 use duet_protocol::messages::{ArmTrajectory, ExecutionState, ExecutionStatus, JointState};
 use duet_protocol::{Key, Trajectory, TrajectoryPoint};
@@ -100,10 +104,19 @@ async fn start_agent(
     cell: CellConfig,
     drivers: BTreeMap<String, Box<dyn ArmDriver>>,
 ) -> AgentHandle {
+    start_agent_with(net, cell, drivers, AgentOptions::default()).await
+}
+
+async fn start_agent_with(
+    net: &LocalNet,
+    cell: CellConfig,
+    drivers: BTreeMap<String, Box<dyn ArmDriver>>,
+    opts: AgentOptions,
+) -> AgentHandle {
     let session = within(TEST_TIMEOUT, net.join()).await.unwrap();
     within(
         TEST_TIMEOUT,
-        WorkcellAgent::start(&session, cell, drivers, AgentOptions::default()),
+        WorkcellAgent::start(&session, cell, drivers, opts),
     )
     .await
     .unwrap()
@@ -429,5 +442,247 @@ async fn a_late_agent_fetches_the_stored_plan() {
     .await
     .unwrap();
     assert_eq!(alive.len(), 1);
+    agent.shutdown().await;
+}
+
+/// The status of `plan` once it is final, from the agent's handle.
+async fn final_of(agent: &mut AgentHandle, plan: &str) -> ExecutionStatus {
+    let found = agent
+        .wait_for(TEST_TIMEOUT, |s| {
+            s.plan == plan
+                && matches!(
+                    s.state,
+                    ExecutionState::Done | ExecutionState::Rejected | ExecutionState::Fault
+                )
+        })
+        .await;
+    found.unwrap_or_else(|| panic!("no final status of {plan}; last {:?}", agent.status()))
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_plan_whose_arms_collide_is_rejected_naming_the_arms_and_the_time() {
+    let net = within(TEST_TIMEOUT, LocalNet::start()).await.unwrap();
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../workcells/cell-b.toml");
+    let cell = load_cell(&path).unwrap();
+    let model = cell.model().clone();
+    let (left, right) = (cell.arm("left").unwrap(), cell.arm("right").unwrap());
+    // both arms turn A1 towards each other by θ: find the first θ (1 mrad steps) where
+    // they touch, by the robots crate's distance
+    let turned = |home: &[f64], a1: f64| {
+        let mut q = home.to_vec();
+        q[0] += a1;
+        q
+    };
+    let theta_c = (0..1500)
+        .map(|i| i as f64 * 0.001)
+        .find(|th| {
+            model.arm_clearance(0, &turned(&left.home, -th), 1, &turned(&right.home, *th)) <= 0.0
+        })
+        .expect("the arms meet within 1.5 rad");
+    // turning at 0.8 rad/s they meet at t_c
+    let w = 0.8;
+    let t_c = theta_c / w;
+    let duration = (theta_c + 0.2) / w;
+    let traj = |arm: &duet_workcell::ArmConfig, sign: f64| {
+        let steps = (duration / 0.02).ceil() as usize;
+        Trajectory {
+            joint_names: arm.joint_names.clone(),
+            points: (0..=steps)
+                .map(|i| {
+                    let t = i as f64 * 0.02;
+                    let mut qd = vec![0.0; arm.home.len()];
+                    qd[0] = sign * w;
+                    TrajectoryPoint {
+                        t,
+                        q: turned(&arm.home, sign * w * t),
+                        qd,
+                        qdd: vec![],
+                    }
+                })
+                .collect(),
+        }
+    };
+    let arms = vec!["left".to_string(), "right".to_string()];
+    let parts: Vec<ArmTrajectory> = [(left, -1.0), (right, 1.0)]
+        .into_iter()
+        .map(|(a, sign)| ArmTrajectory {
+            plan: "p-clash".into(),
+            workcell: "cell-b".into(),
+            arm: a.name.clone(),
+            arms: arms.clone(),
+            trajectory: traj(a, sign),
+        })
+        .collect();
+    let (drivers, controls) = sims(&cell);
+    let mut agent = start_agent(&net, cell.clone(), drivers).await;
+    let client = within(TEST_TIMEOUT, net.join()).await.unwrap();
+    for p in &parts {
+        let key = Key::ArmTrajectory {
+            cell: "cell-b".into(),
+            arm: p.arm.clone(),
+        };
+        let mut publisher = within(TEST_TIMEOUT, Publisher::declare(&client, key))
+            .await
+            .unwrap();
+        within(TEST_TIMEOUT, publisher.wait_matched(TEST_TIMEOUT))
+            .await
+            .unwrap();
+        within(TEST_TIMEOUT, publisher.put(p)).await.unwrap();
+    }
+    let last = final_of(&mut agent, "p-clash").await;
+    assert_eq!(last.state, ExecutionState::Rejected, "{last:?}");
+    let m = &last.message;
+    assert!(m.contains("arms `left` and `right` collide at t="), "{m}");
+    let t: f64 = m
+        .split("at t=")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .and_then(|x| x.parse().ok())
+        .unwrap();
+    // sampled every 5 ms on the common clock: the first sample at or after the contact
+    assert!(
+        t >= t_c - 1e-3 && t <= t_c + 0.005 + 1e-3,
+        "t={t} contact at {t_c:.4}: {m}"
+    );
+    for (arm, ctl) in &controls {
+        assert_eq!(ctl.commands(), 0, "arm {arm} was commanded");
+        assert_eq!(&ctl.q(), &cell.arm(arm).unwrap().home, "arm {arm} moved");
+    }
+    agent.shutdown().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_restarted_agent_reruns_neither_a_finished_nor_an_interrupted_plan() {
+    let net = within(TEST_TIMEOUT, LocalNet::start()).await.unwrap();
+    let cell = cell();
+    let state = tempfile::tempdir().unwrap();
+    // tolerant of a loaded test machine: only the kill below may end p-cut
+    let opts = AgentOptions {
+        state_dir: Some(state.path().to_path_buf()),
+        stall_timeout: Duration::from_secs(2),
+        tracking_tolerance: 0.5,
+        ..AgentOptions::default()
+    };
+    // the planner side: the plan stays served (a restarted agent fetches it again)
+    let planner = within(TEST_TIMEOUT, net.join()).await.unwrap();
+    let store = LatestStore::new();
+    let _q = within(
+        TEST_TIMEOUT,
+        store.serve(&planner, patterns::workcell_trajectories(CELL)),
+    )
+    .await
+    .unwrap();
+    let stored = |plan: &str, duration: f64| {
+        for p in plan_parts(&cell, plan, &[0.2, 0.2, 0.2], duration) {
+            let key = Key::ArmTrajectory {
+                cell: CELL.into(),
+                arm: p.arm.clone(),
+            };
+            store.insert(key, &p).unwrap();
+        }
+    };
+    stored("p-once", 1.0);
+    let (drivers, _) = sims(&cell);
+    let mut a = start_agent_with(&net, cell.clone(), drivers, opts.clone()).await;
+    assert_eq!(final_of(&mut a, "p-once").await.state, ExecutionState::Done);
+    a.shutdown().await;
+
+    // restarted with the same state dir: the finished plan is still served but not re-run
+    let (drivers, controls) = sims(&cell);
+    let mut b = start_agent_with(&net, cell.clone(), drivers, opts.clone()).await;
+    tokio::time::sleep(Duration::from_millis(800)).await;
+    for (arm, ctl) in &controls {
+        assert_eq!(ctl.commands(), 0, "arm {arm} re-ran p-once");
+    }
+    assert_eq!(b.status().state, ExecutionState::Idle, "{:?}", b.status());
+
+    // a plan cut short by a crash is not resumed by the next agent either
+    stored("p-cut", 3.0);
+    let parts = plan_parts(&cell, "p-cut", &[0.2, 0.2, 0.2], 3.0);
+    publish_parts(&planner, &parts).await;
+    b.wait_for(TEST_TIMEOUT, |s| {
+        s.plan == "p-cut" && s.state == ExecutionState::Executing
+    })
+    .await
+    .expect("p-cut executing");
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    assert_eq!(b.status().state, ExecutionState::Executing, "{:?}", b.status());
+    within(TEST_TIMEOUT, b.kill()).await;
+    let before = serde_json_record(state.path());
+    assert!(before.started.contains("p-cut"), "{before:?}");
+    let (drivers, controls) = sims(&cell);
+    let mut c = start_agent_with(&net, cell.clone(), drivers, opts).await;
+    let last = final_of(&mut c, "p-cut").await;
+    assert_eq!(last.state, ExecutionState::Fault, "{last:?}");
+    assert!(last.message.contains("interrupted"), "{}", last.message);
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    for (arm, ctl) in &controls {
+        assert_eq!(ctl.commands(), 0, "arm {arm} re-ran p-cut");
+    }
+    let record: duet_workcell::PlanRecord = serde_json_record(state.path());
+    assert_eq!(record.ended.get("p-once"), Some(&ExecutionState::Done));
+    assert_eq!(record.ended.get("p-cut"), Some(&ExecutionState::Fault));
+    assert!(record.started.is_empty());
+    c.shutdown().await;
+}
+
+fn serde_json_record(dir: &std::path::Path) -> duet_workcell::PlanRecord {
+    let text = std::fs::read_to_string(dir.join(format!("{CELL}.plans.json"))).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn losing_the_real_planner_service_stops_both_arms() {
+    let net = within(TEST_TIMEOUT, LocalNet::start()).await.unwrap();
+    let cell = cell();
+    let dir = tempfile::tempdir().unwrap();
+    let ps = within(TEST_TIMEOUT, net.join()).await.unwrap();
+    let planner = within(
+        TEST_TIMEOUT,
+        PlannerService::start(
+            &ps,
+            ServiceOptions::new(dir.path().join("p.redb")),
+            Arc::new(NoPlanner),
+        ),
+    )
+    .await
+    .unwrap();
+    let (drivers, controls) = sims(&cell);
+    let mut agent = start_agent(&net, cell.clone(), drivers).await;
+    // the agent sees the planner's token
+    let client = within(TEST_TIMEOUT, net.join()).await.unwrap();
+    let alive = within(
+        TEST_TIMEOUT,
+        duet_net::alive(&client, patterns::all_planners_alive(), TEST_TIMEOUT),
+    )
+    .await
+    .unwrap();
+    assert_eq!(alive.len(), 1, "the planner service declares its token");
+    tokio::time::sleep(Duration::from_millis(200)).await;
+    publish_parts(&client, &plan_parts(&cell, "p-svc", &[0.5, 0.4, -0.4], 3.0)).await;
+    agent
+        .wait_for(TEST_TIMEOUT, |s| {
+            s.plan == "p-svc" && s.state == ExecutionState::Executing
+        })
+        .await
+        .expect("executing");
+    tokio::time::sleep(Duration::from_millis(300)).await;
+    let t_kill = Instant::now();
+    within(TEST_TIMEOUT, planner.kill()).await;
+    let last = final_of(&mut agent, "p-svc").await;
+    assert_eq!(last.state, ExecutionState::Fault, "{last:?}");
+    assert!(
+        last.message.contains("lost link") && last.message.contains("planner"),
+        "{}",
+        last.message
+    );
+    assert!(
+        t_kill.elapsed() < Duration::from_secs(2),
+        "{:?}",
+        t_kill.elapsed()
+    );
+    for (arm, ctl) in &controls {
+        assert!(ctl.is_stopped(), "arm {arm} not stopped");
+    }
     agent.shutdown().await;
 }

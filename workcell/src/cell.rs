@@ -1,17 +1,21 @@
-//! What the agent needs of the workcell file: arms (joint names, limits, home, base pose,
-//! tool), detected frames, and the file texts for the [`WorkcellDescription`].
+//! The workcell as the agent sees it: the fleet's one workcell format, read by
+//! [`duet_robots::Workcell`] (kinematics, collision model, detected frames), plus what the
+//! agent needs at hand (per-arm joint names, limits, home, tool) and the file texts it
+//! publishes in its [`WorkcellDescription`].
 //!
-//! The file is the fleet's workcell TOML (`name`, `world_frame`, `[[arms]]` with `name`,
-//! `urdf`, `world_from_base`, `home`, `tool`; `[[obstacles]]`; `[frames]`). This module reads
-//! only what the agent uses, through [`load_cell`]; the full model (kinematics, collision)
-//! is `duet_robots::Workcell`'s, and `load_cell` is the one place to swap for it.
+//! [`load_cell`] reads a file (URDF paths relative to it); [`parse_cell`] takes the text and a
+//! resolver for the files it names (every text file it resolves is carried in the
+//! description, so a planner elsewhere rebuilds the same workcell).
 
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::{Arc, Mutex};
 
+use duet_protocol::FrameDef;
+use duet_protocol::Pose;
 use duet_protocol::messages::{ArmSummary, DetectedFrames, WorkcellDescription};
-use duet_protocol::{FrameDef, Pose};
-use toml::{Table, Value};
+use duet_robots::Workcell;
+use duet_robots::workcell::FileResolver;
 
 use crate::agent::AgentError;
 use crate::driver::JointLimit;
@@ -36,26 +40,32 @@ pub struct ArmConfig {
 }
 
 /// The workcell as the agent sees it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct CellConfig {
     /// Workcell name.
     pub name: String,
     /// World frame name.
     pub world_frame: String,
-    /// Arms, in file order.
+    /// Arms, in file order (the model's arm order).
     pub arms: Vec<ArmConfig>,
     /// Frames the detector reports (from `[frames]`), in the world frame.
     pub frames: BTreeMap<String, FrameDef>,
     /// The file's text.
     pub toml_text: String,
-    /// URDF texts by the path written in the file.
+    /// Text files the workcell file pulled in (URDFs), by the path written in it.
     pub urdfs: BTreeMap<String, String>,
+    model: Arc<Workcell>,
 }
 
 impl CellConfig {
     /// The arm named `name`.
     pub fn arm(&self, name: &str) -> Option<&ArmConfig> {
         self.arms.iter().find(|a| a.name == name)
+    }
+
+    /// The full model (kinematics, collision), shared.
+    pub fn model(&self) -> &Arc<Workcell> {
+        &self.model
     }
 
     /// The description published for planners elsewhere.
@@ -96,241 +106,91 @@ pub fn load_cell(path: &Path) -> Result<CellConfig, AgentError> {
         key: String::new(),
         detail: e.to_string(),
     })?;
-    let dir = path.parent().unwrap_or(Path::new("."));
-    parse_cell(&text, &file, &|p: &str| {
-        std::fs::read_to_string(dir.join(p)).map_err(|e| format!("{}: {e}", dir.join(p).display()))
+    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    parse_cell(&text, &file, &move |p: &str| {
+        std::fs::read(dir.join(p)).map_err(|e| format!("{}: {e}", dir.join(p).display()))
     })
 }
 
-/// Parses a workcell file's text; `read_urdf` resolves the URDF paths it names.
+/// Parses a workcell file's text (`file` names it in errors) with
+/// [`duet_robots::Workcell::from_toml_str`]; `files` resolves the paths it names.
 pub fn parse_cell(
     text: &str,
     file: &str,
-    read_urdf: &dyn Fn(&str) -> Result<String, String>,
+    files: &FileResolver<'_>,
 ) -> Result<CellConfig, AgentError> {
-    let err = |key: &str, detail: String| AgentError::Config {
-        file: file.to_string(),
-        key: key.to_string(),
-        detail,
+    let seen: Mutex<BTreeMap<String, String>> = Mutex::default();
+    let recording = |name: &str| -> Result<Vec<u8>, String> {
+        let bytes = files(name)?;
+        if let Ok(s) = std::str::from_utf8(&bytes) {
+            seen.lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .insert(name.to_string(), s.to_string());
+        }
+        Ok(bytes)
     };
-    let root: Table = text
-        .parse()
-        .map_err(|e: toml::de::Error| err("", e.to_string()))?;
-    let string = |t: &Table, path: &str, key: &str| -> Result<String, AgentError> {
-        match t.get(key) {
-            Some(Value::String(s)) if !s.is_empty() => Ok(s.clone()),
-            Some(_) => Err(err(&join(path, key), "expected a non-empty string".into())),
-            None => Err(err(&join(path, key), "missing".into())),
-        }
-    };
-    let name = string(&root, "", "name")?;
-    let world_frame = string(&root, "", "world_frame")?;
-    let arms_v = root
-        .get("arms")
-        .and_then(Value::as_array)
-        .ok_or_else(|| err("arms", "expected an array of tables ([[arms]])".into()))?;
-    let mut arms = Vec::new();
-    let mut urdfs = BTreeMap::new();
-    for (i, v) in arms_v.iter().enumerate() {
-        let path = format!("arms[{i}]");
-        let t = v
-            .as_table()
-            .ok_or_else(|| err(&path, "expected a table".into()))?;
-        let arm_name = string(t, &path, "name")?;
-        if arms.iter().any(|a: &ArmConfig| a.name == arm_name) {
-            return Err(err(
-                &join(&path, "name"),
-                format!("arm `{arm_name}` is named twice"),
-            ));
-        }
-        let urdf_path = string(t, &path, "urdf")?;
-        let urdf_text = read_urdf(&urdf_path).map_err(|e| err(&join(&path, "urdf"), e))?;
-        let limits = urdf_limits(&urdf_text).map_err(|e| err(&join(&path, "urdf"), e))?;
-        let home_path = join(&path, "home");
-        let home = numbers(t.get("home"), &home_path).map_err(|e| err(&home_path, e))?;
-        if home.len() != limits.len() {
-            return Err(err(
-                &home_path,
-                format!("{} values, the arm has {} joints", home.len(), limits.len()),
-            ));
-        }
-        let base_path = join(&path, "world_from_base");
-        let world_from_base =
-            pose(t.get("world_from_base"), &base_path).map_err(|e| err(&base_path, e))?;
-        let tool_path = join(&path, "tool");
-        let tool_t = t
-            .get("tool")
-            .and_then(Value::as_table)
-            .ok_or_else(|| err(&tool_path, "expected a table".into()))?;
-        let tool = string(tool_t, &tool_path, "name")?;
-        let capabilities = tool_t
-            .get("capabilities")
-            .and_then(Value::as_array)
-            .map(|a| {
-                a.iter()
-                    .filter_map(|c| c.as_str().map(str::to_string))
-                    .collect()
-            })
-            .unwrap_or_default();
-        urdfs.insert(urdf_path, urdf_text);
-        arms.push(ArmConfig {
-            name: arm_name,
-            joint_names: limits.iter().map(|l| l.name.clone()).collect(),
-            limits,
-            home,
-            world_from_base,
-            tool,
-            capabilities,
-        });
-    }
-    if arms.is_empty() {
-        return Err(err("arms", "at least one arm is required".into()));
-    }
-    let mut frames = BTreeMap::new();
-    if let Some(v) = root.get("frames") {
-        let t = v
-            .as_table()
-            .ok_or_else(|| err("frames", "expected a table".into()))?;
-        for (fname, fv) in t {
-            let p = join("frames", fname);
-            let pose = pose(Some(fv), &p).map_err(|e| err(&p, e))?;
-            frames.insert(
-                fname.clone(),
+    let model = Workcell::from_toml_str(text, file, &recording)?;
+    let urdfs = seen.into_inner().unwrap_or_else(|p| p.into_inner());
+    let arms = model
+        .arms()
+        .iter()
+        .map(|a| {
+            let names = a.joint_names();
+            ArmConfig {
+                name: a.name().to_string(),
+                limits: names
+                    .iter()
+                    .zip(a.limits())
+                    .map(|(n, l)| JointLimit {
+                        name: n.clone(),
+                        min: l.lower,
+                        max: l.upper,
+                        v_max: l.velocity,
+                    })
+                    .collect(),
+                joint_names: names,
+                home: a.home().to_vec(),
+                world_from_base: duet_robots::pose_from_isometry(a.world_from_base()),
+                tool: a.tool().name.clone(),
+                capabilities: a.tool().capabilities.iter().cloned().collect(),
+            }
+        })
+        .collect();
+    let world_frame = model.world_frame().to_string();
+    let frames = model
+        .frames()
+        .iter()
+        .map(|(n, iso)| {
+            (
+                n.clone(),
                 FrameDef {
                     parent: world_frame.clone(),
-                    pose,
+                    pose: duet_robots::pose_from_isometry(iso),
                 },
-            );
-        }
-    }
+            )
+        })
+        .collect();
     Ok(CellConfig {
-        name,
+        name: model.name().to_string(),
         world_frame,
         arms,
         frames,
         toml_text: text.to_string(),
         urdfs,
+        model: Arc::new(model),
     })
-}
-
-/// Non-fixed joints of a URDF, in file order, with their limits.
-fn urdf_limits(text: &str) -> Result<Vec<JointLimit>, String> {
-    let robot = urdf_rs::read_from_string(text).map_err(|e| format!("URDF: {e}"))?;
-    let mut out = Vec::new();
-    for j in &robot.joints {
-        match j.joint_type {
-            urdf_rs::JointType::Fixed => continue,
-            urdf_rs::JointType::Revolute | urdf_rs::JointType::Prismatic => {}
-            _ => {
-                return Err(format!(
-                    "joint `{}`: only revolute and prismatic joints are supported",
-                    j.name
-                ));
-            }
-        }
-        let usable = j.limit.velocity > 0.0 && j.limit.lower < j.limit.upper;
-        if !usable {
-            return Err(format!(
-                "joint `{}`: limits lower={} upper={} velocity={} are not usable",
-                j.name, j.limit.lower, j.limit.upper, j.limit.velocity
-            ));
-        }
-        out.push(JointLimit {
-            name: j.name.clone(),
-            min: j.limit.lower,
-            max: j.limit.upper,
-            v_max: j.limit.velocity,
-        });
-    }
-    if out.is_empty() {
-        return Err("URDF has no movable joint".into());
-    }
-    Ok(out)
-}
-
-fn join(path: &str, key: &str) -> String {
-    if path.is_empty() {
-        key.to_string()
-    } else {
-        format!("{path}.{key}")
-    }
-}
-
-fn numbers(v: Option<&Value>, path: &str) -> Result<Vec<f64>, String> {
-    let arr = v
-        .and_then(Value::as_array)
-        .ok_or_else(|| format!("{path}: expected an array of numbers"))?;
-    arr.iter()
-        .enumerate()
-        .map(|(i, x)| match x {
-            Value::Float(f) if f.is_finite() => Ok(*f),
-            Value::Integer(n) => Ok(*n as f64),
-            _ => Err(format!("{path}[{i}]: expected a finite number")),
-        })
-        .collect()
-}
-
-/// `{ p = [..], q = [x, y, z, w] }` or with `rpy` / `rpy_deg` (radians / degrees, roll
-/// about x, then pitch about y, then yaw about z, in the fixed frame).
-fn pose(v: Option<&Value>, path: &str) -> Result<Pose, String> {
-    let t = v
-        .and_then(Value::as_table)
-        .ok_or_else(|| "expected a table { p = [x, y, z], q = [x, y, z, w] }".to_string())?;
-    let p = match t.get("p") {
-        Some(v) => numbers(Some(v), &join(path, "p"))?,
-        None => vec![0.0; 3],
-    };
-    if p.len() != 3 {
-        return Err(format!("p has {} values, expected 3", p.len()));
-    }
-    let q = if let Some(v) = t.get("q") {
-        let q = numbers(Some(v), &join(path, "q"))?;
-        if q.len() != 4 {
-            return Err(format!("q has {} values, expected 4", q.len()));
-        }
-        [q[0], q[1], q[2], q[3]]
-    } else if let Some(v) = t.get("rpy").or_else(|| t.get("rpy_deg")) {
-        let mut r = numbers(Some(v), &join(path, "rpy"))?;
-        if r.len() != 3 {
-            return Err(format!("rpy has {} values, expected 3", r.len()));
-        }
-        if t.contains_key("rpy_deg") {
-            r.iter_mut().for_each(|x| *x = x.to_radians());
-        }
-        quat_from_rpy(r[0], r[1], r[2])
-    } else {
-        [0.0, 0.0, 0.0, 1.0]
-    };
-    let pose = Pose {
-        p: [p[0], p[1], p[2]],
-        q,
-    };
-    pose.validate()?;
-    Ok(pose)
-}
-
-fn quat_from_rpy(roll: f64, pitch: f64, yaw: f64) -> [f64; 4] {
-    let (sr, cr) = (roll / 2.0).sin_cos();
-    let (sp, cp) = (pitch / 2.0).sin_cos();
-    let (sy, cy) = (yaw / 2.0).sin_cos();
-    [
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-        cr * cp * cy + sr * sp * sy,
-    ]
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    const URDF: &str = r#"<robot name="two">
+    const URDF: &str = r#"<robot name="two" version="1.2">
   <link name="base"/><link name="l1"/><link name="l2"/><link name="tcp"/>
   <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
-    <axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="1" velocity="1.5"/></joint>
+    <axis xyz="0 0 1"/><limit lower="-2" upper="2" effort="1" velocity="1.5" acceleration="5"/></joint>
   <joint name="j2" type="revolute"><parent link="l1"/><child link="l2"/>
-    <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1.0"/></joint>
+    <axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1.0" acceleration="5"/></joint>
   <joint name="flange" type="fixed"><parent link="l2"/><child link="tcp"/></joint>
 </robot>"#;
 
@@ -347,9 +207,13 @@ tool = { name = "gun", flange_from_tcp = { p = [0, 0, 0.1] }, capabilities = ["g
 workpiece = { p = [0.5, 0, 0.02] }
 "#;
 
+    fn urdf(_: &str) -> Result<Vec<u8>, String> {
+        Ok(URDF.as_bytes().to_vec())
+    }
+
     #[test]
     fn reads_arms_limits_and_frames() {
-        let c = parse_cell(CELL, "cell.toml", &|_| Ok(URDF.to_string())).unwrap();
+        let c = parse_cell(CELL, "cell.toml", &urdf).unwrap();
         assert_eq!(c.name, "cell-t");
         let a = c.arm("left").unwrap();
         assert_eq!(a.joint_names, vec!["j1", "j2"]);
@@ -358,15 +222,20 @@ workpiece = { p = [0.5, 0, 0.02] }
         assert_eq!(c.frames["workpiece"].parent, "world");
         assert_eq!(c.description().arms[0].capabilities, vec!["glue"]);
         assert_eq!(c.description().urdfs["two.urdf"], URDF);
+        assert_eq!(c.model().arms().len(), 1);
     }
 
     #[test]
     fn errors_name_file_and_key() {
         let bad = CELL.replace("home = [0.0, 0.1]", "home = [0.0]");
-        let e = parse_cell(&bad, "cell.toml", &|_| Ok(URDF.to_string())).unwrap_err();
+        let e = parse_cell(&bad, "cell.toml", &urdf).unwrap_err();
         let s = e.to_string();
         assert!(s.contains("cell.toml") && s.contains("arms[0].home"), "{s}");
         let e = parse_cell(CELL, "cell.toml", &|p| Err(format!("{p}: not found"))).unwrap_err();
         assert!(e.to_string().contains("arms[0].urdf"), "{e}");
+        // one format in the fleet: a key the robots reader does not know is refused here too
+        let typo = CELL.replace("home =", "hmoe = [0.0, 0.1]\nhome =");
+        let e = parse_cell(&typo, "cell.toml", &urdf).unwrap_err();
+        assert!(e.to_string().contains("hmoe"), "{e}");
     }
 }

@@ -1,34 +1,63 @@
 //! Independent verification of a received plan before anything moves. The planner is not
-//! trusted: every check is redone here from the workcell file and the arms' measured state.
+//! trusted: every check is redone here from the workcell model and the arms' measured state.
 //!
 //! A plan (all [`ArmTrajectory`] parts with one plan id) is accepted when:
 //! - every part is for this workcell and names the same set of arms, each an arm of it;
-//! - each trajectory uses the arm's joint names in order, has finite samples with strictly
-//!   increasing times at most [`MAX_SAMPLE_GAP`] apart, starting at `t ≥ 0`;
-//! - every position is inside the joint limits, every velocity (given, and between
-//!   samples) inside the speed limit;
-//! - each arm's first sample is where the arm is now (within the start tolerance).
-//!
-//! Collision checking of the motion is `duet_robots`' (pending; see the crate docs).
+//! - each trajectory passes [`duet_robots::trajectory_check::check_trajectory`] against the
+//!   arm's limits (joint names in order, finite samples, times strictly increasing at most
+//!   0.05 s apart, positions, velocities and accelerations within limits), starts at
+//!   `t ≥ 0`, and its finite-difference speeds between samples are within the limits too;
+//! - each arm's first sample is where the arm is now (within the start tolerance);
+//! - the motion is collision-free: every arm (those of the plan on their trajectories,
+//!   interpolated as the executor interpolates them, the others holding where they are) is
+//!   sampled on the plan's common clock every [`VerifyOptions::collision_step`] (5 ms by
+//!   default), and at every instant each arm is free of self- and environment collision and
+//!   every pair of arms is farther apart than [`VerifyOptions::arm_margin`] (by
+//!   `duet_robots`' collision distance). The first collision rejects the whole plan with the
+//!   arms and the time.
 
 use std::collections::BTreeMap;
 use std::fmt;
 
 use duet_protocol::messages::ArmTrajectory;
+use duet_protocol::{Trajectory, TrajectoryPoint};
+use duet_robots::Workcell;
+use duet_robots::trajectory_check::{TrajectoryLimits, check_trajectory};
 
 use crate::cell::CellConfig;
+use crate::sample::{end_time, sample};
 
-/// Largest gap between samples (CONTRACTS §3), with rounding slack.
-pub const MAX_SAMPLE_GAP: f64 = 0.05 + 1e-6;
 /// Velocities between samples may exceed the limit by this factor (interpolation slack).
 const FINITE_DIFFERENCE_MARGIN: f64 = 1.05;
+
+/// Thresholds of the verification (defaults in [`VerifyOptions::default`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VerifyOptions {
+    /// A trajectory must start within this of the arm's position (rad): 0.01.
+    pub start_tolerance: f64,
+    /// Step of the common clock the collision check samples (s): 0.005.
+    pub collision_step: f64,
+    /// Two arms closer than this are in collision (m): 0 (touching).
+    pub arm_margin: f64,
+}
+
+impl Default for VerifyOptions {
+    fn default() -> Self {
+        VerifyOptions {
+            start_tolerance: 0.01,
+            collision_step: 0.005,
+            arm_margin: 0.0,
+        }
+    }
+}
 
 /// Why a plan was refused (nothing moved).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rejection {
     /// Plan id.
     pub plan: String,
-    /// The arm concerned, when one is.
+    /// The arm concerned, when one is (a collision between two arms names both in
+    /// `reason`).
     pub arm: Option<String>,
     /// What is wrong.
     pub reason: String,
@@ -44,13 +73,13 @@ impl fmt::Display for Rejection {
 }
 
 /// Checks a complete plan (`parts` by arm) against the workcell and the arms' current
-/// positions (`current` by arm). `start_tolerance` is in radians.
+/// positions (`current` by arm, every arm of the workcell).
 pub fn verify_plan(
     cell: &CellConfig,
     plan: &str,
     parts: &BTreeMap<String, ArmTrajectory>,
     current: &BTreeMap<String, Vec<f64>>,
-    start_tolerance: f64,
+    opts: &VerifyOptions,
 ) -> Result<(), Rejection> {
     let reject = |arm: Option<&str>, reason: String| Rejection {
         plan: plan.to_string(),
@@ -86,8 +115,9 @@ pub fn verify_plan(
             ));
         }
     }
+    let model = cell.model();
     for arm in &arms {
-        let Some(cfg) = cell.arm(arm) else {
+        let Some((_, robot)) = model.arm(arm) else {
             return Err(reject(
                 Some(arm),
                 format!("is not an arm of workcell `{}`", cell.name),
@@ -96,95 +126,125 @@ pub fn verify_plan(
         let Some(part) = parts.get(arm) else {
             return Err(reject(Some(arm), "trajectory missing".into()));
         };
-        let traj = &part.trajectory;
         let arm_reject = |reason: String| reject(Some(arm), reason);
-        if traj.joint_names != cfg.joint_names {
+        let traj = &part.trajectory;
+        let limits = TrajectoryLimits::of_arm(robot);
+        check_trajectory(traj, &limits).map_err(|e| arm_reject(e.to_string()))?;
+        if let Some(p) = traj.points.first().filter(|p| p.t < 0.0) {
             return Err(arm_reject(format!(
-                "joint names {:?}, the arm has {:?}",
-                traj.joint_names, cfg.joint_names
+                "sample 0 at t={} before the start",
+                p.t
             )));
         }
-        if traj.points.is_empty() {
-            return Err(arm_reject("trajectory has no samples".into()));
-        }
-        let n = cfg.limits.len();
-        let mut prev: Option<(f64, &[f64])> = None;
-        for (i, p) in traj.points.iter().enumerate() {
-            if p.q.len() != n || p.qd.len() != n {
-                return Err(arm_reject(format!(
-                    "sample {i}: {} positions and {} velocities for {n} joints",
-                    p.q.len(),
-                    p.qd.len()
-                )));
-            }
-            if !p.t.is_finite() || p.q.iter().chain(&p.qd).any(|x| !x.is_finite()) {
-                return Err(arm_reject(format!("sample {i}: not a finite number")));
-            }
-            if i == 0 && p.t < 0.0 {
-                return Err(arm_reject(format!(
-                    "sample 0 at t={} before the start",
-                    p.t
-                )));
-            }
-            for (j, l) in cfg.limits.iter().enumerate() {
-                if p.q[j] < l.min || p.q[j] > l.max {
-                    return Err(arm_reject(format!(
-                        "sample {i} (t={:.3}): joint `{}` at {:.4} rad, outside [{:.4}, {:.4}]",
-                        p.t, l.name, p.q[j], l.min, l.max
-                    )));
-                }
-                if p.qd[j].abs() > l.v_max {
-                    return Err(arm_reject(format!(
-                        "sample {i} (t={:.3}): joint `{}` at {:.4} rad/s, limit {:.4}",
-                        p.t, l.name, p.qd[j], l.v_max
-                    )));
-                }
-            }
-            if let Some((t0, q0)) = prev {
-                let dt = p.t - t0;
-                if dt <= 0.0 {
-                    return Err(arm_reject(format!(
-                        "sample {i}: time {} not after {t0}",
-                        p.t
-                    )));
-                }
-                if dt > MAX_SAMPLE_GAP {
-                    return Err(arm_reject(format!(
-                        "samples {} and {i} are {dt:.3} s apart (at most 0.05 s)",
-                        i - 1
-                    )));
-                }
-                for (j, l) in cfg.limits.iter().enumerate() {
-                    let v = (p.q[j] - q0[j]) / dt;
-                    if v.abs() > l.v_max * FINITE_DIFFERENCE_MARGIN {
-                        return Err(arm_reject(format!(
-                            "samples {} to {i} (t={:.3}): joint `{}` moves at {:.4} rad/s, limit {:.4}",
-                            i - 1,
-                            p.t,
-                            l.name,
-                            v,
-                            l.v_max
-                        )));
-                    }
-                }
-            }
-            prev = Some((p.t, &p.q));
-        }
+        check_speeds_between_samples(&traj.points, &limits).map_err(arm_reject)?;
         let Some(now) = current.get(arm) else {
             return Err(arm_reject("current joint state unknown".into()));
         };
         let start = &traj.points[0].q;
-        for (j, l) in cfg.limits.iter().enumerate() {
-            let d = (start[j] - now.get(j).copied().unwrap_or(f64::NAN)).abs();
+        for (j, name) in limits.names.iter().enumerate() {
+            let at = now.get(j).copied().unwrap_or(f64::NAN);
             // NaN (an unknown position) fails too
-            let close = d <= start_tolerance;
+            let close = (start[j] - at).abs() <= opts.start_tolerance;
             if !close {
                 return Err(arm_reject(format!(
-                    "starts with joint `{}` at {:.4} rad but the arm is at {:.4} (tolerance {start_tolerance})",
-                    l.name,
-                    start[j],
-                    now.get(j).copied().unwrap_or(f64::NAN)
+                    "starts with joint `{name}` at {:.4} rad but the arm is at {at:.4} (tolerance {})",
+                    start[j], opts.start_tolerance
                 )));
+            }
+        }
+    }
+    let moving: BTreeMap<&str, &Trajectory> = parts
+        .iter()
+        .map(|(a, p)| (a.as_str(), &p.trajectory))
+        .collect();
+    check_collisions(model, &moving, current, opts).map_err(|reason| reject(None, reason))
+}
+
+fn check_speeds_between_samples(
+    points: &[TrajectoryPoint],
+    limits: &TrajectoryLimits,
+) -> Result<(), String> {
+    for (i, w) in points.windows(2).enumerate() {
+        let dt = w[1].t - w[0].t;
+        for (j, name) in limits.names.iter().enumerate() {
+            let v = (w[1].q[j] - w[0].q[j]) / dt;
+            if v.abs() > limits.vmax[j] * FINITE_DIFFERENCE_MARGIN {
+                return Err(format!(
+                    "samples {i} to {} (t={:.3}): joint `{name}` moves at {v:.4} rad/s, limit {:.4}",
+                    i + 1,
+                    w[1].t,
+                    limits.vmax[j]
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Samples every arm of the workcell on the common clock (see the module docs). `moving`
+/// are the plan's trajectories by arm (already checked: non-empty, right length); every
+/// other arm holds at `current`.
+pub fn check_collisions(
+    model: &Workcell,
+    moving: &BTreeMap<&str, &Trajectory>,
+    current: &BTreeMap<String, Vec<f64>>,
+    opts: &VerifyOptions,
+) -> Result<(), String> {
+    let end = moving.values().map(|t| end_time(t)).fold(0.0, f64::max);
+    let step = if opts.collision_step > 0.0 {
+        opts.collision_step
+    } else {
+        VerifyOptions::default().collision_step
+    };
+    let n = (end / step).ceil() as usize;
+    let names: Vec<&str> = model.arms().iter().map(|a| a.name()).collect();
+    let mut held: Vec<Option<Vec<f64>>> = Vec::with_capacity(names.len());
+    for name in &names {
+        if moving.contains_key(name) {
+            held.push(None);
+        } else {
+            let q = current
+                .get(*name)
+                .ok_or_else(|| format!("arm `{name}`: current joint state unknown"))?;
+            if q.len() != model.arms()[held.len()].dof() {
+                return Err(format!(
+                    "arm `{name}`: {} joint values measured for {} joints",
+                    q.len(),
+                    model.arms()[held.len()].dof()
+                ));
+            }
+            held.push(Some(q.clone()));
+        }
+    }
+    let mut qs: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    for k in 0..=n {
+        let t = (k as f64 * step).min(end);
+        for (i, name) in names.iter().enumerate() {
+            qs[i] = match (&held[i], moving.get(name)) {
+                (Some(q), _) => q.clone(),
+                (None, Some(traj)) => sample(traj, t).0,
+                (None, None) => continue,
+            };
+        }
+        for (i, name) in names.iter().enumerate() {
+            if model.self_collides(i, &qs[i]) {
+                return Err(format!("arm `{name}` collides with itself at t={t:.3} s"));
+            }
+            if model.environment_collides(i, &qs[i]) {
+                return Err(format!(
+                    "arm `{name}` collides with the workcell at t={t:.3} s"
+                ));
+            }
+        }
+        for a in 0..names.len() {
+            for b in a + 1..names.len() {
+                let d = model.arm_clearance(a, &qs[a], b, &qs[b]);
+                if d <= opts.arm_margin {
+                    return Err(format!(
+                        "arms `{}` and `{}` collide at t={t:.3} s (distance {d:.4} m, margin {} m)",
+                        names[a], names[b], opts.arm_margin
+                    ));
+                }
             }
         }
     }

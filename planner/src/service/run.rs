@@ -252,6 +252,7 @@ fn session_of(m: &AnyMessage) -> Option<(&str, Option<&str>)> {
     })
 }
 
+/// The bench of a key a bench publishes on (`None` for the feedback key and the rest).
 fn bench_of(key: &Key) -> Option<&str> {
     match key {
         Key::BenchSession { bench }
@@ -272,12 +273,17 @@ impl Loop {
         mut stop: tokio::sync::watch::Receiver<bool>,
     ) {
         let (tx, mut rx) = tokio::sync::mpsc::channel(4096);
-        // one forwarding task per bench subscription keeps the select simple
+        // one forwarding task per bench subscription keeps the select simple; the
+        // subscription (`duet/bench/*/**`) also hears the feedback this service publishes
+        // itself: only what a bench publishes is forwarded
         let mut forwards = JoinSet::new();
         for sub in benches {
             let tx = tx.clone();
             forwards.spawn(async move {
                 while let Ok(r) = sub.recv().await {
+                    if bench_of(&r.key).is_none() {
+                        continue;
+                    }
                     if tx.send(r).await.is_err() {
                         break;
                     }
@@ -532,5 +538,26 @@ impl Loop {
             "log replayed"
         );
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_what_a_bench_publishes_is_followed() {
+        let b = || "bench-a".to_string();
+        assert_eq!(bench_of(&Key::BenchSpeech { bench: b() }), Some("bench-a"));
+        assert_eq!(
+            bench_of(&Key::BenchPose {
+                bench: b(),
+                device: "tool".into()
+            }),
+            Some("bench-a")
+        );
+        // the service's own feedback (and the bench's log queryable) are not bench input
+        assert_eq!(bench_of(&Key::BenchFeedback { bench: b() }), None);
+        assert_eq!(bench_of(&Key::BenchLog { bench: b() }), None);
     }
 }

@@ -34,4 +34,15 @@ pub enum AgentError {
     /// A driver failed outside of an execution (at start).
     #[error(transparent)]
     Driver(#[from] DriverError),
+    /// The workcell model (file, URDFs) is invalid; the error names file and key.
+    #[error(transparent)]
+    Model(#[from] duet_robots::RobotsError),
+    /// The agent's state file cannot be read or written.
+    #[error("state file {path}: {detail}")]
+    State {
+        /// The file.
+        path: String,
+        /// What failed.
+        detail: String,
+    },
 }

@@ -17,10 +17,16 @@
 //! arm's measured `JointState` every tick. Any fault stops every arm: a driver error, a
 //! limit, a tracking error beyond tolerance, a driver whose state stops advancing (a stalled
 //! stream), or the loss of every planner seen alive when execution started (a lost link).
+//!
+//! With [`AgentOptions::state_dir`] the agent records every plan it starts moving and how
+//! it ended ([`PlanRecord`], written atomically); a restarted agent runs none of them again
+//! and reports one that was moving when it died as interrupted.
 
 mod error;
 mod exec;
 mod run;
+mod state;
 
 pub use error::AgentError;
 pub use run::{AgentHandle, AgentOptions, WorkcellAgent};
+pub use state::PlanRecord;

@@ -1,6 +1,7 @@
 //! [`WorkcellAgent::start`]: declares the agent's network presence and spawns its loop.
 
 use std::collections::{BTreeMap, BTreeSet};
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use duet_net::{
@@ -16,9 +17,10 @@ use tokio::time::MissedTickBehavior;
 
 use crate::agent::error::AgentError;
 use crate::agent::exec::{Execution, Monitor, Step, stop_all};
+use crate::agent::state::StateFile;
 use crate::cell::CellConfig;
 use crate::driver::{ArmDriver, ArmState, Limited};
-use crate::verify::verify_plan;
+use crate::verify::{VerifyOptions, verify_plan};
 
 /// How the agent runs. [`AgentOptions::default`] documents the defaults.
 #[derive(Debug, Clone)]
@@ -29,8 +31,9 @@ pub struct AgentOptions {
     pub idle_rate_hz: f64,
     /// The agreed start is this long after a plan is accepted: 200 ms.
     pub start_delay: Duration,
-    /// A trajectory must start within this of the arm's position (rad): 0.01.
-    pub start_tolerance: f64,
+    /// Checks of a received plan before anything moves (start tolerance 0.01 rad,
+    /// collisions sampled every 5 ms on the common clock, arms touching = collision).
+    pub verify: VerifyOptions,
     /// Largest tracking error while executing before a fault (rad): 0.1.
     pub tracking_tolerance: f64,
     /// A driver whose state does not advance for this long is stalled: 100 ms.
@@ -39,6 +42,9 @@ pub struct AgentOptions {
     pub settle_timeout: Duration,
     /// How long to wait for stored trajectories at start: 1 s.
     pub fetch_timeout: Duration,
+    /// Folder of the agent's record of started and ended plans (`<cell>.plans.json`), so
+    /// a restarted agent never re-runs one; `None` (the default): kept in memory only.
+    pub state_dir: Option<PathBuf>,
 }
 
 impl Default for AgentOptions {
@@ -47,11 +53,12 @@ impl Default for AgentOptions {
             control_rate_hz: 250.0,
             idle_rate_hz: 10.0,
             start_delay: Duration::from_millis(200),
-            start_tolerance: 0.01,
+            verify: VerifyOptions::default(),
             tracking_tolerance: 0.1,
             stall_timeout: Duration::from_millis(100),
             settle_timeout: Duration::from_secs(2),
             fetch_timeout: Duration::from_secs(1),
+            state_dir: None,
         }
     }
 }
@@ -103,6 +110,16 @@ impl AgentHandle {
         let _ = (&mut self.task).await;
     }
 
+    /// Ends the agent at once, without stopping the arms or publishing anything (what a
+    /// crash does; for tests of restarts).
+    pub async fn kill(mut self) {
+        // the shutdown sender outlives the task: dropping it first would be a clean stop
+        let keep = self.shutdown.take();
+        self.task.abort();
+        let _ = (&mut self.task).await;
+        drop(keep);
+    }
+
     /// True when the agent's loop has ended.
     pub fn is_finished(&self) -> bool {
         self.task.is_finished()
@@ -136,6 +153,7 @@ struct Agent {
     status_tx: watch::Sender<ExecutionStatus>,
     pending: BTreeMap<String, BTreeMap<String, ArmTrajectory>>,
     finished: BTreeSet<String>,
+    state: StateFile,
     exec: Option<Execution>,
     planners: BTreeSet<Key>,
     epoch: Instant,
@@ -182,6 +200,7 @@ impl WorkcellAgent {
             });
         }
         let name = cell.name.clone();
+        let state = StateFile::open(opts.state_dir.as_deref(), &name)?;
         let description: WorkcellDescription = cell.description();
         let frames: DetectedFrames = cell.detected_frames();
         let dk = Key::WorkcellDescription { cell: name.clone() };
@@ -243,12 +262,14 @@ impl WorkcellAgent {
             status_tx,
             pending: BTreeMap::new(),
             finished: BTreeSet::new(),
+            state,
             exec: None,
             planners: BTreeSet::new(),
             epoch: Instant::now(),
         };
         let (shutdown_tx, shutdown_rx) = oneshot::channel();
         let task = tokio::spawn(async move {
+            agent.restored().await;
             for r in stored {
                 agent.on_part(r.key, r.msg).await;
             }
@@ -312,6 +333,15 @@ impl Agent {
     }
 
     async fn status(&mut self, plan: &str, state: ExecutionState, message: String) {
+        let terminal = matches!(
+            state,
+            ExecutionState::Done | ExecutionState::Fault | ExecutionState::Rejected
+        );
+        if terminal && self.state.record.started.contains(plan) {
+            if let Err(e) = self.state.ended(plan, state) {
+                tracing::error!(plan, error = %e, "cannot record how the plan ended");
+            }
+        }
         let s = ExecutionStatus {
             workcell: self.cell.name.clone(),
             plan: plan.to_string(),
@@ -338,7 +368,7 @@ impl Agent {
 
     async fn on_part(&mut self, key: Key, part: ArmTrajectory) {
         let plan = part.plan.clone();
-        if self.finished.contains(&plan) {
+        if self.finished.contains(&plan) || self.state.knows(&plan) {
             tracing::debug!(%plan, arm = %part.arm, "plan already handled; ignoring");
             return;
         }
@@ -403,16 +433,31 @@ impl Agent {
                 }
             }
         }
-        if let Err(r) = verify_plan(
-            &self.cell,
-            &plan,
-            &parts,
-            &current,
-            self.opts.start_tolerance,
-        ) {
+        // the checks sample the whole motion: off the async workers
+        let (cell, opts) = (self.cell.clone(), self.opts.verify);
+        let (plan_id, checked) = (plan.clone(), parts.clone());
+        let verdict = tokio::task::spawn_blocking(move || {
+            verify_plan(&cell, &plan_id, &checked, &current, &opts)
+        })
+        .await;
+        let rejection = match verdict {
+            Ok(Ok(())) => None,
+            Ok(Err(r)) => Some(r.to_string()),
+            Err(e) => Some(format!("plan `{plan}`: the verification failed: {e}")),
+        };
+        if let Some(message) = rejection {
             self.finished.insert(plan.clone());
-            self.status(&plan, ExecutionState::Rejected, r.to_string())
-                .await;
+            self.status(&plan, ExecutionState::Rejected, message).await;
+            return;
+        }
+        if let Err(e) = self.state.started(&plan) {
+            self.finished.insert(plan.clone());
+            self.status(
+                &plan,
+                ExecutionState::Rejected,
+                format!("cannot record the plan before moving: {e}"),
+            )
+            .await;
             return;
         }
         let start = Instant::now() + self.opts.start_delay;
@@ -426,6 +471,26 @@ impl Agent {
         );
         self.exec = Some(exec);
         self.status(&plan, ExecutionState::Ready, msg).await;
+    }
+
+    /// After a restart: every plan that was moving when the agent died is reported as
+    /// interrupted (and recorded as ended); none is run again.
+    async fn restored(&mut self) {
+        let interrupted: Vec<String> = self.state.record.started.iter().cloned().collect();
+        for plan in interrupted {
+            self.status(
+                &plan,
+                ExecutionState::Fault,
+                "interrupted: the agent restarted while this plan was executing; it is not run again (plan anew from where the arms are)".into(),
+            )
+            .await;
+        }
+        if !self.state.record.ended.is_empty() {
+            tracing::info!(
+                plans = self.state.record.ended.len(),
+                "plans already handled before the restart"
+            );
+        }
     }
 
     async fn on_planner(&mut self, key: Key, alive: bool) {
