@@ -6,7 +6,9 @@
 //! - each trajectory passes [`duet_robots::trajectory_check::check_trajectory`] against the
 //!   arm's limits (joint names in order, finite samples, times strictly increasing at most
 //!   0.05 s apart, positions, velocities and accelerations within limits), starts at
-//!   `t ≥ 0`, and its finite-difference speeds between samples are within the limits too;
+//!   `t ≥ 0`, and its speeds between samples (finite differences, and the interpolated
+//!   speed at every instant of the collision clock below) are within the limits with
+//!   [`SPEED_MARGIN`] (the executor clamps the feed-forward to the limit);
 //! - each arm's first sample is where the arm is now (within the start tolerance);
 //! - the motion is collision-free: every arm (those of the plan on their trajectories,
 //!   interpolated as the executor interpolates them, the others holding where they are) is
@@ -28,7 +30,7 @@ use crate::cell::CellConfig;
 use crate::sample::{end_time, sample};
 
 /// Velocities between samples may exceed the limit by this factor (interpolation slack).
-const FINITE_DIFFERENCE_MARGIN: f64 = 1.05;
+pub const SPEED_MARGIN: f64 = 1.05;
 
 /// Thresholds of the verification (defaults in [`VerifyOptions::default`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -168,7 +170,7 @@ fn check_speeds_between_samples(
         let dt = w[1].t - w[0].t;
         for (j, name) in limits.names.iter().enumerate() {
             let v = (w[1].q[j] - w[0].q[j]) / dt;
-            if v.abs() > limits.vmax[j] * FINITE_DIFFERENCE_MARGIN {
+            if v.abs() > limits.vmax[j] * SPEED_MARGIN {
                 return Err(format!(
                     "samples {i} to {} (t={:.3}): joint `{name}` moves at {v:.4} rad/s, limit {:.4}",
                     i + 1,
@@ -216,13 +218,28 @@ pub fn check_collisions(
             held.push(Some(q.clone()));
         }
     }
+    let v_max: Vec<Vec<f64>> = model
+        .arms()
+        .iter()
+        .map(|a| a.limits().iter().map(|l| l.velocity).collect())
+        .collect();
     let mut qs: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     for k in 0..=n {
         let t = (k as f64 * step).min(end);
         for (i, name) in names.iter().enumerate() {
             qs[i] = match (&held[i], moving.get(name)) {
                 (Some(q), _) => q.clone(),
-                (None, Some(traj)) => sample(traj, t).0,
+                (None, Some(traj)) => {
+                    let (q, qd) = sample(traj, t);
+                    for (j, (v, m)) in qd.iter().zip(&v_max[i]).enumerate() {
+                        if v.abs() > m * SPEED_MARGIN {
+                            return Err(format!(
+                                "arm `{name}`: joint {j} interpolated at {v:.4} rad/s at t={t:.3} s, limit {m:.4}"
+                            ));
+                        }
+                    }
+                    q
+                }
                 (None, None) => continue,
             };
         }

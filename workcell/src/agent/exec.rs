@@ -38,6 +38,8 @@ pub(crate) struct Execution {
     pub announced: bool,
     /// Planner tokens alive when the plan was accepted (a lost link is all of them gone).
     pub planners_at_start: usize,
+    /// Speed limit per joint of each arm of the plan (rad/s), for the feed-forward clamp.
+    v_max: BTreeMap<String, Vec<f64>>,
     stamps: BTreeMap<String, (f64, Instant)>,
 }
 
@@ -47,6 +49,7 @@ impl Execution {
         start: Instant,
         parts: BTreeMap<String, Trajectory>,
         planners: usize,
+        v_max: BTreeMap<String, Vec<f64>>,
     ) -> Self {
         let end_t = parts.values().map(end_time).fold(0.0, f64::max);
         Execution {
@@ -56,6 +59,7 @@ impl Execution {
             end_t,
             announced: false,
             planners_at_start: planners,
+            v_max,
             stamps: BTreeMap::new(),
         }
     }
@@ -121,10 +125,16 @@ impl Execution {
                     .map(|(a, b)| (a - b).abs())
                     .fold(0.0, f64::max);
                 if t >= 0.0 {
-                    let cmd = JointCommand {
-                        q: q_des,
-                        qd: qd_des,
-                    };
+                    // the cubic between two in-limit samples can overshoot the speed limit
+                    // by a fraction of a percent (the verification bounds it): the
+                    // feed-forward is clamped, the position set-point is what is tracked
+                    let mut qd = qd_des;
+                    if let Some(v) = self.v_max.get(arm) {
+                        for (x, m) in qd.iter_mut().zip(v) {
+                            *x = x.clamp(-m, *m);
+                        }
+                    }
+                    let cmd = JointCommand { q: q_des, qd };
                     if let Err(e) = driver.command(&cmd) {
                         return Step::Fault(e.to_string());
                     }

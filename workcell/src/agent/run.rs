@@ -463,7 +463,14 @@ impl Agent {
         let start = Instant::now() + self.opts.start_delay;
         let arms: Vec<String> = parts.keys().cloned().collect();
         let trajs = parts.into_iter().map(|(a, p)| (a, p.trajectory)).collect();
-        let exec = Execution::new(plan.clone(), start, trajs, self.planners.len());
+        let v_max = arms
+            .iter()
+            .filter_map(|a| {
+                let cfg = self.cell.arm(a)?;
+                Some((a.clone(), cfg.limits.iter().map(|l| l.v_max).collect()))
+            })
+            .collect();
+        let exec = Execution::new(plan.clone(), start, trajs, self.planners.len(), v_max);
         let msg = format!(
             "verified; arms {arms:?} start together in {} ms, {:.2} s of motion",
             self.opts.start_delay.as_millis(),
