@@ -267,3 +267,67 @@ pub fn check_collisions(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use duet_protocol::TrajectoryPoint;
+
+    use super::*;
+    use crate::cell::parse_cell;
+
+    const URDF: &str = r#"<robot name="one" version="1.2">
+  <link name="base"/><link name="l1"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="1" velocity="1.0" acceleration="50"/></joint>
+</robot>"#;
+
+    const CELL: &str = r#"
+name = "cell-v"
+world_frame = "world"
+[[arms]]
+name = "a"
+urdf = "one.urdf"
+world_from_base = { p = [0, 0, 0] }
+home = [0.0]
+tool = { name = "gun", flange_from_tcp = { p = [0, 0, 0.1] }, capabilities = ["glue"] }
+"#;
+
+    fn part(points: Vec<TrajectoryPoint>) -> BTreeMap<String, ArmTrajectory> {
+        let p = ArmTrajectory {
+            plan: "p".into(),
+            workcell: "cell-v".into(),
+            arm: "a".into(),
+            arms: vec!["a".into()],
+            trajectory: Trajectory {
+                joint_names: vec!["j1".into()],
+                points,
+            },
+        };
+        BTreeMap::from([("a".to_string(), p)])
+    }
+
+    fn pt(t: f64, q: f64, qd: f64) -> TrajectoryPoint {
+        TrajectoryPoint {
+            t,
+            q: vec![q],
+            qd: vec![qd],
+            qdd: vec![],
+        }
+    }
+
+    #[test]
+    fn a_cubic_overshooting_the_speed_limit_between_in_limit_samples_is_rejected() {
+        let cell = parse_cell(CELL, "cell-v.toml", &|_| Ok(URDF.as_bytes().to_vec())).unwrap();
+        let current = BTreeMap::from([("a".to_string(), vec![0.0])]);
+        let opts = VerifyOptions::default();
+        // samples at 0.9 rad/s, mean speed 1.04 rad/s (limit 1.0, margin 5%): the cubic
+        // between them peaks at 1.5·1.04 − 0.5·0.9 = 1.11 rad/s
+        let h = 0.05;
+        let fast = part(vec![pt(0.0, 0.0, 0.9), pt(h, 1.04 * h, 0.9)]);
+        let e = verify_plan(&cell, "p", &fast, &current, &opts).unwrap_err();
+        assert!(e.reason.contains("interpolated"), "{e}");
+        // the same displacement with end speeds that keep the cubic within the margin
+        let ok = part(vec![pt(0.0, 0.0, 0.98), pt(h, 1.0 * h, 1.0)]);
+        verify_plan(&cell, "p", &ok, &current, &opts).unwrap();
+    }
+}
