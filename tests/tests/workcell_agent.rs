@@ -606,7 +606,12 @@ async fn a_restarted_agent_reruns_neither_a_finished_nor_an_interrupted_plan() {
     .await
     .expect("p-cut executing");
     tokio::time::sleep(Duration::from_millis(300)).await;
-    assert_eq!(b.status().state, ExecutionState::Executing, "{:?}", b.status());
+    assert_eq!(
+        b.status().state,
+        ExecutionState::Executing,
+        "{:?}",
+        b.status()
+    );
     within(TEST_TIMEOUT, b.kill()).await;
     let before = serde_json_record(state.path());
     assert!(before.started.contains("p-cut"), "{before:?}");
