@@ -15,8 +15,8 @@
 //!   sampled on the plan's common clock every [`VerifyOptions::collision_step`] (5 ms by
 //!   default), and at every instant each arm is free of self- and environment collision and
 //!   every pair of arms is farther apart than [`VerifyOptions::arm_margin`] (by
-//!   `duet_robots`' collision distance). The first collision rejects the whole plan with the
-//!   arms and the time.
+//!   `duet_robots`' collision queries, each arm posed once per instant). The first collision
+//!   rejects the whole plan with the arms, the time and their distance.
 
 use std::collections::BTreeMap;
 use std::fmt;
@@ -223,6 +223,12 @@ pub fn check_collisions(
         .iter()
         .map(|a| a.limits().iter().map(|l| l.velocity).collect())
         .collect();
+    // two arms closer than the margin clash: half of it on every body of each
+    let half_margins: Vec<Vec<f64>> = model
+        .arms()
+        .iter()
+        .map(|a| vec![opts.arm_margin.max(0.0) / 2.0; a.bodies().len()])
+        .collect();
     let mut qs: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     for k in 0..=n {
         let t = (k as f64 * step).min(end);
@@ -243,11 +249,19 @@ pub fn check_collisions(
                 (None, None) => continue,
             };
         }
+        // each arm posed once per instant; the broad phase of `clashes_with` keeps the
+        // pair check cheap, the distance is computed only for the message
+        let posed: Vec<_> = model
+            .arms()
+            .iter()
+            .zip(&qs)
+            .map(|(arm, q)| arm.posed(q))
+            .collect();
         for (i, name) in names.iter().enumerate() {
-            if model.self_collides(i, &qs[i]) {
+            if posed[i].self_clash(model.arms()[i].self_collision_pairs()) {
                 return Err(format!("arm `{name}` collides with itself at t={t:.3} s"));
             }
-            if model.environment_collides(i, &qs[i]) {
+            if model.posed_hits_environment(&posed[i]) {
                 return Err(format!(
                     "arm `{name}` collides with the workcell at t={t:.3} s"
                 ));
@@ -255,8 +269,8 @@ pub fn check_collisions(
         }
         for a in 0..names.len() {
             for b in a + 1..names.len() {
-                let d = model.arm_clearance(a, &qs[a], b, &qs[b]);
-                if d <= opts.arm_margin {
+                if posed[a].clashes_with(&half_margins[a], &posed[b], &half_margins[b]) {
+                    let d = posed[a].distance_to(&posed[b]);
                     return Err(format!(
                         "arms `{}` and `{}` collide at t={t:.3} s (distance {d:.4} m, margin {} m)",
                         names[a], names[b], opts.arm_margin
