@@ -245,6 +245,7 @@ async fn teach_plan_execute(me: &Session, net: Topology, tag: &str) {
     .unwrap();
     let deadline = Instant::now() + LONG;
     let mut seen = Vec::new();
+    let mut verifying = None;
     let done = loop {
         assert!(
             Instant::now() < deadline,
@@ -267,6 +268,19 @@ async fn teach_plan_execute(me: &Session, net: Topology, tag: &str) {
             continue;
         }
         seen.push(s.msg.state);
+        match s.msg.state {
+            ExecutionState::Verifying => verifying = Some(Instant::now()),
+            ExecutionState::Ready => {
+                if let Some(v) = verifying {
+                    eprintln!(
+                        "{tag}: verification {:.2} s ({})",
+                        v.elapsed().as_secs_f64(),
+                        s.msg.message
+                    );
+                }
+            }
+            _ => {}
+        }
         assert!(
             !matches!(
                 s.msg.state,
