@@ -40,6 +40,8 @@ pub(crate) struct Execution {
     pub planners_at_start: usize,
     /// Plan seconds per wall-clock second (the drivers' [`ArmDriver::clock_rate`]).
     pub clock_rate: f64,
+    /// Speed limit per joint of each arm of the plan (rad/s), for the feed-forward clamp.
+    v_max: BTreeMap<String, Vec<f64>>,
     stamps: BTreeMap<String, (f64, Instant)>,
 }
 
@@ -50,6 +52,7 @@ impl Execution {
         parts: BTreeMap<String, Trajectory>,
         planners: usize,
         clock_rate: f64,
+        v_max: BTreeMap<String, Vec<f64>>,
     ) -> Self {
         let end_t = parts.values().map(end_time).fold(0.0, f64::max);
         Execution {
@@ -60,6 +63,7 @@ impl Execution {
             announced: false,
             planners_at_start: planners,
             clock_rate,
+            v_max,
             stamps: BTreeMap::new(),
         }
     }
@@ -126,10 +130,16 @@ impl Execution {
                     .map(|(a, b)| (a - b).abs())
                     .fold(0.0, f64::max);
                 if t >= 0.0 {
-                    let cmd = JointCommand {
-                        q: q_des,
-                        qd: qd_des,
-                    };
+                    // the cubic between two in-limit samples can overshoot the speed limit
+                    // by a fraction of a percent (the verification bounds it): the
+                    // feed-forward is clamped, the position set-point is what is tracked
+                    let mut qd = qd_des;
+                    if let Some(v) = self.v_max.get(arm) {
+                        for (x, m) in qd.iter_mut().zip(v) {
+                            *x = x.clamp(-m, *m);
+                        }
+                    }
+                    let cmd = JointCommand { q: q_des, qd };
                     if let Err(e) = driver.command(&cmd) {
                         return Step::Fault(e.to_string());
                     }
