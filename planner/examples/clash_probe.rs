@@ -74,12 +74,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         d[d.len() - 1],
         d.iter().filter(|&&x| x <= 0.0).count()
     );
-    let home_rest = duet_robots::roadmap::rest_clashes(&cell, 0, q0(0), 1, r1);
-    println!(
-        "left at home vs right's padded vertices: {} of {} clash",
-        home_rest.iter().filter(|&&b| b).count(),
-        home_rest.len()
-    );
     if let Some(t) = &g.roadmaps.table {
         println!("vertex table density {:.1} %", 100.0 * t.density());
     }
