@@ -27,6 +27,7 @@
 //! # Ok::<(), duet_planner::timescale::TimescaleError>(())
 //! ```
 
+mod active;
 mod error;
 mod fit;
 mod grid;

@@ -2,7 +2,7 @@
 
 use super::grid::Grid;
 use super::path::JointPath;
-use super::{Limits, Scaling, TimescaleError, reachability, socp};
+use super::{Limits, Scaling, TimescaleError, active, reachability};
 
 /// Discretisation options.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -48,7 +48,7 @@ pub fn time_optimal(
         return Ok(Scaling::at_rest(path, limits, 0.0));
     }
     let grid = Grid::new(path, limits, options.grid_points)?;
-    let b = socp::solve(&grid, &socp::Objective::TimeOptimal)?;
+    let b = active::solve(&grid)?;
     Scaling::from_profile(path, limits, grid.s, grid.span, b)
 }
 

@@ -54,8 +54,37 @@ impl Triplets {
     }
 }
 
-/// Solves the cone program on `grid`; returns `b` at the grid points.
+/// Which linear rows of the full problem enter the cone program (see [`super::active`]).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct RowSet {
+    /// Per grid point: keep its speed cap `b_k ≤ vcap_k`.
+    pub vcap: Vec<bool>,
+    /// Per row of `grid.rows`: keep it.
+    pub rows: Vec<bool>,
+}
+
+impl RowSet {
+    /// Every row: the full problem.
+    pub fn all(grid: &Grid) -> Self {
+        Self {
+            vcap: vec![true; grid.s.len()],
+            rows: vec![true; grid.rows.len()],
+        }
+    }
+}
+
+/// Solves the full cone program on `grid`; returns `b` at the grid points.
 pub(crate) fn solve(grid: &Grid, objective: &Objective<'_>) -> Result<Vec<f64>, TimescaleError> {
+    solve_rows(grid, objective, &RowSet::all(grid))
+}
+
+/// Solves the cone program on `grid` with only the linear rows in `keep` (the zero cone
+/// and the cones are always complete); returns `b` at the grid points.
+pub(crate) fn solve_rows(
+    grid: &Grid,
+    objective: &Objective<'_>,
+    keep: &RowSet,
+) -> Result<Vec<f64>, TimescaleError> {
     let kk = grid.intervals();
     let nb = kk + 1;
     let (ib, ic, id) = (0, nb, 2 * nb);
@@ -76,13 +105,17 @@ pub(crate) fn solve(grid: &Grid, objective: &Objective<'_>) -> Result<Vec<f64>, 
     let nn_start = t.rhs.len();
     for k in 0..nb {
         let cap = grid.vcap[k];
-        if cap > 0.0 && cap.is_finite() {
+        if cap > 0.0 && cap.is_finite() && keep.vcap[k] {
             t.row(&[(ib + k, 1.0)], cap);
         }
     }
     for k in 0..kk {
         let inv = 1.0 / (2.0 * grid.ds(k));
-        for r in grid.rows_of(k) {
+        let first = grid.row_start[k];
+        for (i, r) in grid.rows_of(k).iter().enumerate() {
+            if !keep.rows[first + i] {
+                continue;
+            }
             t.row(
                 &[(ib + k, r.b0 - r.a * inv), (ib + k + 1, r.b1 + r.a * inv)],
                 r.ub,
@@ -150,9 +183,9 @@ pub(crate) fn solve(grid: &Grid, objective: &Objective<'_>) -> Result<Vec<f64>, 
     let fast = DefaultSettings {
         verbose: false,
         max_iter: 200,
-        tol_gap_abs: 1e-6,
-        tol_gap_rel: 1e-6,
-        tol_feas: 1e-7,
+        tol_gap_abs: 1e-7,
+        tol_gap_rel: 1e-7,
+        tol_feas: 1e-8,
         iterative_refinement_enable: false,
         ..DefaultSettings::default()
     };

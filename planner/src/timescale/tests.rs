@@ -88,7 +88,11 @@ fn straight_segment_reaches_the_velocity_limit() {
     );
     let pts = s.sample(0.01).unwrap();
     let vpeak = pts.iter().map(|p| p.qd[0].abs()).fold(0.0, f64::max);
-    assert!((vpeak - 1.0).abs() < 1e-6, "peak {vpeak}");
+    assert!(
+        (vpeak - 1.0).abs() < 1e-6,
+        "peak {vpeak} stretch {}",
+        s.stretch()
+    );
     validate(&s.trajectory(0.0, 0.05).unwrap(), &limits);
 }
 
