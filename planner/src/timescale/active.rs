@@ -127,7 +127,7 @@ pub(crate) fn polish(grid: &Grid, b: &mut [f64]) {
 /// its near-active rows.
 pub(crate) fn solve(grid: &Grid) -> Result<Vec<f64>, TimescaleError> {
     let objective = Objective::TimeOptimal;
-    let Ok(guess) = reachability::solve(grid) else {
+    let Ok(guess) = reachability::solve_with(grid, reachability::GUESS_BISECTIONS) else {
         // No guess (the reachability pass found no profile): let clarabel decide.
         return socp::solve(grid, &objective);
     };
@@ -187,7 +187,7 @@ mod tests {
                 (tr - tf) / tf,
                 (cr - cf) / cf
             );
-            // Both are interior-point solutions at a 1e-7 gap tolerance: their profiles
+            // Both are interior-point solutions at a 1e-6 gap tolerance: their profiles
             // agree to a few 1e-6; certification (which slows for residual violations on
             // arcs) adds up to ~2e-5.
             assert!(

@@ -16,7 +16,12 @@ struct Half {
     gamma: f64,
 }
 
+/// Bisection steps for the largest controllable `b_k` (relative precision 2⁻⁶⁰).
 const BISECTIONS: usize = 60;
+
+/// Bisection steps when the profile only seeds [`super::active`] (precision 2⁻²⁴ ≈ 6e-8,
+/// far inside its margin).
+pub(crate) const GUESS_BISECTIONS: usize = 24;
 
 fn step_rows(grid: &Grid, k: usize, hi_next: f64) -> Vec<Half> {
     let two_ds = 2.0 * grid.ds(k);
@@ -64,6 +69,11 @@ fn a_range(rows: &[Half], b: f64) -> Option<(f64, f64)> {
 
 /// Solves the discrete time-optimal problem on `grid`; returns `b` at the grid points.
 pub(crate) fn solve(grid: &Grid) -> Result<Vec<f64>, TimescaleError> {
+    solve_with(grid, BISECTIONS)
+}
+
+/// [`solve`] with `bisections` steps per controllable bound.
+pub(crate) fn solve_with(grid: &Grid, bisections: usize) -> Result<Vec<f64>, TimescaleError> {
     let kk = grid.intervals();
     // Backward: largest controllable b_k.
     let mut hi = vec![0.0; kk + 1];
@@ -84,7 +94,7 @@ pub(crate) fn solve(grid: &Grid) -> Result<Vec<f64>, TimescaleError> {
             continue;
         }
         let (mut lo_b, mut hi_b) = (0.0, top);
-        for _ in 0..BISECTIONS {
+        for _ in 0..bisections {
             let mid = 0.5 * (lo_b + hi_b);
             if a_range(&rows, mid).is_some() {
                 lo_b = mid;

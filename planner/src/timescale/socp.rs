@@ -183,9 +183,9 @@ pub(crate) fn solve_rows(
     let fast = DefaultSettings {
         verbose: false,
         max_iter: 200,
-        tol_gap_abs: 1e-7,
-        tol_gap_rel: 1e-7,
-        tol_feas: 1e-8,
+        tol_gap_abs: 1e-6,
+        tol_gap_rel: 1e-6,
+        tol_feas: 1e-7,
         iterative_refinement_enable: false,
         ..DefaultSettings::default()
     };
