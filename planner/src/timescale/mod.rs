@@ -7,7 +7,9 @@
 //!   follows as `q̇ = q′√b`, `q̈ = q′a + q″b`. Velocity and acceleration limits are
 //!   linear in `(a, b)`, and the traversal time `Σ 2Δs/(√b_k + √b_{k+1})` is convex, so
 //!   the time-optimal problem is a second-order cone program (Verscheure et al. 2009),
-//!   solved by clarabel ([`time_optimal`]).
+//!   solved by clarabel ([`time_optimal`]) on its near-active rows: a reachability pass
+//!   seeds the row set, violated rows are added and the cone program re-solved, so the
+//!   result is the full problem's optimum.
 //! - Slot fitting ([`fit_to_duration`]): the smoothest scaling that meets the time the
 //!   schedule allots, exactly or no later; also a cone program.
 //! - A [`Scaling`] is certified against the continuous limits and sampled into
