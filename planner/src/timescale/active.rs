@@ -16,7 +16,7 @@
 //! problem is solved. Infeasibility of a relaxation proves the full problem infeasible.
 
 use super::TimescaleError;
-use super::grid::{Grid, Row};
+use super::grid::Grid;
 use super::reachability;
 use super::socp::{self, Objective, RowSet};
 
@@ -28,13 +28,6 @@ const VIOLATION: f64 = 1e-6;
 
 /// Relaxations solved before falling back to the full problem.
 const MAX_ROUNDS: usize = 4;
-
-/// `(coefficient of b_k, coefficient of b_{k+1})` of row `r` of interval `k`, with the
-/// path acceleration eliminated.
-fn coeffs(grid: &Grid, k: usize, r: &Row) -> (f64, f64) {
-    let inv = 1.0 / (2.0 * grid.ds(k));
-    (r.b0 - r.a * inv, r.b1 + r.a * inv)
-}
 
 fn has_cap(cap: f64) -> bool {
     cap > 0.0 && cap.is_finite()
@@ -52,7 +45,7 @@ pub(crate) fn near_active(grid: &Grid, b: &[f64], margin: f64) -> RowSet {
     for k in 0..grid.intervals() {
         let first = grid.row_start[k];
         for (i, r) in grid.rows_of(k).iter().enumerate() {
-            let (c0, c1) = coeffs(grid, k, r);
+            let (c0, c1) = grid.coeffs(k, r);
             rows[first + i] = c0 * b[k] + c1 * b[k + 1] >= r.ub - margin * r.ub.abs();
         }
     }
@@ -74,7 +67,7 @@ pub(crate) fn add_violated(grid: &Grid, b: &[f64], keep: &mut RowSet) -> usize {
             if keep.rows[first + i] {
                 continue;
             }
-            let (c0, c1) = coeffs(grid, k, r);
+            let (c0, c1) = grid.coeffs(k, r);
             if c0 * b[k] + c1 * b[k + 1] > r.ub + VIOLATION * r.ub.abs().max(1.0) {
                 keep.rows[first + i] = true;
                 added += 1;
@@ -84,7 +77,7 @@ pub(crate) fn add_violated(grid: &Grid, b: &[f64], keep: &mut RowSet) -> usize {
     added
 }
 
-/// Moves each `b_k` in turn (start to end) to the largest value the rows and its speed cap
+/// Sets `b` to zero at rests, then moves each `b_k` in turn (start to end) to the largest value the rows and its speed cap
 /// allow with its neighbours fixed, never below what rows bounding it from below need.
 ///
 /// An interior-point solution stops a tolerance short of its binding bounds (a few 1e-6
@@ -92,6 +85,13 @@ pub(crate) fn add_violated(grid: &Grid, b: &[f64], keep: &mut RowSet) -> usize {
 /// it feasible and, the traversal time being decreasing in every `b_k`, no slower.
 pub(crate) fn polish(grid: &Grid, b: &mut [f64]) {
     let kk = grid.intervals();
+    // The zero cone holds to the solver's tolerance only (b ≈ 1e-8 at a rest is a speed
+    // of 1e-4 through a sharp corner): rests are exactly zero.
+    for (bk, &cap) in b.iter_mut().zip(&grid.vcap) {
+        if cap == 0.0 {
+            *bk = 0.0;
+        }
+    }
     for k in 0..=kk {
         let cap = grid.vcap[k];
         if cap == 0.0 {
@@ -107,13 +107,13 @@ pub(crate) fn polish(grid: &Grid, b: &mut [f64]) {
         };
         if k > 0 {
             for r in grid.rows_of(k - 1) {
-                let (c0, c1) = coeffs(grid, k - 1, r);
+                let (c0, c1) = grid.coeffs(k - 1, r);
                 bound(c1, r.ub - c0 * b[k - 1]);
             }
         }
         if k < kk {
             for r in grid.rows_of(k) {
-                let (c0, c1) = coeffs(grid, k, r);
+                let (c0, c1) = grid.coeffs(k, r);
                 bound(c0, r.ub - c1 * b[k + 1]);
             }
         }
@@ -123,8 +123,7 @@ pub(crate) fn polish(grid: &Grid, b: &mut [f64]) {
     }
 }
 
-/// The time-optimal profile `b` on `grid`: the full cone program's optimum, computed on
-/// its near-active rows.
+/// The full cone program's optimum computed by clarabel on its near-active rows.
 pub(crate) fn solve(grid: &Grid) -> Result<Vec<f64>, TimescaleError> {
     let objective = Objective::TimeOptimal;
     let Ok(guess) = reachability::solve_with(grid, reachability::GUESS_BISECTIONS) else {

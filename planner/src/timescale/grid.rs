@@ -60,6 +60,28 @@ impl Grid {
         &self.rows[self.row_start[k]..self.row_start[k + 1]]
     }
 
+    /// `(coefficient of b_k, coefficient of b_{k+1})` of row `r` of interval `k`, with the
+    /// path acceleration `a_k = (b_{k+1} − b_k)/(2Δs_k)` eliminated.
+    pub fn coeffs(&self, k: usize, r: &Row) -> (f64, f64) {
+        let inv = 1.0 / (2.0 * self.ds(k));
+        (r.b0 - r.a * inv, r.b1 + r.a * inv)
+    }
+
+    /// The sub-grid of points `first..=last` (their intervals and rows), `first < last`.
+    pub fn slice(&self, first: usize, last: usize) -> Self {
+        let (r0, r1) = (self.row_start[first], self.row_start[last]);
+        Self {
+            s: self.s[first..=last].to_vec(),
+            span: self.span[first..last].to_vec(),
+            vcap: self.vcap[first..=last].to_vec(),
+            rows: self.rows[r0..r1].to_vec(),
+            row_start: self.row_start[first..=last]
+                .iter()
+                .map(|i| i - r0)
+                .collect(),
+        }
+    }
+
     /// Builds the grid with about `intervals` uniform intervals on a path of positive length.
     pub fn new(
         path: &JointPath,

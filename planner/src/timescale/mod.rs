@@ -6,10 +6,14 @@
 //! - A *scaling* `s(t)`, described by `b(s) = ṡ²` and `a(s) = s̈` on a grid; joint motion
 //!   follows as `q̇ = q′√b`, `q̈ = q′a + q″b`. Velocity and acceleration limits are
 //!   linear in `(a, b)`, and the traversal time `Σ 2Δs/(√b_k + √b_{k+1})` is convex, so
-//!   the time-optimal problem is a second-order cone program (Verscheure et al. 2009),
-//!   solved by clarabel ([`time_optimal`]) on its near-active rows: a reachability pass
-//!   seeds the row set, violated rows are added and the cone program re-solved, so the
-//!   result is the full problem's optimum.
+//!   the time-optimal problem is a second-order cone program (Verscheure et al. 2009).
+//!   [`time_optimal`] returns its exact optimum on the grid: the *envelope* of all
+//!   feasible profiles (a forward pass under the backward controllable bound) is the
+//!   optimum wherever it is feasible itself (always on straight pieces); on blend arcs,
+//!   where a row may trade one grid point's speed against its neighbour's, clarabel solves
+//!   the cone program on small windows around those rows, grown until their boundaries
+//!   meet the envelope (a lemma in `window.rs` proves the joined profile optimal). Paths
+//!   with no such row never call clarabel.
 //! - Slot fitting ([`fit_to_duration`]): the smoothest scaling that meets the time the
 //!   schedule allots, exactly or no later; also a cone program.
 //! - A [`Scaling`] is certified against the continuous limits and sampled into
@@ -39,6 +43,7 @@ mod path;
 mod reachability;
 mod scaling;
 mod socp;
+mod window;
 
 pub use error::TimescaleError;
 pub use fit::{FitMode, fit_to_duration};

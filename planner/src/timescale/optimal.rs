@@ -2,7 +2,7 @@
 
 use super::grid::Grid;
 use super::path::JointPath;
-use super::{Limits, Scaling, TimescaleError, active, reachability};
+use super::{Limits, Scaling, TimescaleError, reachability, window};
 
 /// Discretisation options.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -33,8 +33,10 @@ fn check_inputs(path: &JointPath, limits: &Limits) -> Result<(), TimescaleError>
     Ok(())
 }
 
-/// The time-optimal scaling of `path` under `limits`, by the cone program of
-/// Verscheure et al. solved with clarabel, starting and ending at rest.
+/// The time-optimal scaling of `path` under `limits`, starting and ending at rest: the
+/// optimum of the cone program of Verscheure et al. on the grid. The envelope of feasible
+/// profiles gives it where it is feasible (no solver needed: a proof, see the module
+/// docs); clarabel solves the windows around blend-arc rows where it is not.
 ///
 /// The result is certified against the continuous limits (see [`Scaling`]), so its
 /// [`Scaling::duration`] is achievable; a zero-length path gives duration 0.
@@ -48,7 +50,7 @@ pub fn time_optimal(
         return Ok(Scaling::at_rest(path, limits, 0.0));
     }
     let grid = Grid::new(path, limits, options.grid_points)?;
-    let b = active::solve(&grid)?;
+    let b = window::solve(&grid)?;
     Scaling::from_profile(path, limits, grid.s, grid.span, b)
 }
 

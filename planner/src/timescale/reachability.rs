@@ -4,6 +4,11 @@
 //! Pham & Pham 2018). Each step is a two-variable LP over `(b_k, a_k)`, solved here by
 //! bisection on `b_k` with the feasible `a_k` interval computed in closed form; no
 //! clarabel involved. On the same [`Grid`] it must agree with the cone program.
+//!
+//! The backward pass also yields [`envelope`], the pointwise upper bound of all feasible
+//! profiles that [`super::window`] starts the exact optimum from. The check shares that
+//! backward pass with [`super::time_optimal`], not its forward pass (greedy here, the
+//! envelope's maximum over the whole reachable interval there) nor clarabel's windows.
 
 use super::TimescaleError;
 use super::grid::Grid;
@@ -17,23 +22,24 @@ struct Half {
 }
 
 /// Bisection steps for the largest controllable `b_k` (relative precision 2⁻⁶⁰).
-const BISECTIONS: usize = 60;
+pub(crate) const BISECTIONS: usize = 60;
 
 /// Bisection steps when the profile only seeds [`super::active`] (precision 2⁻²⁴ ≈ 6e-8,
 /// far inside its margin).
 pub(crate) const GUESS_BISECTIONS: usize = 24;
 
-fn step_rows(grid: &Grid, k: usize, hi_next: f64) -> Vec<Half> {
+/// Writes into `out` the step constraints of interval `k` (its rows, and
+/// `0 ≤ b_{k+1} ≤ hi_next`).
+fn step_rows(grid: &Grid, k: usize, hi_next: f64, out: &mut Vec<Half>) {
     let two_ds = 2.0 * grid.ds(k);
-    let mut out: Vec<Half> = grid
-        .rows_of(k)
-        .iter()
-        .map(|r| Half {
+    out.clear();
+    for r in grid.rows_of(k) {
+        out.push(Half {
             alpha: r.b0 + r.b1,
             beta: r.a + two_ds * r.b1,
             gamma: r.ub,
-        })
-        .collect();
+        });
+    }
     // 0 ≤ b_{k+1} = b + 2Δs a ≤ hi_next.
     out.push(Half {
         alpha: 1.0,
@@ -45,7 +51,6 @@ fn step_rows(grid: &Grid, k: usize, hi_next: f64) -> Vec<Half> {
         beta: -two_ds,
         gamma: 0.0,
     });
-    out
 }
 
 /// The admissible `a` interval at `b`, or `None` if empty.
@@ -67,36 +72,35 @@ fn a_range(rows: &[Half], b: f64) -> Option<(f64, f64)> {
     (lo <= hi + slack).then_some((lo, hi.max(lo)))
 }
 
-/// Solves the discrete time-optimal problem on `grid`; returns `b` at the grid points.
-pub(crate) fn solve(grid: &Grid) -> Result<Vec<f64>, TimescaleError> {
-    solve_with(grid, BISECTIONS)
+/// The search ceiling for `b` under speed cap `cap` (no cap: start wide, the acceleration
+/// rows bound it).
+fn top_of(cap: f64) -> f64 {
+    if cap.is_finite() { cap } else { 1e12 }
 }
 
-/// [`solve`] with `bisections` steps per controllable bound.
-pub(crate) fn solve_with(grid: &Grid, bisections: usize) -> Result<Vec<f64>, TimescaleError> {
+/// The backward pass: the largest controllable `b_k` (from which the grid's end can be
+/// reached within its cap, 0 on a whole path) at every point.
+fn backward(grid: &Grid, bisections: usize, rows: &mut Vec<Half>) -> Vec<f64> {
     let kk = grid.intervals();
-    // Backward: largest controllable b_k.
+    // The last point may move up to its cap (a rest, 0, on a whole path; a window of it
+    // may end in motion).
     let mut hi = vec![0.0; kk + 1];
+    hi[kk] = top_of(grid.vcap[kk]);
     for k in (0..kk).rev() {
         let cap = grid.vcap[k];
         if cap == 0.0 {
             continue;
         }
-        let rows = step_rows(grid, k, hi[k + 1]);
-        let top = if cap.is_finite() {
-            cap
-        } else {
-            // No velocity bound: bound by the acceleration rows with a = 0 … start wide.
-            1e12
-        };
-        if a_range(&rows, top).is_some() {
+        step_rows(grid, k, hi[k + 1], rows);
+        let top = top_of(cap);
+        if a_range(rows, top).is_some() {
             hi[k] = top;
             continue;
         }
         let (mut lo_b, mut hi_b) = (0.0, top);
         for _ in 0..bisections {
             let mid = 0.5 * (lo_b + hi_b);
-            if a_range(&rows, mid).is_some() {
+            if a_range(rows, mid).is_some() {
                 lo_b = mid;
             } else {
                 hi_b = mid;
@@ -104,10 +108,80 @@ pub(crate) fn solve_with(grid: &Grid, bisections: usize) -> Result<Vec<f64>, Tim
         }
         hi[k] = lo_b;
     }
+    hi
+}
+
+/// The *envelope* `u` of the full problem: `u_k` is the largest `b_k` of any profile that
+/// starts at the grid's first point within its cap, satisfies every row up to `k` and can
+/// still reach the end. Every feasible profile lies below it pointwise (by induction:
+/// `b_k ≤ u_k`, and `b_{k+1}` is reached from some `x = b_k ∈ [0, u_k]` within the
+/// backward bound). Computed as the backward pass, then forward
+/// `u_{k+1} = max { y ≤ hi_{k+1} : ∃ x ∈ [0, u_k] satisfying interval k's rows }`,
+/// each maximum by bisection on `y` with the `x` interval in closed form.
+pub(crate) fn envelope(grid: &Grid) -> Vec<f64> {
+    let kk = grid.intervals();
+    let mut rows = Vec::new();
+    let hi = backward(grid, BISECTIONS, &mut rows);
+    let mut u = vec![0.0; kk + 1];
+    u[0] = hi[0];
+    let mut pairs: Vec<(f64, f64, f64)> = Vec::new();
+    for k in 0..kk {
+        pairs.clear();
+        pairs.extend(grid.rows_of(k).iter().map(|r| {
+            let (c0, c1) = grid.coeffs(k, r);
+            (c0, c1, r.ub)
+        }));
+        let (x_hi, y_top) = (u[k], hi[k + 1]);
+        // Is there an x ∈ [0, x_hi] with c0·x ≤ ub − c1·y for every row?
+        let reachable = |y: f64| {
+            let (mut lo, mut up) = (0.0_f64, x_hi);
+            for &(c0, c1, ub) in &pairs {
+                let rest = ub - c1 * y;
+                if c0 > 0.0 {
+                    up = up.min(rest / c0);
+                } else if c0 < 0.0 {
+                    lo = lo.max(rest / c0);
+                } else if rest < -1e-12 * ub.abs().max(1.0) {
+                    return false;
+                }
+            }
+            lo <= up + 1e-12 * up.abs().max(lo.abs()).max(1.0)
+        };
+        if reachable(y_top) {
+            u[k + 1] = y_top;
+            continue;
+        }
+        let (mut lo_y, mut hi_y) = (0.0, y_top);
+        for _ in 0..BISECTIONS {
+            let mid = 0.5 * (lo_y + hi_y);
+            if reachable(mid) {
+                lo_y = mid;
+            } else {
+                hi_y = mid;
+            }
+        }
+        u[k + 1] = lo_y;
+    }
+    u
+}
+
+/// Solves the discrete time-optimal problem on `grid`; returns `b` at the grid points.
+/// The first point starts at the largest controllable value (0 where the grid starts at
+/// rest, as a whole path does).
+pub(crate) fn solve(grid: &Grid) -> Result<Vec<f64>, TimescaleError> {
+    solve_with(grid, BISECTIONS)
+}
+
+/// [`solve`] with `bisections` steps per controllable bound.
+pub(crate) fn solve_with(grid: &Grid, bisections: usize) -> Result<Vec<f64>, TimescaleError> {
+    let kk = grid.intervals();
+    let mut rows = Vec::new();
+    let hi = backward(grid, bisections, &mut rows);
     // Forward: greedy largest acceleration.
     let mut b = vec![0.0; kk + 1];
+    b[0] = hi[0];
     for k in 0..kk {
-        let rows = step_rows(grid, k, hi[k + 1]);
+        step_rows(grid, k, hi[k + 1], &mut rows);
         let a = match a_range(&rows, b[k]) {
             Some((_, a_hi)) => a_hi,
             None => {

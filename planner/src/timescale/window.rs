@@ -1,0 +1,276 @@
+//! The exact time-optimal profile: the envelope of all feasible profiles where it is
+//! feasible itself, clarabel on windows around the few intervals where it is not.
+//!
+//! **Envelope.** [`reachability::envelope`] gives `u` with `b ≤ u` pointwise for every
+//! feasible profile `b`. For fixed `b` the cone variables' best value is the traversal time
+//! `T(b) = Σ 2Δs_k/(√b_k + √b_{k+1})` (`c_k = √b_k`, `d_k = 1/(c_k + c_{k+1})`), which is
+//! non-increasing in every `b_k`. So if `u` satisfies every row it is the cone program's
+//! optimum. On straight pieces it always does: there every row bounds `b_{k+1} − b_k`
+//! (one coefficient positive, one negative), a set closed under pointwise maxima, whose
+//! greatest element the envelope is.
+//!
+//! **Windows.** On blend arcs a joint with a small `q′_j` and a large `q″_j` gives a row
+//! with two positive coefficients (`c₀b_k + c₁b_{k+1} ≤ 1`, a trade-off between
+//! neighbours), and `u` may violate it: `u_k` and `u_{k+1}` are each reachable, not both.
+//! Take a *window*: grid points `p..=q` containing every interval where `u` violates a
+//! row. Its *window problem* is the cone program on those points with all their rows,
+//! its speed caps tightened to `b ≤ u`, and nothing fixed at `p` or `q`. Let `h` be its
+//! optimum and `z` be `h` in the window and `u` outside.
+//!
+//! **Lemma.** If `h_p = u_p` and `h_q = u_q`, then `z` is the full problem's optimum.
+//! *Proof.* `z` satisfies every row: rows of window intervals because `h` does, the others
+//! because `u` does (no violated row lies outside the window, and they only see points
+//! where `z = u`). For any feasible `b`: its window part is feasible for the window
+//! problem (`b ≤ u`), so the window intervals take at least `T_W(h)`; outside, `b ≤ u`
+//! and the time is non-increasing in `b`, so those intervals take at least their time at
+//! `u`, which is `z`'s there, since `z = u` on every point an outside interval touches.
+//! So `T(b) ≥ T(z)`. ∎
+//!
+//! So each window (the violated intervals, padded by [`PAD`] points) is solved by
+//! clarabel ([`super::active`]); a window whose optimum pulls a boundary below `u` grows
+//! on that side and is solved again. At a rest both are 0, so a window reaching the
+//! path's ends or a sharp corner always passes. The assembled profile is checked against
+//! every row; if that fails, or after [`MAX_ROUNDS`], the whole problem goes to clarabel.
+//! Precision: `u` is exact to a relative 2⁻⁶⁰ (bisection); clarabel's parts to its
+//! tolerances (gap 1e-6).
+
+use super::TimescaleError;
+use super::active;
+use super::grid::Grid;
+use super::reachability;
+
+/// A window boundary passes when the window's optimum is within this fraction of `u`:
+/// clarabel's profiles (gap 1e-6) sit up to ~1e-4 below binding bounds on acceleration
+/// ramps, while a real pull (the window too small) is ~1e-3 or more.
+const BOUNDARY: f64 = 1e-4;
+
+/// The envelope counts as violating a row beyond this relative excess (it is exact to
+/// 2⁻⁶⁰, so anything above rounding is a real violation).
+const ROW_CHECK: f64 = 1e-9;
+
+/// Relative excess allowed on any row of the assembled profile.
+const VIOLATION: f64 = 1e-6;
+
+/// Window-growing rounds before the whole problem goes to clarabel.
+const MAX_ROUNDS: usize = 8;
+
+/// Grid points added on each side of a marked run before the first solve.
+const PAD: usize = 2;
+
+/// The time-optimal profile `b` on `grid`: the full cone program's optimum.
+pub(crate) fn solve(grid: &Grid) -> Result<Vec<f64>, TimescaleError> {
+    let g = reachability::envelope(grid);
+    let bad = violated_intervals(grid, &g);
+    if bad.is_empty() {
+        return Ok(g);
+    }
+    let mut windows = initial_windows(grid, &bad);
+    let mut z = g.clone();
+    for _ in 0..MAX_ROUNDS {
+        let mut grown = false;
+        for w in &mut windows {
+            if w.done {
+                continue;
+            }
+            let h = match solve_window(grid, &g, w.first, w.last) {
+                Ok(h) => h,
+                Err(e @ TimescaleError::Infeasible { .. }) => return Err(e),
+                Err(_) => return active::solve(grid),
+            };
+            let pulled = |i: usize, k: usize| h[i] < g[k] * (1.0 - BOUNDARY);
+            let (left, right) = (pulled(0, w.first), pulled(h.len() - 1, w.last));
+            if left || right {
+                let width = (w.last - w.first).max(4);
+                if left {
+                    w.first = w.first.saturating_sub(width);
+                }
+                if right {
+                    w.last = (w.last + width).min(grid.intervals());
+                }
+                grown = true;
+            } else {
+                z[w.first + 1..w.last].copy_from_slice(&h[1..h.len() - 1]);
+                w.done = true;
+            }
+        }
+        if !grown {
+            // z is h (clarabel's, a tolerance short of its bounds) joined to u: lower it
+            // onto an exactly feasible profile, the envelope under caps z. Only rows with
+            // two positive coefficients can fail at an envelope (see
+            // [`reachability::envelope`]) and z satisfies those, so the result does too.
+            let mut capped = grid.clone();
+            for (cap, &zk) in capped.vcap.iter_mut().zip(&z) {
+                *cap = cap.min(zk.max(0.0));
+            }
+            let b = reachability::envelope(&capped);
+            return if feasible(grid, &b) {
+                Ok(b)
+            } else {
+                active::solve(grid)
+            };
+        }
+        windows = merge(windows);
+        // A merged window's points may hold a solved part from a smaller window.
+        for w in windows.iter().filter(|w| !w.done) {
+            z[w.first..=w.last].copy_from_slice(&g[w.first..=w.last]);
+        }
+    }
+    active::solve(grid)
+}
+
+/// Grid points `first..=last` solved by clarabel.
+#[derive(Debug, Clone, Copy)]
+struct Window {
+    first: usize,
+    last: usize,
+    done: bool,
+}
+
+/// The intervals where `b` violates a row (beyond [`ROW_CHECK`]), in increasing order.
+fn violated_intervals(grid: &Grid, b: &[f64]) -> Vec<usize> {
+    (0..grid.intervals())
+        .filter(|&k| {
+            grid.rows_of(k).iter().any(|r| {
+                let (c0, c1) = grid.coeffs(k, r);
+                c0 * b[k] + c1 * b[k + 1] > r.ub + ROW_CHECK * r.ub.abs().max(1.0)
+            })
+        })
+        .collect()
+}
+
+/// Windows around the violated intervals, padded by [`PAD`] points and merged.
+fn initial_windows(grid: &Grid, bad: &[usize]) -> Vec<Window> {
+    let kk = grid.intervals();
+    let windows = bad
+        .iter()
+        .map(|&k| Window {
+            first: k.saturating_sub(PAD),
+            last: (k + 1 + PAD).min(kk),
+            done: false,
+        })
+        .collect();
+    merge(windows)
+}
+
+/// Merges overlapping windows (sorted by `first`); a merge of two is unsolved.
+fn merge(mut windows: Vec<Window>) -> Vec<Window> {
+    windows.sort_by_key(|w| w.first);
+    let mut out: Vec<Window> = Vec::with_capacity(windows.len());
+    for w in windows {
+        match out.last_mut() {
+            Some(prev) if w.first < prev.last => {
+                prev.last = prev.last.max(w.last);
+                prev.done = false;
+            }
+            _ => out.push(w),
+        }
+    }
+    out
+}
+
+/// The window problem's optimum on points `first..=last` (speed caps tightened to `g`).
+fn solve_window(
+    grid: &Grid,
+    g: &[f64],
+    first: usize,
+    last: usize,
+) -> Result<Vec<f64>, TimescaleError> {
+    let mut sub = grid.slice(first, last);
+    for (cap, &gk) in sub.vcap.iter_mut().zip(&g[first..=last]) {
+        *cap = cap.min(gk);
+    }
+    active::solve(&sub)
+}
+
+/// Whether `b` satisfies every row, speed cap and rest of `grid` (to [`VIOLATION`]).
+fn feasible(grid: &Grid, b: &[f64]) -> bool {
+    let caps = grid
+        .vcap
+        .iter()
+        .zip(b)
+        .all(|(&cap, &bk)| bk >= 0.0 && bk <= cap * (1.0 + VIOLATION));
+    caps && (0..grid.intervals()).all(|k| {
+        grid.rows_of(k).iter().all(|r| {
+            let (c0, c1) = grid.coeffs(k, r);
+            c0 * b[k] + c1 * b[k + 1] <= r.ub + VIOLATION * r.ub.abs().max(1.0)
+        })
+    })
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::timescale::socp::{self, Objective};
+    use crate::timescale::{JointPath, Limits};
+    use rand::{Rng, SeedableRng};
+
+    fn duration(grid: &Grid, b: &[f64]) -> f64 {
+        (0..grid.intervals())
+            .map(|k| 2.0 * grid.ds(k) / (b[k].max(0.0).sqrt() + b[k + 1].max(0.0).sqrt()))
+            .sum()
+    }
+
+    #[test]
+    fn windows_give_the_full_problems_optimum() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
+        let limits = Limits::iiwa14("");
+        let mut with_windows = 0;
+        for case in 0..24 {
+            let n = rng.random_range(2..=7);
+            let w: Vec<Vec<f64>> = (0..n)
+                .map(|_| (0..7).map(|_| rng.random_range(-1.5..1.5)).collect())
+                .collect();
+            let tol = [0.0, 0.02, 0.1, 0.3][case % 4];
+            let path = JointPath::new(w, tol).unwrap();
+            let grid = Grid::new(&path, &limits, [40, 100, 250][case % 3]).unwrap();
+            let mut full = socp::solve(&grid, &Objective::TimeOptimal).unwrap();
+            active::polish(&grid, &mut full);
+            let b = solve(&grid).unwrap();
+            assert!(feasible(&grid, &b), "case {case}: infeasible profile");
+            let g = reachability::envelope(&grid);
+            let bad = violated_intervals(&grid, &g);
+            if !bad.is_empty() {
+                with_windows += 1;
+                let solved: usize = initial_windows(&grid, &bad)
+                    .iter()
+                    .map(|w| w.last - w.first + 1)
+                    .sum();
+                eprintln!(
+                    "case {case}: {} violated intervals, initial windows {solved} of {} points",
+                    bad.len(),
+                    grid.intervals() + 1
+                );
+            }
+            let (tf, tw) = (duration(&grid, &full), duration(&grid, &b));
+            eprintln!(
+                "case {case}: full {tf} windows {tw} rel {:.2e}",
+                (tw - tf) / tf
+            );
+            // The full solve is an interior-point optimum at a 1e-6 gap: the windowed one
+            // may only be that much slower, and is never faster beyond row tolerances.
+            assert!((tw - tf) / tf < 2e-6, "case {case}: {tw} vs full {tf}");
+            assert!((tw - tf) / tf > -1e-5, "case {case}: {tw} vs full {tf}");
+        }
+        assert!(
+            with_windows >= 6,
+            "only {with_windows} cases needed clarabel"
+        );
+    }
+
+    #[test]
+    fn a_straight_path_needs_no_window() {
+        let path = JointPath::new(
+            vec![vec![0.0; 7], vec![1.0, -0.5, 0.3, 0.2, 0.0, 0.9, -1.0]],
+            0.0,
+        )
+        .unwrap();
+        let grid = Grid::new(&path, &Limits::iiwa14(""), 100).unwrap();
+        let g = reachability::envelope(&grid);
+        assert!(violated_intervals(&grid, &g).is_empty());
+        let mut full = socp::solve(&grid, &Objective::TimeOptimal).unwrap();
+        active::polish(&grid, &mut full);
+        let (tf, tg) = (duration(&grid, &full), duration(&grid, &g));
+        assert!(((tg - tf) / tf).abs() < 2e-6, "{tg} vs {tf}");
+    }
+}
