@@ -28,7 +28,8 @@
 //!
 //! So each window (the violated intervals, padded by [`PAD`] points) is solved by
 //! clarabel ([`super::active`]); a window whose optimum pulls a boundary below `u` grows
-//! on that side and is solved again. At a rest both are 0, so a window reaching the
+//! on that side (as far as the envelope under the window's values stays below `u`: the
+//! ramps into and out of it) and is solved again. At a rest both are 0, so a window reaching the
 //! path's ends or a sharp corner always passes. The assembled profile is checked against
 //! every row; if that fails, or after [`MAX_ROUNDS`], the whole problem goes to clarabel.
 //! Precision: `u` is exact to a relative 2⁻⁶⁰ (bisection); clarabel's parts to its
@@ -64,33 +65,25 @@ pub(crate) fn solve(grid: &Grid) -> Result<Vec<f64>, TimescaleError> {
     if bad.is_empty() {
         return Ok(g);
     }
+    let kk = grid.intervals();
     let mut windows = initial_windows(grid, &bad);
     let mut z = g.clone();
     for _ in 0..MAX_ROUNDS {
         let mut grown = false;
-        for w in &mut windows {
-            if w.done {
-                continue;
-            }
+        for w in windows.iter_mut().filter(|w| !w.done) {
             let h = match solve_window(grid, &g, w.first, w.last) {
                 Ok(h) => h,
                 Err(e @ TimescaleError::Infeasible { .. }) => return Err(e),
                 Err(_) => return active::solve(grid),
             };
             let pulled = |i: usize, k: usize| h[i] < g[k] * (1.0 - BOUNDARY);
-            let (left, right) = (pulled(0, w.first), pulled(h.len() - 1, w.last));
-            if left || right {
-                let width = (w.last - w.first).max(4);
-                if left {
-                    w.first = w.first.saturating_sub(width);
-                }
-                if right {
-                    w.last = (w.last + width).min(grid.intervals());
-                }
-                grown = true;
-            } else {
-                z[w.first + 1..w.last].copy_from_slice(&h[1..h.len() - 1]);
+            w.pull = (pulled(0, w.first), pulled(h.len() - 1, w.last));
+            z[w.first..=w.last].copy_from_slice(&h);
+            if w.pull == (false, false) {
+                (z[w.first], z[w.last]) = (g[w.first], g[w.last]);
                 w.done = true;
+            } else {
+                grown = true;
             }
         }
         if !grown {
@@ -98,24 +91,58 @@ pub(crate) fn solve(grid: &Grid) -> Result<Vec<f64>, TimescaleError> {
             // onto an exactly feasible profile, the envelope under caps z. Only rows with
             // two positive coefficients can fail at an envelope (see
             // [`reachability::envelope`]) and z satisfies those, so the result does too.
-            let mut capped = grid.clone();
-            for (cap, &zk) in capped.vcap.iter_mut().zip(&z) {
-                *cap = cap.min(zk.max(0.0));
-            }
-            let b = reachability::envelope(&capped);
+            let b = capped_envelope(grid, &z);
             return if feasible(grid, &b) {
                 Ok(b)
             } else {
                 active::solve(grid)
             };
         }
+        // How far do the pulled boundary values reach? The envelope under caps z follows
+        // the ramps out of each pulled window until they meet u: grow the window to there.
+        let e = capped_envelope(grid, &z);
+        let low = |k: usize| e[k] < g[k] * (1.0 - BOUNDARY);
+        for w in windows.iter_mut().filter(|w| !w.done) {
+            let old = (w.first, w.last);
+            if w.pull.0 {
+                while w.first > 0 && low(w.first - 1) {
+                    w.first -= 1;
+                }
+                w.first = w.first.saturating_sub(PAD);
+            }
+            if w.pull.1 {
+                while w.last < kk && low(w.last + 1) {
+                    w.last += 1;
+                }
+                w.last = (w.last + PAD).min(kk);
+            }
+            if (w.first, w.last) == old {
+                // No prediction: double the window on its pulled sides.
+                let width = (w.last - w.first).max(4);
+                if w.pull.0 {
+                    w.first = w.first.saturating_sub(width);
+                }
+                if w.pull.1 {
+                    w.last = (w.last + width).min(kk);
+                }
+            }
+        }
         windows = merge(windows);
-        // A merged window's points may hold a solved part from a smaller window.
+        // A window to be solved again starts from u (a merge may cover solved parts).
         for w in windows.iter().filter(|w| !w.done) {
             z[w.first..=w.last].copy_from_slice(&g[w.first..=w.last]);
         }
     }
     active::solve(grid)
+}
+
+/// The envelope of `grid` with its speed caps tightened to `caps`.
+fn capped_envelope(grid: &Grid, caps: &[f64]) -> Vec<f64> {
+    let mut capped = grid.clone();
+    for (cap, &c) in capped.vcap.iter_mut().zip(caps) {
+        *cap = cap.min(c.max(0.0));
+    }
+    reachability::envelope(&capped)
 }
 
 /// Grid points `first..=last` solved by clarabel.
@@ -124,6 +151,8 @@ struct Window {
     first: usize,
     last: usize,
     done: bool,
+    /// Whether the last solve pulled the (left, right) boundary below `u`.
+    pull: (bool, bool),
 }
 
 /// The intervals where `b` violates a row (beyond [`ROW_CHECK`]), in increasing order.
@@ -147,6 +176,7 @@ fn initial_windows(grid: &Grid, bad: &[usize]) -> Vec<Window> {
             first: k.saturating_sub(PAD),
             last: (k + 1 + PAD).min(kk),
             done: false,
+            pull: (false, false),
         })
         .collect();
     merge(windows)
