@@ -130,7 +130,13 @@ pub(crate) fn solve(grid: &Grid) -> Result<Vec<f64>, TimescaleError> {
         // No guess (the reachability pass found no profile): let clarabel decide.
         return socp::solve(grid, &objective);
     };
-    let mut keep = near_active(grid, &guess, MARGIN);
+    solve_from(grid, &guess)
+}
+
+/// [`solve`] with the near-active rows taken at `guess` (any profile on `grid`).
+pub(crate) fn solve_from(grid: &Grid, guess: &[f64]) -> Result<Vec<f64>, TimescaleError> {
+    let objective = Objective::TimeOptimal;
+    let mut keep = near_active(grid, guess, MARGIN);
     for _ in 0..MAX_ROUNDS {
         let b = match socp::solve_rows(grid, &objective, &keep) {
             Ok(b) => b,

@@ -82,6 +82,37 @@ impl Grid {
         }
     }
 
+    /// The grids `parts` as one: each part's first point follows the previous part's last
+    /// through a *link*, an interval of zero length with no rows, which costs no time and
+    /// couples nothing, so one cone program solves all parts at once.
+    pub fn stack(parts: &[Grid]) -> Self {
+        let mut out = Self {
+            s: Vec::new(),
+            span: Vec::new(),
+            vcap: Vec::new(),
+            rows: Vec::new(),
+            row_start: Vec::new(),
+        };
+        for part in parts {
+            if let (Some(&end), Some(&start)) = (out.s.last(), part.s.first()) {
+                // The link.
+                out.span.push(part.span.first().copied().unwrap_or(0));
+                out.row_start.push(out.rows.len());
+                out.s.extend(part.s.iter().map(|x| x - start + end));
+            } else {
+                out.s.extend_from_slice(&part.s);
+            }
+            out.span.extend_from_slice(&part.span);
+            out.vcap.extend_from_slice(&part.vcap);
+            let base = out.rows.len();
+            out.row_start
+                .extend(part.row_start[..part.intervals()].iter().map(|i| i + base));
+            out.rows.extend_from_slice(&part.rows);
+        }
+        out.row_start.push(out.rows.len());
+        out
+    }
+
     /// Builds the grid with about `intervals` uniform intervals on a path of positive length.
     pub fn new(
         path: &JointPath,

@@ -70,12 +70,18 @@ pub(crate) fn solve(grid: &Grid) -> Result<Vec<f64>, TimescaleError> {
     let mut z = g.clone();
     for _ in 0..MAX_ROUNDS {
         let mut grown = false;
-        for w in windows.iter_mut().filter(|w| !w.done) {
-            let h = match solve_window(grid, &g, w.first, w.last) {
-                Ok(h) => h,
-                Err(e @ TimescaleError::Infeasible { .. }) => return Err(e),
-                Err(_) => return active::solve(grid),
-            };
+        let pending: Vec<usize> = (0..windows.len()).filter(|&i| !windows[i].done).collect();
+        let parts = match solve_windows(
+            grid,
+            &g,
+            &pending.iter().map(|&i| windows[i]).collect::<Vec<_>>(),
+        ) {
+            Ok(parts) => parts,
+            Err(e @ TimescaleError::Infeasible { .. }) => return Err(e),
+            Err(_) => return active::solve(grid),
+        };
+        for (&i, h) in pending.iter().zip(parts) {
+            let w = &mut windows[i];
             let pulled = |i: usize, k: usize| h[i] < g[k] * (1.0 - BOUNDARY);
             w.pull = (pulled(0, w.first), pulled(h.len() - 1, w.last));
             z[w.first..=w.last].copy_from_slice(&h);
@@ -198,18 +204,35 @@ fn merge(mut windows: Vec<Window>) -> Vec<Window> {
     out
 }
 
-/// The window problem's optimum on points `first..=last` (speed caps tightened to `g`).
-fn solve_window(
+/// The window problems' optima (speed caps tightened to `u`), all in one cone program:
+/// the windows' sub-grids stacked ([`Grid::stack`]), near-active rows taken at each
+/// window's own reachability profile.
+fn solve_windows(
     grid: &Grid,
-    g: &[f64],
-    first: usize,
-    last: usize,
-) -> Result<Vec<f64>, TimescaleError> {
-    let mut sub = grid.slice(first, last);
-    for (cap, &gk) in sub.vcap.iter_mut().zip(&g[first..=last]) {
-        *cap = cap.min(gk);
+    u: &[f64],
+    windows: &[Window],
+) -> Result<Vec<Vec<f64>>, TimescaleError> {
+    let mut parts = Vec::with_capacity(windows.len());
+    let mut guess = Vec::new();
+    for w in windows {
+        let mut sub = grid.slice(w.first, w.last);
+        for (cap, &uk) in sub.vcap.iter_mut().zip(&u[w.first..=w.last]) {
+            *cap = cap.min(uk);
+        }
+        guess.extend(reachability::solve_with(
+            &sub,
+            reachability::GUESS_BISECTIONS,
+        )?);
+        parts.push(sub);
     }
-    active::solve(&sub)
+    let b = active::solve_from(&Grid::stack(&parts), &guess)?;
+    let mut out = Vec::with_capacity(windows.len());
+    let mut at = 0;
+    for part in &parts {
+        out.push(b[at..at + part.s.len()].to_vec());
+        at += part.s.len();
+    }
+    Ok(out)
 }
 
 /// Whether `b` satisfies every row, speed cap and rest of `grid` (to [`VIOLATION`]).
@@ -286,6 +309,36 @@ mod tests {
             with_windows >= 6,
             "only {with_windows} cases needed clarabel"
         );
+    }
+
+    #[test]
+    fn stacked_windows_solve_as_separate_problems() {
+        let w = vec![
+            vec![0.0, 0.3, 0.0, -1.2, 0.0, 0.8, 0.0],
+            vec![0.6, 0.5, -0.3, -1.0, 0.4, 0.6, 0.5],
+            vec![1.2, 0.2, -0.1, -1.5, 0.2, 1.0, 1.2],
+            vec![0.9, -0.2, 0.4, -1.1, -0.5, 0.7, 0.3],
+        ];
+        let path = JointPath::new(w, 0.1).unwrap();
+        let grid = Grid::new(&path, &Limits::iiwa14(""), 100).unwrap();
+        let u = reachability::envelope(&grid);
+        let windows = [(10, 30), (30, 45), (60, 90)].map(|(first, last)| Window {
+            first,
+            last,
+            done: false,
+            pull: (false, false),
+        });
+        let stacked = solve_windows(&grid, &u, &windows).unwrap();
+        for (w, h) in windows.iter().zip(&stacked) {
+            let alone = solve_windows(&grid, &u, &[*w]).unwrap().remove(0);
+            let sub = grid.slice(w.first, w.last);
+            let (ts, ta) = (duration(&sub, h), duration(&sub, &alone));
+            assert_eq!(h.len(), w.last - w.first + 1);
+            assert!(
+                ((ts - ta) / ta).abs() < 2e-6,
+                "{w:?}: stacked {ts} alone {ta}"
+            );
+        }
     }
 
     #[test]
