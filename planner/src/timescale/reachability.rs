@@ -117,11 +117,12 @@ fn backward(grid: &Grid, bisections: usize, rows: &mut Vec<Half>) -> Vec<f64> {
 /// `b_k ≤ u_k`, and `b_{k+1}` is reached from some `x = b_k ∈ [0, u_k]` within the
 /// backward bound). Computed as the backward pass, then forward
 /// `u_{k+1} = max { y ≤ hi_{k+1} : ∃ x ∈ [0, u_k] satisfying interval k's rows }`,
-/// each maximum by bisection on `y` with the `x` interval in closed form.
-pub(crate) fn envelope(grid: &Grid) -> Vec<f64> {
+/// each maximum by `bisections` steps of bisection on `y` with the `x` interval in closed
+/// form (relative precision `2^-bisections`).
+pub(crate) fn envelope(grid: &Grid, bisections: usize) -> Vec<f64> {
     let kk = grid.intervals();
     let mut rows = Vec::new();
-    let hi = backward(grid, BISECTIONS, &mut rows);
+    let hi = backward(grid, bisections, &mut rows);
     let mut u = vec![0.0; kk + 1];
     u[0] = hi[0];
     let mut pairs: Vec<(f64, f64, f64)> = Vec::new();
@@ -152,7 +153,7 @@ pub(crate) fn envelope(grid: &Grid) -> Vec<f64> {
             continue;
         }
         let (mut lo_y, mut hi_y) = (0.0, y_top);
-        for _ in 0..BISECTIONS {
+        for _ in 0..bisections {
             let mid = 0.5 * (lo_y + hi_y);
             if reachable(mid) {
                 lo_y = mid;

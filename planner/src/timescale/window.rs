@@ -60,13 +60,13 @@ const PAD: usize = 2;
 
 /// The time-optimal profile `b` on `grid`: the full cone program's optimum.
 pub(crate) fn solve(grid: &Grid) -> Result<Vec<f64>, TimescaleError> {
-    let g = reachability::envelope(grid);
+    let g = reachability::envelope(grid, reachability::BISECTIONS);
     let bad = violated_intervals(grid, &g);
     if bad.is_empty() {
         return Ok(g);
     }
     let kk = grid.intervals();
-    let mut windows = initial_windows(grid, &bad);
+    let mut windows = initial_windows(grid, &g, &bad);
     let mut z = g.clone();
     for _ in 0..MAX_ROUNDS {
         let mut grown = false;
@@ -97,7 +97,7 @@ pub(crate) fn solve(grid: &Grid) -> Result<Vec<f64>, TimescaleError> {
             // onto an exactly feasible profile, the envelope under caps z. Only rows with
             // two positive coefficients can fail at an envelope (see
             // [`reachability::envelope`]) and z satisfies those, so the result does too.
-            let b = capped_envelope(grid, &z);
+            let b = capped_envelope(grid, &z, reachability::BISECTIONS);
             return if feasible(grid, &b) {
                 Ok(b)
             } else {
@@ -106,7 +106,7 @@ pub(crate) fn solve(grid: &Grid) -> Result<Vec<f64>, TimescaleError> {
         }
         // How far do the pulled boundary values reach? The envelope under caps z follows
         // the ramps out of each pulled window until they meet u: grow the window to there.
-        let e = capped_envelope(grid, &z);
+        let e = capped_envelope(grid, &z, reachability::GUESS_BISECTIONS);
         let low = |k: usize| e[k] < g[k] * (1.0 - BOUNDARY);
         for w in windows.iter_mut().filter(|w| !w.done) {
             let old = (w.first, w.last);
@@ -142,13 +142,14 @@ pub(crate) fn solve(grid: &Grid) -> Result<Vec<f64>, TimescaleError> {
     active::solve(grid)
 }
 
-/// The envelope of `grid` with its speed caps tightened to `caps`.
-fn capped_envelope(grid: &Grid, caps: &[f64]) -> Vec<f64> {
+/// The envelope of `grid` with its speed caps tightened to `caps`, to a relative
+/// `2^-bisections`.
+fn capped_envelope(grid: &Grid, caps: &[f64], bisections: usize) -> Vec<f64> {
     let mut capped = grid.clone();
     for (cap, &c) in capped.vcap.iter_mut().zip(caps) {
         *cap = cap.min(c.max(0.0));
     }
-    reachability::envelope(&capped)
+    reachability::envelope(&capped, bisections)
 }
 
 /// Grid points `first..=last` solved by clarabel.
@@ -173,19 +174,56 @@ fn violated_intervals(grid: &Grid, b: &[f64]) -> Vec<usize> {
         .collect()
 }
 
-/// Windows around the violated intervals, padded by [`PAD`] points and merged.
-fn initial_windows(grid: &Grid, bad: &[usize]) -> Vec<Window> {
+/// Windows around the violated intervals, where a cheap feasible guess falls below `u`,
+/// padded by [`PAD`] points and merged.
+///
+/// The guess: at each violated row scale `u_k` and `u_{k+1}` down until it holds, then take
+/// the envelope under those caps (it lowers the ramps into and out of the dip). It lowers
+/// both points where the optimum lowers about one, so its windows tend to be wide enough
+/// for one round; the lemma does not rely on it.
+fn initial_windows(grid: &Grid, u: &[f64], bad: &[usize]) -> Vec<Window> {
     let kk = grid.intervals();
-    let windows = bad
+    let mut caps = u.to_vec();
+    for &k in bad {
+        for r in grid.rows_of(k) {
+            let (c0, c1) = grid.coeffs(k, r);
+            let value = c0 * u[k] + c1 * u[k + 1];
+            if c0 > 0.0 && c1 > 0.0 && value > r.ub {
+                let scale = r.ub / value;
+                caps[k] = caps[k].min(u[k] * scale);
+                caps[k + 1] = caps[k + 1].min(u[k + 1] * scale);
+            }
+        }
+    }
+    let e = capped_envelope(grid, &caps, reachability::GUESS_BISECTIONS);
+    let mut marked: Vec<bool> = e
         .iter()
-        .map(|&k| Window {
-            first: k.saturating_sub(PAD),
-            last: (k + 1 + PAD).min(kk),
+        .zip(u)
+        .map(|(&ek, &uk)| ek < uk * (1.0 - BOUNDARY))
+        .collect();
+    for &k in bad {
+        marked[k] = true;
+        marked[k + 1] = true;
+    }
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k <= kk {
+        if !marked[k] {
+            k += 1;
+            continue;
+        }
+        let start = k;
+        while k <= kk && marked[k] {
+            k += 1;
+        }
+        out.push(Window {
+            first: start.saturating_sub(PAD),
+            last: (k - 1 + PAD).min(kk),
             done: false,
             pull: (false, false),
-        })
-        .collect();
-    merge(windows)
+        });
+    }
+    merge(out)
 }
 
 /// Merges overlapping windows (sorted by `first`); a merge of two is unsolved.
@@ -281,11 +319,11 @@ mod tests {
             active::polish(&grid, &mut full);
             let b = solve(&grid).unwrap();
             assert!(feasible(&grid, &b), "case {case}: infeasible profile");
-            let g = reachability::envelope(&grid);
+            let g = reachability::envelope(&grid, reachability::BISECTIONS);
             let bad = violated_intervals(&grid, &g);
             if !bad.is_empty() {
                 with_windows += 1;
-                let solved: usize = initial_windows(&grid, &bad)
+                let solved: usize = initial_windows(&grid, &g, &bad)
                     .iter()
                     .map(|w| w.last - w.first + 1)
                     .sum();
@@ -321,7 +359,7 @@ mod tests {
         ];
         let path = JointPath::new(w, 0.1).unwrap();
         let grid = Grid::new(&path, &Limits::iiwa14(""), 100).unwrap();
-        let u = reachability::envelope(&grid);
+        let u = reachability::envelope(&grid, reachability::BISECTIONS);
         let windows = [(10, 30), (30, 45), (60, 90)].map(|(first, last)| Window {
             first,
             last,
@@ -349,7 +387,7 @@ mod tests {
         )
         .unwrap();
         let grid = Grid::new(&path, &Limits::iiwa14(""), 100).unwrap();
-        let g = reachability::envelope(&grid);
+        let g = reachability::envelope(&grid, reachability::BISECTIONS);
         assert!(violated_intervals(&grid, &g).is_empty());
         let mut full = socp::solve(&grid, &Objective::TimeOptimal).unwrap();
         active::polish(&grid, &mut full);
