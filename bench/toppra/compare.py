@@ -3,7 +3,7 @@
 Input: the JSON written by
     cargo run --release -p duet-planner --example export_timescale_paths -- bench/toppra/paths.json
 which holds each path's exact pieces (lines and circular blends), the iiwa 14 limits and
-Duet's clarabel durations and median solve times (plus its forward-backward check, "fb"). toppra gets the *same* geometry (the
+Duet's time_optimal durations and median solve times (plus its forward-backward check, "fb"). toppra gets the *same* geometry (the
 class below evaluates those pieces) and a uniform grid with the same number of intervals.
 
 Usage: .venv/bin/python compare.py paths.json

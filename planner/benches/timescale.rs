@@ -1,8 +1,9 @@
 //! Time-scaling benchmarks on 7-DoF iiwa 14 paths.
 //!
 //! Run: `cargo bench -p duet-planner --bench timescale`. Before timing, prints each path's
-//! durations from clarabel and from the independent reachability pass (their relative
-//! difference must stay below 1 %) and from the cheap estimate.
+//! durations from `time_optimal` (envelope, clarabel on windows) and from the independent
+//! reachability pass (their relative difference must stay below 1 %) and from the cheap
+//! estimate.
 
 // criterion_group! generates an undocumented pub fn.
 #![allow(missing_docs)]
@@ -33,7 +34,7 @@ fn bench(c: &mut Criterion) {
             ) {
                 let rel = (a.duration() - b.duration()) / b.duration();
                 eprintln!(
-                    "{name} grid {n} ({} points): clarabel {:.6} s, reachability {:.6} s, rel diff {rel:+.2e}",
+                    "{name} grid {n} ({} points): time_optimal {:.6} s, reachability {:.6} s, rel diff {rel:+.2e}",
                     a.grid_len(),
                     a.duration(),
                     b.duration()
@@ -49,7 +50,7 @@ fn bench(c: &mut Criterion) {
             .measurement_time(Duration::from_secs(3));
         for n in GRIDS {
             let o = Options { grid_points: n };
-            g.bench_with_input(BenchmarkId::new("clarabel", n), &o, |bch, o| {
+            g.bench_with_input(BenchmarkId::new("time_optimal", n), &o, |bch, o| {
                 bch.iter(|| time_optimal(black_box(&path), &limits, o).map(|s| s.duration()))
             });
             g.bench_with_input(BenchmarkId::new("reachability", n), &o, |bch, o| {

@@ -82,6 +82,7 @@ fn top_of(cap: f64) -> f64 {
 /// reached within its cap, 0 on a whole path) at every point.
 fn backward(grid: &Grid, bisections: usize, rows: &mut Vec<Half>) -> Vec<f64> {
     let kk = grid.intervals();
+    let lines = &mut Vec::new();
     // The last point may move up to its cap (a rest, 0, on a whole path; a window of it
     // may end in motion).
     let mut hi = vec![0.0; kk + 1];
@@ -97,18 +98,71 @@ fn backward(grid: &Grid, bisections: usize, rows: &mut Vec<Half>) -> Vec<f64> {
             hi[k] = top;
             continue;
         }
-        let (mut lo_b, mut hi_b) = (0.0, top);
-        for _ in 0..bisections {
-            let mid = 0.5 * (lo_b + hi_b);
-            if a_range(rows, mid).is_some() {
-                lo_b = mid;
-            } else {
-                hi_b = mid;
-            }
-        }
-        hi[k] = lo_b;
+        // The a-interval's ends as lines in b: a ≤ (γ − αb)/β for β > 0, ≥ for β < 0.
+        lines.clear();
+        lines.extend(rows.iter().filter(|h| h.beta.abs() > 1e-300).map(|h| Line {
+            at_zero: h.gamma / h.beta,
+            slope: -h.alpha / h.beta,
+            upper: h.beta > 0.0,
+        }));
+        hi[k] = largest(top, lines, |b| a_range(rows, b).is_some(), bisections);
     }
     hi
+}
+
+/// A bound `at_zero + slope·t` on the other step variable: from above (`upper`) or below.
+#[derive(Clone, Copy)]
+struct Line {
+    at_zero: f64,
+    slope: f64,
+    upper: bool,
+}
+
+/// Newton steps of [`largest`] before it falls back to bisection (a piecewise-linear
+/// root is exact after as many steps as pieces it crosses, typically 1–3).
+const NEWTON_STEPS: usize = 32;
+
+/// The largest `t ∈ [0, top]` at which the lowest upper line is above the highest lower
+/// line (`t = 0` is feasible, `top` is not). Their gap is concave and piecewise linear in
+/// `t`, so Newton's method from `top` stays right of the root and lands on it exactly;
+/// the result is checked with `feasible`, and bisection (`bisections` steps) takes over
+/// if the check fails.
+fn largest(top: f64, lines: &[Line], feasible: impl Fn(f64) -> bool, bisections: usize) -> f64 {
+    let mut t = top;
+    for _ in 0..NEWTON_STEPS {
+        let (mut up, mut up_slope, mut lo, mut lo_slope) =
+            (f64::INFINITY, 0.0, f64::NEG_INFINITY, 0.0);
+        for l in lines {
+            let v = l.at_zero + l.slope * t;
+            if l.upper && v < up {
+                (up, up_slope) = (v, l.slope);
+            } else if !l.upper && v > lo {
+                (lo, lo_slope) = (v, l.slope);
+            }
+        }
+        let (gap, slope) = (up - lo, up_slope - lo_slope);
+        if gap >= 0.0 || slope >= 0.0 || !gap.is_finite() {
+            break;
+        }
+        let next = t - gap / slope;
+        if !(next < t) {
+            break;
+        }
+        t = next.max(0.0);
+    }
+    if feasible(t) {
+        return t;
+    }
+    let (mut lo_t, mut hi_t) = (0.0, t);
+    for _ in 0..bisections {
+        let mid = 0.5 * (lo_t + hi_t);
+        if feasible(mid) {
+            lo_t = mid;
+        } else {
+            hi_t = mid;
+        }
+    }
+    lo_t
 }
 
 /// The *envelope* `u` of the full problem: `u_k` is the largest `b_k` of any profile that
@@ -117,8 +171,8 @@ fn backward(grid: &Grid, bisections: usize, rows: &mut Vec<Half>) -> Vec<f64> {
 /// `b_k ≤ u_k`, and `b_{k+1}` is reached from some `x = b_k ∈ [0, u_k]` within the
 /// backward bound). Computed as the backward pass, then forward
 /// `u_{k+1} = max { y ≤ hi_{k+1} : ∃ x ∈ [0, u_k] satisfying interval k's rows }`,
-/// each maximum by `bisections` steps of bisection on `y` with the `x` interval in closed
-/// form (relative precision `2^-bisections`).
+/// each maximum found by [`largest`] with the `x` interval in closed form (bisection
+/// fallback: relative precision `2^-bisections`).
 pub(crate) fn envelope(grid: &Grid, bisections: usize) -> Vec<f64> {
     let kk = grid.intervals();
     let mut rows = Vec::new();
@@ -126,6 +180,7 @@ pub(crate) fn envelope(grid: &Grid, bisections: usize) -> Vec<f64> {
     let mut u = vec![0.0; kk + 1];
     u[0] = hi[0];
     let mut pairs: Vec<(f64, f64, f64)> = Vec::new();
+    let mut lines = Vec::new();
     for k in 0..kk {
         pairs.clear();
         pairs.extend(grid.rows_of(k).iter().map(|r| {
@@ -152,16 +207,29 @@ pub(crate) fn envelope(grid: &Grid, bisections: usize) -> Vec<f64> {
             u[k + 1] = y_top;
             continue;
         }
-        let (mut lo_y, mut hi_y) = (0.0, y_top);
-        for _ in 0..bisections {
-            let mid = 0.5 * (lo_y + hi_y);
-            if reachable(mid) {
-                lo_y = mid;
-            } else {
-                hi_y = mid;
-            }
-        }
-        u[k + 1] = lo_y;
+        // The x-interval's ends as lines in y: x ≤ (ub − c1·y)/c0 for c0 > 0, ≥ for c0 < 0.
+        lines.clear();
+        lines.push(Line {
+            at_zero: x_hi,
+            slope: 0.0,
+            upper: true,
+        });
+        lines.push(Line {
+            at_zero: 0.0,
+            slope: 0.0,
+            upper: false,
+        });
+        lines.extend(
+            pairs
+                .iter()
+                .filter(|&&(c0, _, _)| c0 != 0.0)
+                .map(|&(c0, c1, ub)| Line {
+                    at_zero: ub / c0,
+                    slope: -c1 / c0,
+                    upper: c0 > 0.0,
+                }),
+        );
+        u[k + 1] = largest(y_top, &lines, reachable, bisections);
     }
     u
 }
