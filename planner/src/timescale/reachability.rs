@@ -145,7 +145,8 @@ fn largest(top: f64, lines: &[Line], feasible: impl Fn(f64) -> bool, bisections:
             break;
         }
         let next = t - gap / slope;
-        if !(next < t) {
+        // Also stops on NaN.
+        if next.partial_cmp(&t) != Some(std::cmp::Ordering::Less) {
             break;
         }
         t = next.max(0.0);
