@@ -174,6 +174,12 @@ fn largest(top: f64, lines: &[Line], feasible: impl Fn(f64) -> bool, bisections:
 /// `u_{k+1} = max { y ≤ hi_{k+1} : ∃ x ∈ [0, u_k] satisfying interval k's rows }`,
 /// each maximum found by [`largest`] with the `x` interval in closed form (bisection
 /// fallback: relative precision `2^-bisections`).
+///
+/// A pair `(u_k, u_{k+1})` can violate only rows with two positive coefficients
+/// `c₀b_k + c₁b_{k+1} ≤ ub`: `u_{k+1}` is reached from some `x* ≤ u_k`, so a row with
+/// `c₀ ≤ 0` holds at `(u_k, u_{k+1})` as it does at `(x*, u_{k+1})`; and `u_k` has some
+/// feasible successor `y' ≤ u_{k+1}`, so a row with `c₁ ≤ 0` holds as it does at
+/// `(u_k, y')`.
 pub(crate) fn envelope(grid: &Grid, bisections: usize) -> Vec<f64> {
     let kk = grid.intervals();
     let mut rows = Vec::new();
@@ -266,4 +272,58 @@ pub(crate) fn solve_with(grid: &Grid, bisections: usize) -> Result<Vec<f64>, Tim
         b[k + 1] = (b[k] + 2.0 * grid.ds(k) * a).clamp(0.0, hi[k + 1]);
     }
     Ok(b)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn newton_finds_the_same_bound_as_bisection() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for case in 0..500 {
+            // Lines through a feasible t = 0 (upper above lower there).
+            let lines: Vec<Line> = (0..rng.random_range(2..12))
+                .map(|i| {
+                    let upper = i % 2 == 0;
+                    let at_zero = if upper {
+                        rng.random_range(0.0..2.0)
+                    } else {
+                        rng.random_range(-2.0..0.0)
+                    };
+                    Line {
+                        at_zero,
+                        slope: rng.random_range(-3.0..3.0),
+                        upper,
+                    }
+                })
+                .collect();
+            let feasible = |t: f64| {
+                let up = lines
+                    .iter()
+                    .filter(|l| l.upper)
+                    .map(|l| l.at_zero + l.slope * t)
+                    .fold(f64::INFINITY, f64::min);
+                let lo = lines
+                    .iter()
+                    .filter(|l| !l.upper)
+                    .map(|l| l.at_zero + l.slope * t)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                lo <= up + 1e-12
+            };
+            let top = 10.0;
+            if feasible(top) {
+                continue;
+            }
+            let newton = largest(top, &lines, feasible, BISECTIONS);
+            let bisection = largest(top, &[], feasible, BISECTIONS);
+            assert!(feasible(newton), "case {case}");
+            assert!(
+                (newton - bisection).abs() < 1e-9 * top,
+                "case {case}: newton {newton} bisection {bisection}"
+            );
+        }
+    }
 }
