@@ -149,7 +149,19 @@ async fn teach_plan_execute(me: &Session, net: Topology, tag: &str) {
     let mut planner = strings(&["planner", "--store", store.to_str().unwrap()]);
     planner.extend(net.planner);
     children.spawn("planner", &planner);
-    let mut workcell = strings(&["workcell", "run", "--config", "workcells/cell-b.toml"]);
+    // the simulated arms run as a 10x time-lapse (real time made each test take minutes);
+    // started plans are remembered in the state dir, as a deployed agent would
+    let state = dir.path().join("workcell-state");
+    let mut workcell = strings(&[
+        "workcell",
+        "run",
+        "--config",
+        "workcells/cell-b.toml",
+        "--time-lapse",
+        "10",
+        "--state-dir",
+        state.to_str().unwrap(),
+    ]);
     workcell.extend(net.workcell);
     children.spawn("workcell", &workcell);
     wait_alive(me, patterns::all_planners_alive(), &children).await;

@@ -20,6 +20,14 @@ pub struct RunArgs {
     /// Control and joint-state rate while executing (Hz).
     #[arg(long, default_value_t = 250.0)]
     rate: f64,
+    /// Directory where the agent records the plans it started and how they ended, so a
+    /// restarted agent re-runs none of them (default: none, nothing remembered).
+    #[arg(long, value_name = "DIR")]
+    state_dir: Option<PathBuf>,
+    /// The simulated arms run this many times faster than real time (a time-lapse for
+    /// demos and tests; 1 = real time, what a real arm does).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    time_lapse: f64,
     #[command(flatten)]
     net: NetArgs,
 }
@@ -29,16 +37,26 @@ pub fn run_agent(args: RunArgs) -> CliResult {
         print!("{text}");
         return Ok(());
     }
+    if !(args.time_lapse.is_finite() && args.time_lapse > 0.0) {
+        return Err(CliError::input(anyhow::anyhow!(
+            "--time-lapse {} must be a positive number",
+            args.time_lapse
+        )));
+    }
     let net = args.net.resolve().map_err(CliError::input)?;
     let cell = load_cell(&args.config).map_err(CliError::input)?;
     let mut drivers: BTreeMap<String, Box<dyn ArmDriver>> = BTreeMap::new();
     for arm in &cell.arms {
         let v_max = arm.limits.iter().map(|l| l.v_max).collect();
         let (sim, _) = SimArm::new(&arm.name, arm.joint_names.clone(), arm.home.clone(), v_max);
-        drivers.insert(arm.name.clone(), Box::new(sim));
+        drivers.insert(
+            arm.name.clone(),
+            Box::new(sim.with_clock_rate(args.time_lapse)),
+        );
     }
     let opts = AgentOptions {
         control_rate_hz: args.rate,
+        state_dir: args.state_dir,
         ..AgentOptions::default()
     };
     let rt = tokio::runtime::Builder::new_multi_thread()
