@@ -59,11 +59,17 @@ pub struct PlanOptions {
     /// the fitting grid (cost: one reachability solve per station pair); otherwise only the
     /// travels a solution uses are raised, round by round.
     pub scale_all_travels: bool,
+    /// A slot at most this much (relative) longer than its travel's time-optimal duration
+    /// is met by slowing the time-optimal scaling uniformly (exact arrival, every limit
+    /// kept: velocities scale by `1/λ`, accelerations by `1/λ²`) instead of solving the
+    /// smoothest-fit cone program: the certified travel times make most slots this tight,
+    /// and the cone program costs ~20× more. 0 always fits.
+    pub stretch_fit: f64,
 }
 
 impl Default for PlanOptions {
     /// 10 s solve, default roadmaps, 0.05 s samples, 60 grid intervals, 20 rounds, exact fit,
-    /// 0.01 rad corner blends, all travels scaled up front.
+    /// 0.01 rad corner blends, all travels scaled up front, slots within 1 % stretched.
     fn default() -> Self {
         PlanOptions {
             solve: SolveOptions::default(),
@@ -74,6 +80,7 @@ impl Default for PlanOptions {
             fit: FitMode::Exact,
             corner_tolerance: 0.01,
             scale_all_travels: true,
+            stretch_fit: 0.01,
         }
     }
 }
@@ -118,27 +125,57 @@ pub fn plan(
 /// plan.
 pub fn raise_travel_times(g: &mut CellGrounding, cell: &Workcell, opts: &PlanOptions) -> usize {
     let limits: Vec<_> = cell.arms().iter().map(arm_limits).collect();
+    // every station pair of an arm is independent: one thread per arm
+    let needs: Vec<Vec<(usize, usize, f64)>> = {
+        let g = &*g;
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = limits
+                .iter()
+                .enumerate()
+                .map(|(a, lim)| scope.spawn(move || arm_needs(g, a, lim, opts)))
+                .collect();
+            handles
+                .into_iter()
+                .enumerate()
+                .map(|(a, h)| {
+                    h.join()
+                        .unwrap_or_else(|_| arm_needs(g, a, &limits[a], opts))
+                })
+                .collect()
+        })
+    };
     let mut raised = 0;
-    for (a, lim) in limits.iter().enumerate() {
-        let n = g.instance.arms[a].stations.len();
-        for f in 0..n {
-            for t in 0..n {
-                if f == t {
-                    continue;
-                }
-                let need = JointPath::new(travel_path(g, a, f, t), opts.corner_tolerance)
-                    .ok()
-                    .map(|p| needed(&p, lim, opts));
-                if let Some(need) = need
-                    && need * 1.001 != g.instance.arms[a].travel(f, t)
-                {
-                    g.instance.arms[a].set_travel(f, t, need * 1.001);
-                    raised += 1;
-                }
+    for (a, arm_needs) in needs.into_iter().enumerate() {
+        for (f, t, need) in arm_needs {
+            if need * 1.001 != g.instance.arms[a].travel(f, t) {
+                g.instance.arms[a].set_travel(f, t, need * 1.001);
+                raised += 1;
             }
         }
     }
     raised
+}
+
+/// The certified travel time of every station pair `(from, to)` of arm `a`.
+fn arm_needs(
+    g: &CellGrounding,
+    a: usize,
+    lim: &crate::timescale::Limits,
+    opts: &PlanOptions,
+) -> Vec<(usize, usize, f64)> {
+    let n = g.instance.arms[a].stations.len();
+    let mut out = Vec::new();
+    for f in 0..n {
+        for t in 0..n {
+            if f == t {
+                continue;
+            }
+            if let Ok(p) = JointPath::new(travel_path(g, a, f, t), opts.corner_tolerance) {
+                out.push((f, t, needed(&p, lim, opts)));
+            }
+        }
+    }
+    out
 }
 
 /// Travel time (s) given to a path no scaling could be certified for: the solver and the

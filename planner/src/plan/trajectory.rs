@@ -8,7 +8,9 @@ use duet_robots::{Arm, Workcell};
 
 use super::{PlanError, PlanOptions};
 use crate::staams::{CellGrounding, Occupancy, Schedule, StationId};
-use crate::timescale::{JointPath, Limits, Options, fit_to_duration, time_optimal_reachability};
+use crate::timescale::{
+    JointPath, Limits, Options, fit_to_duration, time_optimal, time_optimal_reachability,
+};
 
 /// The time-scaling limits of an arm: its URDF velocity and acceleration limits, joint names
 /// in order (the same numbers `TrajectoryLimits::of_arm` checks against).
@@ -70,76 +72,119 @@ fn hold(points: &mut Vec<TrajectoryPoint>, q: &[f64], start: f64, end: f64, dt: 
     }
 }
 
-/// Every arm's trajectory over `[0, makespan]`, keyed by arm name.
+/// Every arm's trajectory over `[0, makespan]`, keyed by arm name. The arms are scaled in
+/// parallel (one thread each): their travels are independent once the schedule is fixed.
 pub fn trajectories(
     g: &CellGrounding,
     cell: &Workcell,
     schedule: &Schedule,
     opts: &PlanOptions,
 ) -> Result<BTreeMap<String, Trajectory>, PlanError> {
+    let results: Vec<Result<Option<(String, Trajectory)>, PlanError>> =
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = schedule
+                .timelines
+                .iter()
+                .enumerate()
+                .map(|(a, tl)| scope.spawn(move || arm_trajectory(g, cell, a, tl, opts)))
+                .collect();
+            handles
+                .into_iter()
+                .map(|h| {
+                    h.join().unwrap_or_else(|_| {
+                        Err(PlanError::Timescale {
+                            arm: String::new(),
+                            what: "trajectory thread".into(),
+                            reason: "panicked".into(),
+                        })
+                    })
+                })
+                .collect()
+        });
+    let mut out = BTreeMap::new();
+    for r in results {
+        if let Some((name, traj)) = r? {
+            out.insert(name, traj);
+        }
+    }
+    Ok(out)
+}
+
+/// Arm `a`'s trajectory for its timeline `tl` (`None` when the cell has no such arm).
+fn arm_trajectory(
+    g: &CellGrounding,
+    cell: &Workcell,
+    a: usize,
+    tl: &[crate::staams::Segment],
+    opts: &PlanOptions,
+) -> Result<Option<(String, Trajectory)>, PlanError> {
     let dt = opts.dt.clamp(1e-3, 0.05);
     let options = Options {
         grid_points: opts.grid_points,
     };
-    let mut out = BTreeMap::new();
-    for (a, tl) in schedule.timelines.iter().enumerate() {
-        let Some(arm) = cell.arms().get(a) else {
-            continue;
-        };
-        let name = g.layout.arms[a].clone();
-        let limits = arm_limits(arm);
-        let rm = &g.roadmaps.roadmaps[a];
-        let mut points = Vec::new();
-        for seg in tl {
-            match seg.occupancy {
-                Occupancy::Dwell(s) => {
-                    let q = &rm.vertices[g.station_vertex[a][s]];
-                    hold(&mut points, q, seg.start, seg.end, dt);
+    let Some(arm) = cell.arms().get(a) else {
+        return Ok(None);
+    };
+    let name = g.layout.arms[a].clone();
+    let limits = arm_limits(arm);
+    let rm = &g.roadmaps.roadmaps[a];
+    let mut points = Vec::new();
+    for seg in tl {
+        match seg.occupancy {
+            Occupancy::Dwell(s) => {
+                let q = &rm.vertices[g.station_vertex[a][s]];
+                hold(&mut points, q, seg.start, seg.end, dt);
+            }
+            Occupancy::Travel(f, t) => {
+                let err = |e: crate::timescale::TimescaleError| PlanError::Timescale {
+                    arm: name.clone(),
+                    what: format!("travel {f} -> {t} at {:.3} s", seg.start),
+                    reason: e.to_string(),
+                };
+                let path =
+                    JointPath::new(travel_path(g, a, f, t), opts.corner_tolerance).map_err(err)?;
+                let slot = seg.end - seg.start;
+                // clarabel can stall on long blended paths: fall back to the
+                // reachability solver's time-optimal scaling, then hold still.
+                let optimal = time_optimal(&path, &limits, &options).map_err(err)?;
+                let fitted = if slot <= optimal.duration() * (1.0 + opts.stretch_fit) {
+                    let mut s = optimal;
+                    if opts.fit == crate::timescale::FitMode::Exact {
+                        s.stretch_to(slot);
+                    }
+                    Ok(s)
+                } else {
+                    fit_to_duration(&path, &limits, slot, opts.fit, &options)
+                };
+                let scaled = match fitted {
+                    Ok(s) => s,
+                    Err(_) => time_optimal_reachability(&path, &limits, &options).map_err(err)?,
+                };
+                if scaled.duration() > slot + 1e-6 {
+                    return Err(err(crate::timescale::TimescaleError::AllotmentTooShort {
+                        allotted: slot,
+                        optimal: scaled.duration(),
+                        short_by: scaled.duration() - slot,
+                    }));
                 }
-                Occupancy::Travel(f, t) => {
-                    let err = |e: crate::timescale::TimescaleError| PlanError::Timescale {
-                        arm: name.clone(),
-                        what: format!("travel {f} -> {t} at {:.3} s", seg.start),
-                        reason: e.to_string(),
-                    };
-                    let path = JointPath::new(travel_path(g, a, f, t), opts.corner_tolerance)
-                        .map_err(err)?;
-                    let slot = seg.end - seg.start;
-                    // clarabel can stall on long blended paths: fall back to the
-                    // reachability solver's time-optimal scaling, then hold still.
-                    let scaled = match fit_to_duration(&path, &limits, slot, opts.fit, &options) {
-                        Ok(s) => s,
-                        Err(_) => {
-                            time_optimal_reachability(&path, &limits, &options).map_err(err)?
-                        }
-                    };
-                    if scaled.duration() > slot + 1e-6 {
-                        return Err(err(crate::timescale::TimescaleError::AllotmentTooShort {
-                            allotted: slot,
-                            optimal: scaled.duration(),
-                            short_by: scaled.duration() - slot,
-                        }));
-                    }
-                    let tr = scaled.trajectory(seg.start, dt).map_err(err)?;
-                    let last = tr.points.last().map(|p| (p.t, p.q.clone()));
-                    for p in tr.points {
-                        push(&mut points, p);
-                    }
-                    if let Some((te, q)) = last
-                        && te < seg.end - 1e-9
-                    {
-                        hold(&mut points, &q, te, seg.end, dt);
-                    }
+                let tr = scaled.trajectory(seg.start, dt).map_err(err)?;
+                let last = tr.points.last().map(|p| (p.t, p.q.clone()));
+                for p in tr.points {
+                    push(&mut points, p);
+                }
+                if let Some((te, q)) = last
+                    && te < seg.end - 1e-9
+                {
+                    hold(&mut points, &q, te, seg.end, dt);
                 }
             }
         }
-        out.insert(
-            name,
-            Trajectory {
-                joint_names: limits.joint_names.clone(),
-                points,
-            },
-        );
     }
-    Ok(out)
+    Ok(Some((
+        name,
+        Trajectory {
+            joint_names: limits.joint_names.clone(),
+            points,
+        },
+    )))
 }

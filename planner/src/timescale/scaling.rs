@@ -120,8 +120,9 @@ impl Scaling {
         self.s.len()
     }
 
-    /// Slows the whole motion uniformly so it lasts `duration` (must not shorten it).
-    pub(crate) fn stretch_to(&mut self, duration: f64) {
+    /// Slows the whole motion uniformly so it lasts `duration` (never shortens it):
+    /// velocities scale by `1/λ`, accelerations by `1/λ²`, so every limit still holds.
+    pub fn stretch_to(&mut self, duration: f64) {
         match self.tau.last() {
             Some(&t) if t > 0.0 => self.stretch = self.stretch.max(duration / t),
             _ => self.hold = duration,

@@ -16,9 +16,21 @@ use crate::{Arm, Workcell};
 impl Roadmaps {
     /// Builds one roadmap per arm and the collision table between arms 0 and 1 (no cache).
     pub fn build(cell: &Workcell, targets: &[Target], options: &RoadmapOptions) -> Roadmaps {
-        let roadmaps: Vec<Roadmap> = (0..cell.arms().len())
-            .map(|i| build_roadmap(cell, i, targets, options))
-            .collect();
+        // one thread per arm: each arm's roadmap is seeded on its own, so the result is the
+        // same as building them one after the other
+        let roadmaps: Vec<Roadmap> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..cell.arms().len())
+                .map(|i| scope.spawn(move || build_roadmap(cell, i, targets, options)))
+                .collect();
+            handles
+                .into_iter()
+                .enumerate()
+                .map(|(i, h)| {
+                    h.join()
+                        .unwrap_or_else(|_| build_roadmap(cell, i, targets, options))
+                })
+                .collect()
+        });
         let table = if roadmaps.len() >= 2 {
             Some(collision_table(cell, 0, &roadmaps[0], 1, &roadmaps[1]))
         } else {
