@@ -42,6 +42,36 @@ pub fn sample(traj: &Trajectory, t: f64) -> (Vec<f64>, Vec<f64>) {
     (q, qd)
 }
 
+/// The rate of change of [`sample`]'s positions at `t`: the derivative of the Hermite
+/// cubic between the neighbouring samples (zero outside the trajectory). This is how fast
+/// the streamed set-points move, so the verifier checks it against the speed limits; it
+/// can exceed both neighbouring samples' velocities when they are inconsistent with the
+/// positions.
+pub fn position_rate(traj: &Trajectory, t: f64) -> Vec<f64> {
+    let pts = &traj.points;
+    let n = pts.first().map(|p| p.q.len()).unwrap_or(0);
+    let (Some(first), Some(last)) = (pts.first(), pts.last()) else {
+        return Vec::new();
+    };
+    if t <= first.t || t >= last.t {
+        return vec![0.0; n];
+    }
+    let k = pts.partition_point(|p| p.t <= t).clamp(1, pts.len() - 1);
+    let (a, b) = (&pts[k - 1], &pts[k]);
+    let h = b.t - a.t;
+    let s = (t - a.t) / h;
+    let s2 = s * s;
+    let (d00, d10, d01, d11) = (
+        6.0 * s2 - 6.0 * s,
+        3.0 * s2 - 4.0 * s + 1.0,
+        -6.0 * s2 + 6.0 * s,
+        3.0 * s2 - 2.0 * s,
+    );
+    (0..n)
+        .map(|j| (d00 * a.q[j] + d10 * h * a.qd[j] + d01 * b.q[j] + d11 * h * b.qd[j]) / h)
+        .collect()
+}
+
 /// Time of the last sample.
 pub fn end_time(traj: &Trajectory) -> f64 {
     traj.points.last().map(|p| p.t).unwrap_or(0.0)

@@ -27,7 +27,7 @@ use duet_robots::Workcell;
 use duet_robots::trajectory_check::{TrajectoryLimits, check_trajectory};
 
 use crate::cell::CellConfig;
-use crate::sample::{end_time, sample};
+use crate::sample::{end_time, position_rate, sample};
 
 /// Velocities between samples may exceed the limit by this factor (interpolation slack).
 pub const SPEED_MARGIN: f64 = 1.05;
@@ -236,7 +236,8 @@ pub fn check_collisions(
             qs[i] = match (&held[i], moving.get(name)) {
                 (Some(q), _) => q.clone(),
                 (None, Some(traj)) => {
-                    let (q, qd) = sample(traj, t);
+                    let (q, _) = sample(traj, t);
+                    let qd = position_rate(traj, t);
                     for (j, (v, m)) in qd.iter().zip(&v_max[i]).enumerate() {
                         if v.abs() > m * SPEED_MARGIN {
                             return Err(format!(
