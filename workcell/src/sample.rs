@@ -4,42 +4,67 @@
 //! the planner validated against the limits; a Hermite derivative can overshoot them), held
 //! at the ends.
 
-use duet_protocol::Trajectory;
+use duet_protocol::{Trajectory, TrajectoryPoint};
 
-/// Position and velocity of `traj` at time `t` (seconds from the plan's start). Before the
-/// first sample: the first position at rest; after the last: the last position at rest.
-/// `traj` must have at least one sample.
-pub fn sample(traj: &Trajectory, t: f64) -> (Vec<f64>, Vec<f64>) {
+/// Where `t` falls: before the first sample, after the last, or inside the interval
+/// between samples `a` and `b` at fraction `s` of its length `h`.
+enum At<'a> {
+    Before,
+    After,
+    Inside {
+        a: &'a TrajectoryPoint,
+        b: &'a TrajectoryPoint,
+        h: f64,
+        s: f64,
+    },
+}
+
+fn locate(traj: &Trajectory, t: f64) -> Option<At<'_>> {
     let pts = &traj.points;
-    let n = pts.first().map(|p| p.q.len()).unwrap_or(0);
-    let (Some(first), Some(last)) = (pts.first(), pts.last()) else {
-        return (Vec::new(), Vec::new());
-    };
+    let (first, last) = (pts.first()?, pts.last()?);
     if t <= first.t {
-        return (first.q.clone(), vec![0.0; n]);
+        return Some(At::Before);
     }
     if t >= last.t {
-        return (last.q.clone(), vec![0.0; n]);
+        return Some(At::After);
     }
     // first index whose time is > t; t is strictly inside (first.t, last.t)
     let k = pts.partition_point(|p| p.t <= t).clamp(1, pts.len() - 1);
     let (a, b) = (&pts[k - 1], &pts[k]);
     let h = b.t - a.t;
-    let s = (t - a.t) / h;
-    let (s2, s3) = (s * s, s * s * s);
-    let (h00, h10, h01, h11) = (
-        2.0 * s3 - 3.0 * s2 + 1.0,
-        s3 - 2.0 * s2 + s,
-        -2.0 * s3 + 3.0 * s2,
-        s3 - s2,
-    );
-    let mut q = Vec::with_capacity(n);
-    let mut qd = Vec::with_capacity(n);
-    for j in 0..n {
-        q.push(h00 * a.q[j] + h10 * h * a.qd[j] + h01 * b.q[j] + h11 * h * b.qd[j]);
-        qd.push((1.0 - s) * a.qd[j] + s * b.qd[j]);
+    Some(At::Inside {
+        a,
+        b,
+        h,
+        s: (t - a.t) / h,
+    })
+}
+
+/// Position and velocity of `traj` at time `t` (seconds from the plan's start). Before the
+/// first sample: the first position at rest; after the last: the last position at rest.
+/// `traj` must have at least one sample.
+pub fn sample(traj: &Trajectory, t: f64) -> (Vec<f64>, Vec<f64>) {
+    let n = traj.points.first().map(|p| p.q.len()).unwrap_or(0);
+    match locate(traj, t) {
+        None => (Vec::new(), Vec::new()),
+        Some(At::Before) => (traj.points[0].q.clone(), vec![0.0; n]),
+        Some(At::After) => (traj.points[traj.points.len() - 1].q.clone(), vec![0.0; n]),
+        Some(At::Inside { a, b, h, s }) => {
+            let (s2, s3) = (s * s, s * s * s);
+            let (h00, h10, h01, h11) = (
+                2.0 * s3 - 3.0 * s2 + 1.0,
+                s3 - 2.0 * s2 + s,
+                -2.0 * s3 + 3.0 * s2,
+                s3 - s2,
+            );
+            (0..n)
+                .map(|j| {
+                    let q = h00 * a.q[j] + h10 * h * a.qd[j] + h01 * b.q[j] + h11 * h * b.qd[j];
+                    (q, (1.0 - s) * a.qd[j] + s * b.qd[j])
+                })
+                .unzip()
+        }
     }
-    (q, qd)
 }
 
 /// The rate of change of [`sample`]'s positions at `t`: the derivative of the Hermite
@@ -48,18 +73,10 @@ pub fn sample(traj: &Trajectory, t: f64) -> (Vec<f64>, Vec<f64>) {
 /// can exceed both neighbouring samples' velocities when they are inconsistent with the
 /// positions.
 pub fn position_rate(traj: &Trajectory, t: f64) -> Vec<f64> {
-    let pts = &traj.points;
-    let n = pts.first().map(|p| p.q.len()).unwrap_or(0);
-    let (Some(first), Some(last)) = (pts.first(), pts.last()) else {
-        return Vec::new();
-    };
-    if t <= first.t || t >= last.t {
+    let n = traj.points.first().map(|p| p.q.len()).unwrap_or(0);
+    let Some(At::Inside { a, b, h, s }) = locate(traj, t) else {
         return vec![0.0; n];
-    }
-    let k = pts.partition_point(|p| p.t <= t).clamp(1, pts.len() - 1);
-    let (a, b) = (&pts[k - 1], &pts[k]);
-    let h = b.t - a.t;
-    let s = (t - a.t) / h;
+    };
     let s2 = s * s;
     let (d00, d10, d01, d11) = (
         6.0 * s2 - 6.0 * s,
