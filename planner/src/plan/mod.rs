@@ -14,7 +14,7 @@
 //!    raised and the problem solved again (at most [`PlanOptions::rescale_rounds`] times),
 //!    so the schedule's slots are always long enough; dwells hold still, both arms start
 //!    and end at home;
-//! 4. per-arm [`Trajectory`]s sampled at most [`PlanOptions::dt`] apart.
+//! 4. per-arm [`Trajectory`](duet_protocol::Trajectory)s sampled at most [`PlanOptions::dt`] apart.
 //!
 //! [`validate_plan`] re-checks a plan independently of all of this.
 
