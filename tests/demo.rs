@@ -31,7 +31,7 @@ fn the_demo_teaches_plans_executes_and_writes_a_valid_plan_and_chart() {
         "--time-limit",
         "1",
         "--time-lapse",
-        "20",
+        "10",
         "--teach-speed",
         "50",
         "--svg",
