@@ -134,13 +134,10 @@ pub fn raise_travel_times(g: &mut CellGrounding, cell: &Workcell, opts: &PlanOpt
                 .enumerate()
                 .map(|(a, lim)| scope.spawn(move || arm_needs(g, a, lim, opts)))
                 .collect();
+            // a panic is re-raised: running the same deterministic work again would repeat it
             handles
                 .into_iter()
-                .enumerate()
-                .map(|(a, h)| {
-                    h.join()
-                        .unwrap_or_else(|_| arm_needs(g, a, &limits[a], opts))
-                })
+                .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
                 .collect()
         })
     };

@@ -22,13 +22,10 @@ impl Roadmaps {
             let handles: Vec<_> = (0..cell.arms().len())
                 .map(|i| scope.spawn(move || build_roadmap(cell, i, targets, options)))
                 .collect();
+            // a panic is re-raised: building the same seeded roadmap again would repeat it
             handles
                 .into_iter()
-                .enumerate()
-                .map(|(i, h)| {
-                    h.join()
-                        .unwrap_or_else(|_| build_roadmap(cell, i, targets, options))
-                })
+                .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)))
                 .collect()
         });
         let table = if roadmaps.len() >= 2 {
