@@ -6,8 +6,17 @@ use std::time::{Duration, Instant};
 
 use duet_protocol::Trajectory;
 
-use crate::driver::{ArmDriver, ArmState, JointCommand};
+use crate::driver::{ArmDriver, ArmState, JointCommand, PreviewPoint};
 use crate::sample::{end_time, sample};
+
+/// How far ahead each command previews the trajectory, in wall-clock seconds: a control
+/// tick up to this late leaves an interpolating driver on its trajectory (in a 10x
+/// time-lapse that is 2.5 s of the arm's time).
+const PREVIEW_WALL: f64 = 0.25;
+/// Spacing of the preview points in the arm's time (the trajectory's own sample spacing
+/// at most), and their largest number.
+const PREVIEW_STEP: f64 = 0.05;
+const PREVIEW_POINTS: usize = 64;
 
 /// Thresholds of the execution monitor.
 #[derive(Debug, Clone, Copy)]
@@ -133,13 +142,26 @@ impl Execution {
                     // the cubic between two in-limit samples can overshoot the speed limit
                     // by a fraction of a percent (the verification bounds it): the
                     // feed-forward is clamped, the position set-point is what is tracked
-                    let mut qd = qd_des;
-                    if let Some(v) = self.v_max.get(arm) {
-                        for (x, m) in qd.iter_mut().zip(v) {
-                            *x = x.clamp(-m, *m);
+                    let v_max = self.v_max.get(arm);
+                    let clamp = |mut qd: Vec<f64>| {
+                        if let Some(v) = v_max {
+                            for (x, m) in qd.iter_mut().zip(v) {
+                                *x = x.clamp(-m, *m);
+                            }
                         }
-                    }
-                    let cmd = JointCommand { q: q_des, qd };
+                        qd
+                    };
+                    let cmd = JointCommand {
+                        q: q_des,
+                        qd: clamp(qd_des),
+                        preview: preview(traj, t, self.clock_rate, self.end_t)
+                            .map(|(dt, q, qd)| PreviewPoint {
+                                dt,
+                                q,
+                                qd: clamp(qd),
+                            })
+                            .collect(),
+                    };
                     if let Err(e) = driver.command(&cmd) {
                         return Step::Fault(e.to_string());
                     }
@@ -166,11 +188,98 @@ impl Execution {
     }
 }
 
+/// The preview of `traj` after plan time `t`: `(dt, q, qd)` points every
+/// [`PREVIEW_STEP`] (or closer, to keep within [`PREVIEW_POINTS`]) over [`PREVIEW_WALL`]
+/// of wall-clock time, up to the plan's end.
+fn preview(
+    traj: &Trajectory,
+    t: f64,
+    clock_rate: f64,
+    end_t: f64,
+) -> impl Iterator<Item = (f64, Vec<f64>, Vec<f64>)> + '_ {
+    let horizon = (PREVIEW_WALL * clock_rate).min(end_t - t).max(0.0);
+    let n = ((horizon / PREVIEW_STEP).ceil() as usize).min(PREVIEW_POINTS);
+    let step = if n > 0 { horizon / n as f64 } else { 0.0 };
+    (1..=n).map(move |k| {
+        let dt = k as f64 * step;
+        let (q, qd) = sample(traj, t.max(0.0) + dt);
+        (dt, q, qd)
+    })
+}
+
 /// Stops every arm; failures are logged (a stop is attempted on every arm regardless).
 pub(crate) fn stop_all<D: ArmDriver>(drivers: &mut BTreeMap<String, D>) {
     for (arm, d) in drivers.iter_mut() {
         if let Err(e) = d.stop() {
             tracing::error!(%arm, error = %e, "stop failed");
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::driver::SimArm;
+    use duet_protocol::TrajectoryPoint;
+
+    /// One joint on `q = A (1 − cos ωt)`: 1.5 rad/s and 4.5 rad/s² at the peaks, sampled
+    /// 0.05 s apart, 4 s long.
+    fn curve() -> Trajectory {
+        let (a, w) = (0.5, 3.0);
+        let points = (0..=80)
+            .map(|k| {
+                let t = k as f64 * 0.05;
+                TrajectoryPoint {
+                    t,
+                    q: vec![a * (1.0 - (w * t).cos())],
+                    qd: vec![a * w * (w * t).sin()],
+                    qdd: vec![a * w * w * (w * t).cos()],
+                }
+            })
+            .collect();
+        Trajectory {
+            joint_names: vec!["j1".into()],
+            points,
+        }
+    }
+
+    #[test]
+    fn late_control_ticks_in_a_time_lapse_do_not_fault_the_tracking() {
+        // CI failure: at a 10x time-lapse a control tick 30 ms late is 0.3 s of the arm's
+        // time; an arm that only extrapolated its last set-point drifted off the curve
+        // (0.102 rad at t = 43.6 s of showcase 1). The command's preview of the next
+        // set-points keeps it on the trajectory.
+        let rate = 10.0;
+        let (arm, _ctl) = SimArm::new("left", vec!["j1".into()], vec![0.0], vec![2.0]);
+        let mut drivers = BTreeMap::from([("left".to_string(), arm.with_clock_rate(rate))]);
+        let parts = BTreeMap::from([("left".to_string(), curve())]);
+        let start = Instant::now();
+        let mut exec = Execution::new(
+            "p".into(),
+            start,
+            parts,
+            1,
+            rate,
+            BTreeMap::from([("left".to_string(), vec![2.0])]),
+        );
+        let monitor = Monitor {
+            tracking_tolerance: 0.05,
+            stall_timeout: Duration::from_secs(5),
+            settle_timeout: Duration::from_secs(5),
+        };
+        let mut n = 0u32;
+        loop {
+            let mut states = Vec::new();
+            match exec.step(&mut drivers, &monitor, Instant::now(), &mut states) {
+                Step::Done => break,
+                Step::Fault(m) => panic!("{m}"),
+                Step::Waiting | Step::Running => {}
+            }
+            n += 1;
+            // every fifth tick is 30 ms late (0.3 s of the arm's time)
+            let ms = if n % 5 == 0 { 30 } else { 4 };
+            std::thread::sleep(Duration::from_millis(ms));
+            assert!(start.elapsed() < Duration::from_secs(5), "never finished");
         }
     }
 }

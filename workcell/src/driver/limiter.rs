@@ -71,36 +71,53 @@ impl<D: ArmDriver> Limited<D> {
         &mut self.inner
     }
 
+    /// The set-point and every preview point must be in limits.
     fn check_command(&self, cmd: &JointCommand) -> Result<(), DriverError> {
+        self.check_set_point(&cmd.q, &cmd.qd)?;
+        let mut dt = 0.0;
+        for p in &cmd.preview {
+            if !p.dt.is_finite() || p.dt <= dt {
+                return Err(DriverError::Preview {
+                    arm: self.arm.clone(),
+                    dt: p.dt,
+                });
+            }
+            dt = p.dt;
+            self.check_set_point(&p.q, &p.qd)?;
+        }
+        Ok(())
+    }
+
+    fn check_set_point(&self, q: &[f64], qd: &[f64]) -> Result<(), DriverError> {
         let n = self.limits.len();
-        if cmd.q.len() != n || cmd.qd.len() != n {
+        if q.len() != n || qd.len() != n {
             return Err(DriverError::Dimension {
                 arm: self.arm.clone(),
-                got: cmd.q.len().min(cmd.qd.len()),
+                got: q.len().min(qd.len()),
                 expected: n,
             });
         }
         for (j, l) in self.limits.iter().enumerate() {
-            if !cmd.q[j].is_finite() || !cmd.qd[j].is_finite() {
+            if !q[j].is_finite() || !qd[j].is_finite() {
                 return Err(DriverError::NotFinite {
                     arm: self.arm.clone(),
                     joint: l.name.clone(),
                 });
             }
-            if cmd.q[j] < l.min - COMMAND_EPS || cmd.q[j] > l.max + COMMAND_EPS {
+            if q[j] < l.min - COMMAND_EPS || q[j] > l.max + COMMAND_EPS {
                 return Err(DriverError::PositionLimit {
                     arm: self.arm.clone(),
                     joint: l.name.clone(),
-                    q: cmd.q[j],
+                    q: q[j],
                     min: l.min,
                     max: l.max,
                 });
             }
-            if cmd.qd[j].abs() > l.v_max + COMMAND_EPS {
+            if qd[j].abs() > l.v_max + COMMAND_EPS {
                 return Err(DriverError::VelocityLimit {
                     arm: self.arm.clone(),
                     joint: l.name.clone(),
-                    qd: cmd.qd[j],
+                    qd: qd[j],
                     max: l.v_max,
                 });
             }
@@ -160,6 +177,8 @@ impl<D: ArmDriver> ArmDriver for Limited<D> {
                     tracing::debug!(arm = %self.arm, joint = %l.name, step, max_step,
                         "set-point jump limited to the joint's speed");
                     limited.q[j] = prev[j] + step.signum() * max_step;
+                    // the arm lags: a preview from where it should have been would jump
+                    limited.preview.clear();
                 }
             }
         }
@@ -201,6 +220,7 @@ mod tests {
             .command(&JointCommand {
                 q: vec![1.5],
                 qd: vec![0.0],
+                preview: Vec::new(),
             })
             .unwrap_err();
         assert!(
@@ -211,6 +231,7 @@ mod tests {
             .command(&JointCommand {
                 q: vec![0.0],
                 qd: vec![1.5],
+                preview: Vec::new(),
             })
             .unwrap_err();
         assert!(matches!(e, DriverError::VelocityLimit { .. }), "{e}");
@@ -218,9 +239,32 @@ mod tests {
             .command(&JointCommand {
                 q: vec![f64::NAN],
                 qd: vec![0.0],
+                preview: Vec::new(),
             })
             .unwrap_err();
         assert!(matches!(e, DriverError::NotFinite { .. }), "{e}");
+        // a preview point out of limits, or not after the one before, is refused too
+        let point = |dt: f64, q: f64| crate::driver::PreviewPoint {
+            dt,
+            q: vec![q],
+            qd: vec![0.0],
+        };
+        let e = l
+            .command(&JointCommand {
+                q: vec![0.0],
+                qd: vec![0.0],
+                preview: vec![point(0.1, 0.5), point(0.2, 1.2)],
+            })
+            .unwrap_err();
+        assert!(matches!(e, DriverError::PositionLimit { .. }), "{e}");
+        let e = l
+            .command(&JointCommand {
+                q: vec![0.0],
+                qd: vec![0.0],
+                preview: vec![point(0.1, 0.5), point(0.1, 0.6)],
+            })
+            .unwrap_err();
+        assert!(e.to_string().contains("dt=0.1"), "{e}");
         assert_eq!(ctl.commands(), 0);
     }
 
@@ -230,12 +274,14 @@ mod tests {
         l.command(&JointCommand {
             q: vec![0.0],
             qd: vec![0.0],
+            preview: Vec::new(),
         })
         .unwrap();
         std::thread::sleep(std::time::Duration::from_millis(10));
         l.command(&JointCommand {
             q: vec![0.9],
             qd: vec![0.0],
+            preview: Vec::new(),
         })
         .unwrap();
         assert_eq!(ctl.commands(), 2);

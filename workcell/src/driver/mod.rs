@@ -3,7 +3,8 @@
 //! safety wrapper that sits between the agent and any driver.
 //!
 //! The agent streams one [`JointCommand`] per control tick (a point of the trajectory,
-//! interpolated at the tick's time) and reads the [`ArmState`] back. A driver whose state
+//! interpolated at the tick's time, with a short preview of the points after it) and reads
+//! the [`ArmState`] back. A driver whose state
 //! `stamp` stops advancing is a stalled stream: the agent stops every arm.
 
 mod limiter;
@@ -26,9 +27,25 @@ pub struct ArmState {
     pub stamp: f64,
 }
 
-/// One set-point of a streamed trajectory.
-#[derive(Debug, Clone, PartialEq)]
+/// One set-point of a streamed trajectory, with a preview of the ones after it.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct JointCommand {
+    /// Target positions (rad).
+    pub q: Vec<f64>,
+    /// Feed-forward velocities (rad/s).
+    pub qd: Vec<f64>,
+    /// The trajectory's next set-points, `dt` ascending. A driver with an interpolator (a
+    /// ROS trajectory controller, [`SimArm`]) follows them should the next command be late,
+    /// instead of extrapolating from this one; a hard real-time stream that takes one
+    /// set-point per cycle may ignore them. Empty: no preview.
+    pub preview: Vec<PreviewPoint>,
+}
+
+/// A set-point `dt` seconds of the arm's time after the [`JointCommand`] it belongs to.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PreviewPoint {
+    /// Arm seconds after the command (> 0).
+    pub dt: f64,
     /// Target positions (rad).
     pub q: Vec<f64>,
     /// Feed-forward velocities (rad/s).
@@ -122,6 +139,14 @@ pub enum DriverError {
         qd: f64,
         /// Limit.
         max: f64,
+    },
+    /// A preview point not after the one before it.
+    #[error("arm `{arm}`: preview point at dt={dt} s is not after the point before it")]
+    Preview {
+        /// Arm name.
+        arm: String,
+        /// The offending point's time offset.
+        dt: f64,
     },
     /// A non-finite number in a command.
     #[error("arm `{arm}`: joint `{joint}` command is not a finite number")]

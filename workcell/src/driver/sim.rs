@@ -4,9 +4,10 @@
 //! Model, per joint, every `state()`/`command()` call advances the simulation to now:
 //! `qd = clamp(qd_ff + gain · (q_target(τ) − q), ±v_max)`, `q += qd · dt` (a velocity-limited
 //! first-order tracker: it follows a smooth trajectory closely and lags a jump). Like a
-//! real controller's interpolator, the set-point is extrapolated along its feed-forward
-//! velocity until the next one arrives, `q_target(τ) = q_cmd + qd_ff · (τ − τ_cmd)` (for at
-//! most [`EXTRAPOLATE`]), so a late control tick does not make the arm fall behind.
+//! real controller's interpolator, until the next command arrives the target follows the
+//! command's preview (cubic Hermite between its points, velocities linear), and after the
+//! preview's last point it is extrapolated along that point's velocity for at most
+//! [`EXTRAPOLATE`]; so a late control tick does not make the arm leave its trajectory.
 
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
@@ -71,12 +72,12 @@ impl Inner {
         let h = dt / steps as f64;
         let t0 = now - dt;
         for i in 0..steps {
-            let ahead = (t0 + (i + 1) as f64 * h - self.target_t).clamp(0.0, EXTRAPOLATE);
+            let tau = (t0 + (i + 1) as f64 * h - self.target_t).max(0.0);
             for j in 0..self.q.len() {
                 let v = match (&self.target, hold) {
                     (Some(t), false) => {
-                        let goal = t.q[j] + t.qd[j] * ahead;
-                        let v = t.qd[j] + GAIN * (goal - self.q[j]);
+                        let (goal, ff) = target_at(t, j, tau);
+                        let v = ff + GAIN * (goal - self.q[j]);
                         v.clamp(-self.v_max[j], self.v_max[j])
                     }
                     _ => 0.0,
@@ -86,6 +87,32 @@ impl Inner {
             }
         }
     }
+}
+
+/// Target position and feed-forward velocity of joint `j`, `tau` arm seconds after the
+/// command `cmd` (see the module docs).
+fn target_at(cmd: &JointCommand, j: usize, tau: f64) -> (f64, f64) {
+    let (mut t0, mut q0, mut v0) = (0.0, cmd.q[j], cmd.qd[j]);
+    for p in &cmd.preview {
+        let (Some(&q1), Some(&v1)) = (p.q.get(j), p.qd.get(j)) else {
+            break;
+        };
+        let h = p.dt - t0;
+        if h.is_nan() || h <= 0.0 {
+            break;
+        }
+        if tau < p.dt {
+            let s = (tau - t0) / h;
+            let (s2, s3) = (s * s, s * s * s);
+            let q = (2.0 * s3 - 3.0 * s2 + 1.0) * q0
+                + (s3 - 2.0 * s2 + s) * h * v0
+                + (-2.0 * s3 + 3.0 * s2) * q1
+                + (s3 - s2) * h * v1;
+            return (q, (1.0 - s) * v0 + s * v1);
+        }
+        (t0, q0, v0) = (p.dt, q1, v1);
+    }
+    (q0 + v0 * (tau - t0).min(EXTRAPOLATE), v0)
 }
 
 /// A simulated arm (see the module docs).
@@ -268,6 +295,7 @@ mod tests {
         a.command(&JointCommand {
             q: vec![0.05, -0.05],
             qd: vec![0.0, 0.0],
+            preview: Vec::new(),
         })
         .unwrap();
         std::thread::sleep(std::time::Duration::from_millis(300));
@@ -279,6 +307,7 @@ mod tests {
         a.command(&JointCommand {
             q: vec![10.0, 0.0],
             qd: vec![0.0, 0.0],
+            preview: Vec::new(),
         })
         .unwrap();
         std::thread::sleep(std::time::Duration::from_millis(100));
@@ -293,12 +322,47 @@ mod tests {
         a.command(&JointCommand {
             q: vec![0.0, 0.0],
             qd: vec![0.5, 0.0],
+            preview: Vec::new(),
         })
         .unwrap();
         let t0 = a.state().unwrap().stamp;
         std::thread::sleep(std::time::Duration::from_millis(100));
         let s = a.state().unwrap();
         let expected = 0.5 * (s.stamp - t0);
+        assert!(
+            (s.q[0] - expected).abs() < 0.01,
+            "q {} expected {expected}",
+            s.q[0]
+        );
+    }
+
+    #[test]
+    fn a_late_tick_follows_the_preview_around_a_turn() {
+        // the set-point turns back at 50 ms; the next command comes 150 ms later
+        let (mut a, _c) = arm();
+        let point = |dt: f64, q: f64, qd: f64| crate::driver::PreviewPoint {
+            dt,
+            q: vec![q, 0.0],
+            qd: vec![qd, 0.0],
+        };
+        a.command(&JointCommand {
+            q: vec![0.0, 0.0],
+            qd: vec![0.5, 0.0],
+            preview: vec![
+                point(0.05, 0.0125, 0.0),
+                point(0.1, 0.0, -0.5),
+                point(1.0, -0.45, -0.5),
+            ],
+        })
+        .unwrap();
+        let t0 = a.state().unwrap().stamp;
+        std::thread::sleep(std::time::Duration::from_millis(150));
+        let s = a.state().unwrap();
+        let tau = s.stamp - t0;
+        // on the preview's last segment: q = -0.5 (tau - 0.1); extrapolation of the first
+        // set-point would have gone the other way, to +0.075
+        let expected = -0.5 * (tau - 0.1);
+        assert!(tau > 0.1 && tau < 1.0, "slept {tau} s");
         assert!(
             (s.q[0] - expected).abs() < 0.01,
             "q {} expected {expected}",
@@ -315,6 +379,7 @@ mod tests {
         a.command(&JointCommand {
             q: vec![10.0, 0.0],
             qd: vec![0.0, 0.0],
+            preview: Vec::new(),
         })
         .unwrap();
         std::thread::sleep(std::time::Duration::from_millis(100));
@@ -338,6 +403,7 @@ mod tests {
             .command(&JointCommand {
                 q: vec![0.0, 0.0],
                 qd: vec![0.0, 0.0],
+                preview: Vec::new(),
             })
             .unwrap_err();
         assert!(e.to_string().contains("overcurrent"));
@@ -350,6 +416,7 @@ mod tests {
         a.command(&JointCommand {
             q: vec![1.0, 1.0],
             qd: vec![0.0, 0.0],
+            preview: Vec::new(),
         })
         .unwrap();
         a.stop().unwrap();
@@ -361,6 +428,7 @@ mod tests {
             .command(&JointCommand {
                 q: vec![1.0],
                 qd: vec![0.0],
+                preview: Vec::new(),
             })
             .unwrap_err();
         assert!(matches!(
