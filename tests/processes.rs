@@ -149,8 +149,8 @@ async fn teach_plan_execute(me: &Session, net: Topology, tag: &str) {
     let mut planner = strings(&["planner", "--store", store.to_str().unwrap()]);
     planner.extend(net.planner);
     children.spawn("planner", &planner);
-    // real time: with both topology tests and six debug processes on two CI cores, a
-    // time-lapse magnifies every late control tick into a tracking fault (seen at 10x);
+    // the simulated arms run as a 10x time-lapse (real time made each test take minutes;
+    // a late control tick is covered by the commands' preview, see duet_workcell::driver);
     // started plans are remembered in the state dir, as a deployed agent would
     let state = dir.path().join("workcell-state");
     let mut workcell = strings(&[
@@ -158,6 +158,8 @@ async fn teach_plan_execute(me: &Session, net: Topology, tag: &str) {
         "run",
         "--config",
         "workcells/cell-b.toml",
+        "--time-lapse",
+        "10",
         "--state-dir",
         state.to_str().unwrap(),
     ]);
