@@ -151,12 +151,12 @@ pub fn segment_box_distance_squared(
     best
 }
 
+/// A capsule against a box, in the box's frame: segment ends, radius, half extents.
+type CapsuleInBox = (Point3<f64>, Point3<f64>, f64, nalgebra::Vector3<f64>);
+
 /// A capsule and a cuboid of parry: the segment in the box's frame, the radius and the box's
 /// half extents.
-fn capsule_box(
-    cap: &PosedShape,
-    other: &PosedShape,
-) -> Option<(Point3<f64>, Point3<f64>, f64, nalgebra::Vector3<f64>)> {
+fn capsule_box(cap: &PosedShape, other: &PosedShape) -> Option<CapsuleInBox> {
     let (
         PosedShape::Capsule { a, b, radius },
         PosedShape::Parry {
@@ -173,10 +173,7 @@ fn capsule_box(
 }
 
 /// [`capsule_box`] in either order.
-fn either_capsule_box(
-    a: &PosedShape,
-    b: &PosedShape,
-) -> Option<(Point3<f64>, Point3<f64>, f64, nalgebra::Vector3<f64>)> {
+fn either_capsule_box(a: &PosedShape, b: &PosedShape) -> Option<CapsuleInBox> {
     capsule_box(a, b).or_else(|| capsule_box(b, a))
 }
 
