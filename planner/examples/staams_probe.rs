@@ -1,6 +1,6 @@
 //! Development probe: solve one generated board and print the solver's statistics.
 //!
-//! `cargo run --release -p duet-planner --example staams_probe -- N SEED SECONDS CLEARANCE BOLT_SHARE IK`
+//! `cargo run --release -p duet-planner --example staams_probe -- N SEED SECONDS CLEARANCE BOLT_SHARE IK MAX_GAP`
 
 use std::time::Duration;
 
@@ -14,12 +14,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let clearance: f64 = a.get(3).map_or(Ok(0.06), |s| s.parse())?;
     let bolt_share: f64 = a.get(4).map_or(Ok(0.4), |s| s.parse())?;
     let ik_solutions: usize = a.get(5).map_or(Ok(2), |s| s.parse())?;
+    let max_gap: f64 = a.get(6).map_or(Ok(10.0), |s| s.parse())?;
     let g = generate(&GeneratorConfig {
         tasks: n,
         seed,
         clearance,
         bolt_share,
         ik_solutions,
+        max_gap,
         ..GeneratorConfig::default()
     })?;
     let opts = SolveOptions {
@@ -45,5 +47,52 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         out.exact_complete,
         out.solve_time
     );
+    if std::env::var("STAAMS_DUMP").is_ok() {
+        for (a, tl) in out.schedule.timelines.iter().enumerate() {
+            for seg in tl {
+                let pt = |s: usize| g.station_points[a][s];
+                let what = match seg.occupancy {
+                    duet_planner::staams::Occupancy::Travel(f, t) => {
+                        format!("travel {:?} -> {:?}", pt(f), pt(t))
+                    }
+                    duet_planner::staams::Occupancy::Dwell(s) => format!("dwell {:?}", pt(s)),
+                };
+                println!("arm {a} {:7.3}-{:7.3} {what}", seg.start, seg.end);
+            }
+        }
+        for e in &out.schedule.entries {
+            println!(
+                "entry task {} act {} arm {} {:.3}-{:.3}",
+                e.task, e.action, e.arm, e.start, e.end
+            );
+        }
+        for p in &g.instance.precedences {
+            println!("prec {:?} -> {:?} gap {:?}", p.first, p.then, p.max_gap);
+        }
+    }
+    for (a, tl) in out.schedule.timelines.iter().enumerate() {
+        let work: f64 = out
+            .schedule
+            .entries
+            .iter()
+            .filter(|e| e.arm == a)
+            .map(|e| e.end - e.start)
+            .sum();
+        let travel: f64 = tl
+            .iter()
+            .filter(|s| matches!(s.occupancy, duet_planner::staams::Occupancy::Travel(..)))
+            .map(|s| s.end - s.start)
+            .sum();
+        let tasks = out.schedule.sequences.arms[a].len();
+        let end = tl
+            .iter()
+            .rev()
+            .find(|s| matches!(s.occupancy, duet_planner::staams::Occupancy::Travel(..)))
+            .map_or(0.0, |s| s.end);
+        println!(
+            "arm {a}: tasks {tasks} work {work:.2} travel {travel:.2} home at {end:.2} idle {:.2}",
+            end - work - travel
+        );
+    }
     Ok(())
 }

@@ -7,9 +7,9 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use duet_planner::staams::{
-    ActionSpec, ClashOracle, Evaluation, GeneratorConfig, Instance, InstanceBuilder, NoClash,
-    Occupancy, Schedule, Sequences, SolveOptions, StaamsError, Visit, check, compare, evaluate,
-    generate, solve, validate,
+    ActionSpec, Bounds, ClashOracle, Evaluation, GeneratorConfig, Instance, InstanceBuilder,
+    NoClash, Occupancy, Schedule, Sequences, SolveOptions, StaamsError, Visit, check, compare,
+    evaluate, generate, solve, validate,
 };
 
 /// Every allocation, order and station choice, timed by the decoder: the least makespan.
@@ -367,6 +367,51 @@ fn determinism_with_seeds() {
     })
     .unwrap();
     assert_eq!(g.positions, g2.positions);
+}
+
+/// The static bound (precedence-aware travel: a bolt's place at `p` never comes right
+/// before its glue at `p`) never exceeds the brute-force optimum on small seeded boards
+/// full of bolts, also when some travel times are raised so that they break the triangle
+/// inequality.
+#[test]
+fn static_bound_never_exceeds_brute_force_optimum() {
+    use rand::{Rng, SeedableRng};
+    let mut tight = 0;
+    for seed in 0..6 {
+        let g = generate(&GeneratorConfig {
+            tasks: 5,
+            seed,
+            ik_solutions: 1,
+            bolt_share: 0.8,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut broken = g.instance.clone();
+        for arm in &mut broken.arms {
+            let n = arm.stations.len();
+            for _ in 0..n {
+                let (f, t) = (rng.random_range(0..n), rng.random_range(0..n));
+                let raised = arm.travel(f, t) * rng.random_range(1.5..4.0);
+                arm.raise_travel(f, t, raised);
+            }
+        }
+        for (what, inst) in [("plain", &g.instance), ("broken", &broken)] {
+            let bf = brute_force(inst).unwrap();
+            let lb = Bounds::new(inst).lower_bound;
+            assert!(
+                lb <= bf + 1e-6,
+                "seed {seed} {what}: bound {lb} > optimum {bf}"
+            );
+            if lb >= 0.75 * bf {
+                tight += 1;
+            }
+        }
+    }
+    assert_eq!(
+        tight, 12,
+        "the bound is within 25 % on only {tight} of 12 boards"
+    );
 }
 
 /// Certified (time-scaled) travel times need not obey the triangle inequality: here going

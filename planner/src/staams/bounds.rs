@@ -95,6 +95,7 @@ impl Bounds {
                 succs[p].push(t);
             }
         }
+        let never = never_next(inst, &topo);
         let mut proc_time = vec![vec![inf; na]; n];
         let mut from_first = vec![vec![Vec::new(); na]; n];
         let mut cost = vec![vec![inf; na]; n];
@@ -132,7 +133,7 @@ impl Bounds {
                 let entry = |s: StationId| {
                     lasts
                         .iter()
-                        .filter(|(u, _)| *u != t)
+                        .filter(|(u, _)| *u != t && !(*u < n && never[*u][t]))
                         .map(|&(_, p)| arm.travel(p, s))
                         .fold(inf, f64::min)
                 };
@@ -162,7 +163,7 @@ impl Bounds {
                 let k = inst.tasks[u].actions.len() - 1;
                 let lasts = inst.stations(u, a, k);
                 for t in 0..n {
-                    if t == u || !inst.can_do(t, a) {
+                    if t == u || !inst.can_do(t, a) || never[u][t] {
                         continue;
                     }
                     edge[a][u][t] = from_first[t][a]
@@ -181,7 +182,7 @@ impl Bounds {
                 }
                 let lasts = inst.stations(u, a, inst.tasks[u].actions.len() - 1);
                 for t in 0..n {
-                    if t == u || !inst.can_do(t, a) {
+                    if t == u || !inst.can_do(t, a) || never[u][t] {
                         continue;
                     }
                     let d = inst
@@ -308,7 +309,11 @@ impl Bounds {
                             h2[2 * t + 1] = h2[2 * t + 1].min(arm.travel(s, HOME));
                         }
                         for u in 0..n {
-                            if u == t || !inst.can_do(u, a) || inst.tasks[u].actions.is_empty() {
+                            if u == t
+                                || !inst.can_do(u, a)
+                                || inst.tasks[u].actions.is_empty()
+                                || never[u][t]
+                            {
                                 continue;
                             }
                             let ul = inst.stations(u, a, inst.tasks[u].actions.len() - 1);
@@ -379,6 +384,48 @@ impl Bounds {
             lower_bound: lb,
         }
     }
+}
+
+/// `never[u][t]`: `t` can never directly follow `u` on an arm, because `t` must end before
+/// `u` starts (a chain of precedences) and one of them takes time: `u` then `t` would need
+/// `start(u) >= end(t) >= start(t) + p(t) >= end(u) + p(t) >= start(u) + p(u) + p(t)`.
+/// (A glue at `p` and its bolt's place at `p`: the place never comes right before the glue,
+/// so its free hop at the same spot does not exist.)
+pub(super) fn never_next(inst: &Instance, topo: &[TaskId]) -> Vec<Vec<bool>> {
+    let n = inst.tasks.len();
+    let dur: Vec<f64> = (0..n)
+        .map(|t| {
+            (0..inst.tasks[t].actions.len())
+                .map(|k| inst.duration(t, k))
+                .sum()
+        })
+        .collect();
+    // anc[t][p]: p must end before t starts.
+    let mut anc = vec![vec![false; n]; n];
+    for &t in topo {
+        for &p in inst.preds(t) {
+            if p >= n || p == t {
+                continue;
+            }
+            anc[t][p] = true;
+            let (lo, hi) = if p < t {
+                let (a, b) = anc.split_at_mut(t);
+                (&a[p], &mut b[0])
+            } else {
+                let (a, b) = anc.split_at_mut(p);
+                (&b[0], &mut a[t])
+            };
+            for (h, &l) in hi.iter_mut().zip(lo.iter()) {
+                *h |= l;
+            }
+        }
+    }
+    for u in 0..n {
+        for t in 0..n {
+            anc[u][t] = anc[u][t] && dur[u] + dur[t] > 0.0;
+        }
+    }
+    anc
 }
 
 /// The largest load of one arm's forced tasks (those only it can do) plus its cheapest
