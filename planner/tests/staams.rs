@@ -414,6 +414,91 @@ fn static_bound_never_exceeds_brute_force_optimum() {
     );
 }
 
+/// With a tight `max_gap` between a bolt's glue and its pick, the branch and bound drops
+/// arm sequences whose work between the two alone exceeds the gap; the optimum it proves
+/// is still the brute-force one.
+#[test]
+fn tight_max_gaps_keep_the_exact_optimum() {
+    let mut solved = 0;
+    for seed in 0..4 {
+        let g = generate(&GeneratorConfig {
+            tasks: 5,
+            seed,
+            ik_solutions: 1,
+            bolt_share: 0.8,
+            max_gap: 1.5,
+            clearance: -1.0,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let Some(bf) = brute_force(&g.instance) else {
+            continue;
+        };
+        solved += 1;
+        let out = solve(&g.instance, &opts(5.0), &mut |_| {}).unwrap();
+        validate(&g.instance, &out.schedule).unwrap();
+        assert!(out.lower_bound <= bf + 1e-6, "seed {seed}");
+        assert!(
+            (out.makespan - bf).abs() < 1e-6,
+            "seed {seed}: {} vs {bf}",
+            out.makespan
+        );
+    }
+    assert!(solved >= 2, "only {solved} boards feasible");
+}
+
+/// The planar oracle's bounding-box filter changes no answer: it agrees with the plain
+/// segment-distance rule on random dwells and travels.
+#[test]
+fn planar_clash_filter_is_exact() {
+    use duet_planner::staams::{PlanarClash, segment_distance};
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let mut pts = || -> Vec<[f64; 2]> {
+        (0..12)
+            .map(|_| [rng.random_range(-0.6..0.6), rng.random_range(0.0..0.8)])
+            .collect()
+    };
+    let oracle = PlanarClash {
+        bases: [[-0.55, 0.0], [0.55, 0.0]],
+        points: [pts(), pts()],
+        threshold: 0.06,
+    };
+    let segs = |a: usize, o: Occupancy| {
+        let b = oracle.bases[a];
+        let p = |s: usize| oracle.points[a][s];
+        match o {
+            Occupancy::Dwell(s) => vec![(b, p(s))],
+            Occupancy::Travel(f, t) => vec![(b, p(f)), (b, p(t)), (p(f), p(t))],
+        }
+    };
+    let occs: Vec<Occupancy> = (0..12)
+        .map(Occupancy::Dwell)
+        .chain((0..12).flat_map(|f| {
+            (0..12)
+                .filter(move |&t| t != f)
+                .map(move |t| Occupancy::Travel(f, t))
+        }))
+        .collect();
+    let (mut clashing, mut total) = (0, 0);
+    for &x in &occs {
+        for &y in occs.iter().step_by(7) {
+            let want = segs(0, x)
+                .iter()
+                .any(|&s| segs(1, y).iter().any(|&r| segment_distance(s, r) < 0.06));
+            assert_eq!(oracle.clash(x, y), want, "{x:?} {y:?}");
+            clashing += usize::from(want);
+            total += 1;
+        }
+    }
+    assert!(
+        clashing > total / 20 && clashing < total,
+        "{clashing} of {total}"
+    );
+    // An unknown station still counts as a clash.
+    assert!(oracle.clash(Occupancy::Dwell(99), Occupancy::Dwell(0)));
+}
+
 /// Certified (time-scaled) travel times need not obey the triangle inequality: here going
 /// home straight from o1's station is penalised (an unscalable path), going via another
 /// station is cheap. Bounds must still hold and the optimum still be found.

@@ -246,7 +246,7 @@ impl ClashOracle for VertexClash {
 /// Synthetic 2-D clash geometry: arm `a` is the segment from its base to its tool point.
 /// A dwell occupies that segment; a travel from `p` to `q` occupies the triangle it sweeps
 /// (approximated by its three sides). Two occupancies clash when they come closer than
-/// `threshold`.
+/// `threshold` (an unknown station always clashes).
 #[derive(Debug, Clone)]
 pub struct PlanarClash {
     /// Base position per arm.
@@ -301,9 +301,37 @@ impl ClashOracle for PlanarClash {
     fn clash(&self, arm0: Occupancy, arm1: Occupancy) -> bool {
         let (a, na) = shape(self.bases[0], &self.points[0], arm0);
         let (b, nb) = shape(self.bases[1], &self.points[1], arm1);
+        let bbox = |s: &Seg| {
+            let (p, q) = *s;
+            [
+                p[0].min(q[0]),
+                p[0].max(q[0]),
+                p[1].min(q[1]),
+                p[1].max(q[1]),
+            ]
+        };
+        let known = |s: &[Seg]| {
+            s.iter()
+                .all(|(p, q)| p.iter().chain(q.iter()).all(|v| v.is_finite()))
+        };
+        // An unknown station counts as a clash (its NaN point would vanish in the
+        // distance's `min`s).
+        if !(known(&a[..na]) && known(&b[..nb])) {
+            return true;
+        }
         for x in &a[..na] {
+            let bx = bbox(x);
             for y in &b[..nb] {
-                // An unknown station (NaN) counts as a clash.
+                // Boxes farther apart than the clearance: the segments are too (a cheap
+                // exact filter).
+                let by = bbox(y);
+                let gap = (bx[0] - by[1])
+                    .max(by[0] - bx[1])
+                    .max(bx[2] - by[3])
+                    .max(by[2] - bx[3]);
+                if gap >= self.threshold {
+                    continue;
+                }
                 let d = segment_distance(*x, *y);
                 if d.is_nan() || d < self.threshold {
                     return true;

@@ -1,7 +1,9 @@
 //! Branch and bound over allocation, order and stations, for small instances.
 //!
 //! Tasks are appended one at a time, to either arm, in non-decreasing order of their
-//! start time on relaxed timing (clashes and `max_gap`s dropped). Every pair of arm
+//! start time on relaxed timing (clashes and `max_gap`s dropped; only a task whose
+//! `max_gap` predecessor is on the same arm with more work in between than the gap is
+//! never appended, as no timing can make that feasible). Every pair of arm
 //! sequences has exactly one such append order, so the tree holds each leaf once. A node is
 //! pruned when its bound reaches the incumbent: the arms' return home, the critical path of
 //! the remaining tasks (which all start no earlier than the last appended one), and the
@@ -59,6 +61,9 @@ struct Search<'a> {
     progress: &'a mut dyn FnMut(f64, f64),
     /// Visited states by (done set, arm stations, used slots): their time vectors.
     seen: HashMap<StateKey, Vec<Vec<f64>>>,
+    /// `[t]`: `(f, max_gap)` of every `starts_after_end(f, t, max_gap)` with one task on
+    /// each side.
+    gaps_into: Vec<Vec<(TaskId, f64)>>,
 }
 
 fn bits(v: &[bool]) -> Vec<u64> {
@@ -102,6 +107,28 @@ impl Search<'_> {
             out = next;
         }
         out
+    }
+
+    /// True when `t` (first station `s0`) appended to arm `a` misses a `max_gap` whatever the
+    /// timing: its `first` task is on the same arm, and the work and (closed) travel in
+    /// between alone take longer than the gap. No schedule with these sequences exists.
+    fn misses_gap(&self, t: TaskId, a: ArmId, s0: StationId) -> bool {
+        let seq = &self.seqs.arms[a];
+        let arm = &self.relax.arms[a];
+        self.gaps_into[t].iter().any(|&(f, gap)| {
+            let Some(i) = seq.iter().rposition(|v| v.task == f) else {
+                return false;
+            };
+            let mut at = *seq[i].stations.last().unwrap_or(&HOME);
+            let mut elapsed = 0.0;
+            for v in &seq[i + 1..] {
+                for (k, &s) in v.stations.iter().enumerate() {
+                    elapsed += arm.travel(at, s) + self.inst.duration(v.task, k);
+                    at = s;
+                }
+            }
+            elapsed + arm.travel(at, s0) > gap + 1e-7
+        })
     }
 
     fn timing(&self, t: TaskId, a: ArmId, chain: &[StationId]) -> (f64, f64) {
@@ -371,6 +398,9 @@ impl Search<'_> {
                 }
                 let mut seen: Vec<(StationId, f64)> = Vec::new();
                 for chain in self.chains(t, a) {
+                    if self.misses_gap(t, a, *chain.first().unwrap_or(&HOME)) {
+                        continue;
+                    }
                     let (s, e) = self.timing(t, a, &chain);
                     if s < last.0 - EPS || (s <= last.0 + EPS && a < last.1) {
                         continue;
@@ -481,6 +511,14 @@ pub fn branch_and_bound(
         .map(|r| r.iter().copied().fold(f64::INFINITY, f64::min))
         .collect();
     let closed = inst.metric_closure();
+    let mut gaps_into = vec![Vec::new(); n];
+    for p in &inst.precedences {
+        if let (Some(g), [f], [t]) = (p.max_gap, p.first.as_slice(), p.then.as_slice())
+            && f != t
+        {
+            gaps_into[*t].push((*f, g));
+        }
+    }
     let mut s = Search {
         inst,
         relax: &closed,
@@ -501,6 +539,7 @@ pub fn branch_and_bound(
         nodes: 0,
         progress,
         seen: HashMap::new(),
+        gaps_into,
     };
     s.dfs(n, (0.0, 0));
     let lb =
