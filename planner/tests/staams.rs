@@ -447,6 +447,42 @@ fn tight_max_gaps_keep_the_exact_optimum() {
     assert!(solved >= 2, "only {solved} boards feasible");
 }
 
+/// The branch and bound's clash-aware leaf bound (clashing actions never overlap, single
+/// `max_gap`s hold) stays below the brute-force optimum on crowded boards (a wide
+/// clearance, so many clashes) with tight and loose gaps.
+#[test]
+fn clash_aware_leaf_bound_holds_against_brute_force() {
+    let mut seen = 0;
+    for seed in 0..6 {
+        for (clearance, max_gap) in [(0.25, 3.0), (0.4, 10.0)] {
+            let g = generate(&GeneratorConfig {
+                tasks: 5,
+                seed,
+                ik_solutions: 1,
+                clearance,
+                max_gap,
+                ..GeneratorConfig::default()
+            })
+            .unwrap();
+            let Some(bf) = brute_force(&g.instance) else {
+                continue;
+            };
+            let Ok(out) = solve(&g.instance, &opts(5.0), &mut |_| {}) else {
+                continue;
+            };
+            seen += 1;
+            validate(&g.instance, &out.schedule).unwrap();
+            assert!(
+                out.lower_bound <= bf + 1e-6,
+                "seed {seed} clearance {clearance}: bound {} > optimum {bf}",
+                out.lower_bound
+            );
+            assert!(out.makespan >= bf - 1e-6, "seed {seed}: below brute force");
+        }
+    }
+    assert!(seen >= 6, "only {seen} boards solved");
+}
+
 /// The planar oracle's bounding-box filter changes no answer: it agrees with the plain
 /// segment-distance rule on random dwells and travels.
 #[test]

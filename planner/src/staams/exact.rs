@@ -9,7 +9,8 @@
 //! the remaining tasks (which all start no earlier than the last appended one), and the
 //! remaining load split over the arms that can take it. A leaf's relaxed makespan bounds
 //! every real timing of its sequences; the decoder times it for real, and when that is
-//! slower the leaf's relaxed value stays in the proven bound.
+//! slower the leaf's clash-aware bound ([`super::leafbound`]: clashing actions never
+//! overlap, single-task `max_gap`s hold) stays in the proven bound.
 
 use std::collections::HashMap;
 use std::time::Instant;
@@ -17,9 +18,12 @@ use std::time::Instant;
 use super::bounds::Bounds;
 use super::decode::{Evaluation, evaluate};
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
+use super::leafbound::leaf_bound;
 use super::schedule::{Sequences, Visit};
 
 const EPS: f64 = 1e-9;
+/// Search nodes of one clash-aware leaf bound.
+const LEAF_CAP: usize = 256;
 
 /// What the branch and bound achieved.
 #[derive(Debug, Clone)]
@@ -323,11 +327,16 @@ impl Search<'_> {
         if relaxed >= self.ub - EPS {
             return;
         }
+        // When the decoder's timing is slower than the relaxed one, the clash-aware leaf
+        // bound says how much of the difference any timing must pay.
+        let resolve =
+            |s: &Self, ub: f64| leaf_bound(s.inst, s.relax, &s.seqs, ub, LEAF_CAP).max(relaxed);
         match evaluate(self.inst, &self.seqs) {
             Ok(ev) if ev.feasible() => {
                 let m = ev.schedule.makespan;
                 if m > relaxed + 1e-7 {
-                    self.unresolved = self.unresolved.min(relaxed);
+                    let v = resolve(self, self.ub.min(m));
+                    self.unresolved = self.unresolved.min(v);
                 }
                 if m < self.ub - EPS {
                     self.ub = m;
@@ -336,7 +345,10 @@ impl Search<'_> {
                     (self.progress)(self.ub, lb);
                 }
             }
-            _ => self.unresolved = self.unresolved.min(relaxed),
+            _ => {
+                let v = resolve(self, self.ub);
+                self.unresolved = self.unresolved.min(v);
+            }
         }
     }
 

@@ -59,6 +59,7 @@ mod ground_cell;
 mod ground_rest;
 mod heldkarp;
 mod instance;
+mod leafbound;
 mod local;
 mod schedule;
 mod solve;
