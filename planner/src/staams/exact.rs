@@ -68,6 +68,10 @@ struct Search<'a> {
     /// `[t]`: `(f, max_gap)` of every `starts_after_end(f, t, max_gap)` with one task on
     /// each side.
     gaps_into: Vec<Vec<(TaskId, f64)>>,
+    /// `[t][a]`: [`Instance::can_do`].
+    cando: Vec<Vec<bool>>,
+    /// `[a][t]`: the finite `b.edge[a][u][t]` as `(value, u)`, least first.
+    into: Vec<Vec<Vec<(f64, TaskId)>>>,
 }
 
 fn bits(v: &[bool]) -> Vec<u64> {
@@ -182,7 +186,7 @@ impl Search<'_> {
             let mut cap = 0;
             let mut only = 0;
             for a in 0..na {
-                if !inst.can_do(t, a) {
+                if !self.cando[t][a] {
                     continue;
                 }
                 cap += 1;
@@ -207,7 +211,7 @@ impl Search<'_> {
             let mut c = f64::INFINITY;
             let mut c_only = f64::INFINITY;
             for a in 0..na {
-                if !inst.can_do(t, a) {
+                if !self.cando[t][a] {
                     continue;
                 }
                 let arm = &self.relax.arms[a];
@@ -215,9 +219,14 @@ impl Search<'_> {
                     .iter()
                     .map(|&(s0, pf)| arm.travel(self.station[a], s0) + pf)
                     .fold(f64::INFINITY, f64::min);
-                for u in 0..n {
+                // The least entry from another remaining task: the first one not done.
+                for &(e, u) in &self.into[a][t] {
+                    if e >= ca {
+                        break;
+                    }
                     if !self.done[u] && u != t {
-                        ca = ca.min(self.b.edge[a][u][t]);
+                        ca = e;
+                        break;
                     }
                 }
                 c = c.min(ca);
@@ -552,6 +561,23 @@ pub fn branch_and_bound(
         progress,
         seen: HashMap::new(),
         gaps_into,
+        cando: (0..n)
+            .map(|t| (0..na).map(|a| inst.can_do(t, a)).collect())
+            .collect(),
+        into: (0..na)
+            .map(|a| {
+                (0..n)
+                    .map(|t| {
+                        let mut v: Vec<(f64, TaskId)> = (0..n)
+                            .filter(|&u| bounds.edge[a][u][t].is_finite())
+                            .map(|u| (bounds.edge[a][u][t], u))
+                            .collect();
+                        v.sort_by(|x, y| x.0.total_cmp(&y.0));
+                        v
+                    })
+                    .collect()
+            })
+            .collect(),
     };
     s.dfs(n, (0.0, 0));
     let lb =

@@ -214,10 +214,11 @@ pub fn solve(
         progress,
     );
     let small = inst.tasks.len() <= opts.exact_up_to;
-    // The branch and bound proves small instances fast; from a dozen tasks on it rarely
+    // The branch and bound proves small instances fast (the local search finds their
+    // incumbent within ~10 ms, so it gets 30 ms at most); from a dozen tasks on it rarely
     // finishes, and the local search's incumbent is what the user gets, so it gets half.
     let ls_deadline = if small && inst.tasks.len() <= EXACT_FAST {
-        (t0 + opts.time_limit.mul_f64(0.1).min(Duration::from_millis(100))).min(deadline)
+        (t0 + opts.time_limit.mul_f64(0.05).min(Duration::from_millis(30))).min(deadline)
     } else if small {
         (t0 + opts.time_limit.mul_f64(0.5)).min(deadline)
     } else {
