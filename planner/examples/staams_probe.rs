@@ -1,6 +1,6 @@
 //! Development probe: solve one generated board and print the solver's statistics.
 //!
-//! `cargo run --release -p duet-planner --example staams_probe -- N SEED SECONDS CLEARANCE BOLT_SHARE IK MAX_GAP [MOVES]`
+//! `cargo run --release -p duet-planner --example staams_probe -- N SEED SECONDS CLEARANCE BOLT_SHARE IK MAX_GAP [MOVES|-] [EXACT_UP_TO]`
 
 use std::time::Duration;
 
@@ -15,7 +15,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let bolt_share: f64 = a.get(4).map_or(Ok(0.4), |s| s.parse())?;
     let ik_solutions: usize = a.get(5).map_or(Ok(2), |s| s.parse())?;
     let max_gap: f64 = a.get(6).map_or(Ok(10.0), |s| s.parse())?;
-    let moves: Option<u64> = a.get(7).map(|s| s.parse()).transpose()?;
+    let moves: Option<u64> = a.get(7).and_then(|s| s.parse().ok());
+    let exact_up_to: usize = a.get(8).map_or(Ok(24), |s| s.parse())?;
     let g = generate(&GeneratorConfig {
         tasks: n,
         seed,
@@ -28,6 +29,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let opts = SolveOptions {
         time_limit: Duration::from_secs_f64(secs),
         move_limit: moves,
+        exact_up_to,
         ..SolveOptions::default()
     };
     let out = solve(&g.instance, &opts, &mut |p| {
