@@ -1,0 +1,177 @@
+//! STAAMS lower bounds against brute-force optima: the static bound, the branch and bound
+//! with tight `max_gap`s and with its clash-aware leaf bound, and the planar clash filter.
+
+#![allow(clippy::unwrap_used)]
+
+mod common;
+use common::{brute_force, opts};
+
+use duet_planner::staams::{
+    Bounds, ClashOracle, GeneratorConfig, Occupancy, generate, solve, validate,
+};
+
+/// The static bound (precedence-aware travel: a bolt's place at `p` never comes right
+/// before its glue at `p`) never exceeds the brute-force optimum on small seeded boards
+/// full of bolts, also when some travel times are raised so that they break the triangle
+/// inequality.
+#[test]
+fn static_bound_never_exceeds_brute_force_optimum() {
+    use rand::{Rng, SeedableRng};
+    let mut tight = 0;
+    for seed in 0..6 {
+        let g = generate(&GeneratorConfig {
+            tasks: 5,
+            seed,
+            ik_solutions: 1,
+            bolt_share: 0.8,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let mut broken = g.instance.clone();
+        for arm in &mut broken.arms {
+            let n = arm.stations.len();
+            for _ in 0..n {
+                let (f, t) = (rng.random_range(0..n), rng.random_range(0..n));
+                let raised = arm.travel(f, t) * rng.random_range(1.5..4.0);
+                arm.raise_travel(f, t, raised);
+            }
+        }
+        for (what, inst) in [("plain", &g.instance), ("broken", &broken)] {
+            let bf = brute_force(inst).unwrap();
+            let lb = Bounds::new(inst).lower_bound;
+            assert!(
+                lb <= bf + 1e-6,
+                "seed {seed} {what}: bound {lb} > optimum {bf}"
+            );
+            if lb >= 0.75 * bf {
+                tight += 1;
+            }
+        }
+    }
+    assert_eq!(
+        tight, 12,
+        "the bound is within 25 % on only {tight} of 12 boards"
+    );
+}
+
+/// With a tight `max_gap` between a bolt's glue and its pick, the branch and bound drops
+/// arm sequences whose work between the two alone exceeds the gap; the optimum it proves
+/// is still the brute-force one.
+#[test]
+fn tight_max_gaps_keep_the_exact_optimum() {
+    let mut solved = 0;
+    for seed in 0..4 {
+        let g = generate(&GeneratorConfig {
+            tasks: 5,
+            seed,
+            ik_solutions: 1,
+            bolt_share: 0.8,
+            max_gap: 1.5,
+            clearance: -1.0,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let Some(bf) = brute_force(&g.instance) else {
+            continue;
+        };
+        solved += 1;
+        let out = solve(&g.instance, &opts(5.0), &mut |_| {}).unwrap();
+        validate(&g.instance, &out.schedule).unwrap();
+        assert!(out.lower_bound <= bf + 1e-6, "seed {seed}");
+        assert!(
+            (out.makespan - bf).abs() < 1e-6,
+            "seed {seed}: {} vs {bf}",
+            out.makespan
+        );
+    }
+    assert!(solved >= 2, "only {solved} boards feasible");
+}
+
+/// The branch and bound's clash-aware leaf bound (clashing actions never overlap, single
+/// `max_gap`s hold) stays below the brute-force optimum on crowded boards (a wide
+/// clearance, so many clashes) with tight and loose gaps.
+#[test]
+fn clash_aware_leaf_bound_holds_against_brute_force() {
+    let mut seen = 0;
+    for seed in 0..6 {
+        for (clearance, max_gap) in [(0.25, 3.0), (0.4, 10.0)] {
+            let g = generate(&GeneratorConfig {
+                tasks: 5,
+                seed,
+                ik_solutions: 1,
+                clearance,
+                max_gap,
+                ..GeneratorConfig::default()
+            })
+            .unwrap();
+            let Some(bf) = brute_force(&g.instance) else {
+                continue;
+            };
+            let Ok(out) = solve(&g.instance, &opts(5.0), &mut |_| {}) else {
+                continue;
+            };
+            seen += 1;
+            validate(&g.instance, &out.schedule).unwrap();
+            assert!(
+                out.lower_bound <= bf + 1e-6,
+                "seed {seed} clearance {clearance}: bound {} > optimum {bf}",
+                out.lower_bound
+            );
+            assert!(out.makespan >= bf - 1e-6, "seed {seed}: below brute force");
+        }
+    }
+    assert!(seen >= 6, "only {seen} boards solved");
+}
+
+/// The planar oracle's bounding-box filter changes no answer: it agrees with the plain
+/// segment-distance rule on random dwells and travels.
+#[test]
+fn planar_clash_filter_is_exact() {
+    use duet_planner::staams::{PlanarClash, segment_distance};
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let mut pts = || -> Vec<[f64; 2]> {
+        (0..12)
+            .map(|_| [rng.random_range(-0.6..0.6), rng.random_range(0.0..0.8)])
+            .collect()
+    };
+    let oracle = PlanarClash {
+        bases: [[-0.55, 0.0], [0.55, 0.0]],
+        points: [pts(), pts()],
+        threshold: 0.06,
+    };
+    let segs = |a: usize, o: Occupancy| {
+        let b = oracle.bases[a];
+        let p = |s: usize| oracle.points[a][s];
+        match o {
+            Occupancy::Dwell(s) => vec![(b, p(s))],
+            Occupancy::Travel(f, t) => vec![(b, p(f)), (b, p(t)), (p(f), p(t))],
+        }
+    };
+    let occs: Vec<Occupancy> = (0..12)
+        .map(Occupancy::Dwell)
+        .chain((0..12).flat_map(|f| {
+            (0..12)
+                .filter(move |&t| t != f)
+                .map(move |t| Occupancy::Travel(f, t))
+        }))
+        .collect();
+    let (mut clashing, mut total) = (0, 0);
+    for &x in &occs {
+        for &y in occs.iter().step_by(7) {
+            let want = segs(0, x)
+                .iter()
+                .any(|&s| segs(1, y).iter().any(|&r| segment_distance(s, r) < 0.06));
+            assert_eq!(oracle.clash(x, y), want, "{x:?} {y:?}");
+            clashing += usize::from(want);
+            total += 1;
+        }
+    }
+    assert!(
+        clashing > total / 20 && clashing < total,
+        "{clashing} of {total}"
+    );
+    // An unknown station still counts as a clash.
+    assert!(oracle.clash(Occupancy::Dwell(99), Occupancy::Dwell(0)));
+}
