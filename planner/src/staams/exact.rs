@@ -1,13 +1,16 @@
 //! Branch and bound over allocation, order and stations, for small instances.
 //!
 //! Tasks are appended one at a time, to either arm, in non-decreasing order of their
-//! start time on relaxed timing (clashes and `max_gap`s dropped). Every pair of arm
+//! start time on relaxed timing (clashes and `max_gap`s dropped; only a task whose
+//! `max_gap` predecessor is on the same arm with more work in between than the gap is
+//! never appended, as no timing can make that feasible). Every pair of arm
 //! sequences has exactly one such append order, so the tree holds each leaf once. A node is
 //! pruned when its bound reaches the incumbent: the arms' return home, the critical path of
 //! the remaining tasks (which all start no earlier than the last appended one), and the
 //! remaining load split over the arms that can take it. A leaf's relaxed makespan bounds
 //! every real timing of its sequences; the decoder times it for real, and when that is
-//! slower the leaf's relaxed value stays in the proven bound.
+//! slower the leaf's clash-aware bound ([`super::leafbound`]: clashing actions never
+//! overlap, single-task `max_gap`s hold) stays in the proven bound.
 
 use std::collections::HashMap;
 use std::time::Instant;
@@ -15,9 +18,12 @@ use std::time::Instant;
 use super::bounds::Bounds;
 use super::decode::{Evaluation, evaluate};
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
+use super::leafbound::leaf_bound;
 use super::schedule::{Sequences, Visit};
 
 const EPS: f64 = 1e-9;
+/// Search nodes of one clash-aware leaf bound.
+const LEAF_CAP: usize = 256;
 
 /// What the branch and bound achieved.
 #[derive(Debug, Clone)]
@@ -59,6 +65,13 @@ struct Search<'a> {
     progress: &'a mut dyn FnMut(f64, f64),
     /// Visited states by (done set, arm stations, used slots): their time vectors.
     seen: HashMap<StateKey, Vec<Vec<f64>>>,
+    /// `[t]`: `(f, max_gap)` of every `starts_after_end(f, t, max_gap)` with one task on
+    /// each side.
+    gaps_into: Vec<Vec<(TaskId, f64)>>,
+    /// `[t][a]`: [`Instance::can_do`].
+    cando: Vec<Vec<bool>>,
+    /// `[a][t]`: the finite `b.edge[a][u][t]` as `(value, u)`, least first.
+    into: Vec<Vec<Vec<(f64, TaskId)>>>,
 }
 
 fn bits(v: &[bool]) -> Vec<u64> {
@@ -102,6 +115,28 @@ impl Search<'_> {
             out = next;
         }
         out
+    }
+
+    /// True when `t` (first station `s0`) appended to arm `a` misses a `max_gap` whatever the
+    /// timing: its `first` task is on the same arm, and the work and (closed) travel in
+    /// between alone take longer than the gap. No schedule with these sequences exists.
+    fn misses_gap(&self, t: TaskId, a: ArmId, s0: StationId) -> bool {
+        let seq = &self.seqs.arms[a];
+        let arm = &self.relax.arms[a];
+        self.gaps_into[t].iter().any(|&(f, gap)| {
+            let Some(i) = seq.iter().rposition(|v| v.task == f) else {
+                return false;
+            };
+            let mut at = *seq[i].stations.last().unwrap_or(&HOME);
+            let mut elapsed = 0.0;
+            for v in &seq[i + 1..] {
+                for (k, &s) in v.stations.iter().enumerate() {
+                    elapsed += arm.travel(at, s) + self.inst.duration(v.task, k);
+                    at = s;
+                }
+            }
+            elapsed + arm.travel(at, s0) > gap + 1e-7
+        })
     }
 
     fn timing(&self, t: TaskId, a: ArmId, chain: &[StationId]) -> (f64, f64) {
@@ -151,7 +186,7 @@ impl Search<'_> {
             let mut cap = 0;
             let mut only = 0;
             for a in 0..na {
-                if !inst.can_do(t, a) {
+                if !self.cando[t][a] {
                     continue;
                 }
                 cap += 1;
@@ -176,7 +211,7 @@ impl Search<'_> {
             let mut c = f64::INFINITY;
             let mut c_only = f64::INFINITY;
             for a in 0..na {
-                if !inst.can_do(t, a) {
+                if !self.cando[t][a] {
                     continue;
                 }
                 let arm = &self.relax.arms[a];
@@ -184,9 +219,14 @@ impl Search<'_> {
                     .iter()
                     .map(|&(s0, pf)| arm.travel(self.station[a], s0) + pf)
                     .fold(f64::INFINITY, f64::min);
-                for u in 0..n {
+                // The least entry from another remaining task: the first one not done.
+                for &(e, u) in &self.into[a][t] {
+                    if e >= ca {
+                        break;
+                    }
                     if !self.done[u] && u != t {
-                        ca = ca.min(self.b.edge[a][u][t]);
+                        ca = e;
+                        break;
                     }
                 }
                 c = c.min(ca);
@@ -296,11 +336,16 @@ impl Search<'_> {
         if relaxed >= self.ub - EPS {
             return;
         }
+        // When the decoder's timing is slower than the relaxed one, the clash-aware leaf
+        // bound says how much of the difference any timing must pay.
+        let resolve =
+            |s: &Self, ub: f64| leaf_bound(s.inst, s.relax, &s.seqs, ub, LEAF_CAP).max(relaxed);
         match evaluate(self.inst, &self.seqs) {
             Ok(ev) if ev.feasible() => {
                 let m = ev.schedule.makespan;
                 if m > relaxed + 1e-7 {
-                    self.unresolved = self.unresolved.min(relaxed);
+                    let v = resolve(self, self.ub.min(m));
+                    self.unresolved = self.unresolved.min(v);
                 }
                 if m < self.ub - EPS {
                     self.ub = m;
@@ -309,7 +354,10 @@ impl Search<'_> {
                     (self.progress)(self.ub, lb);
                 }
             }
-            _ => self.unresolved = self.unresolved.min(relaxed),
+            _ => {
+                let v = resolve(self, self.ub);
+                self.unresolved = self.unresolved.min(v);
+            }
         }
     }
 
@@ -371,6 +419,9 @@ impl Search<'_> {
                 }
                 let mut seen: Vec<(StationId, f64)> = Vec::new();
                 for chain in self.chains(t, a) {
+                    if self.misses_gap(t, a, *chain.first().unwrap_or(&HOME)) {
+                        continue;
+                    }
                     let (s, e) = self.timing(t, a, &chain);
                     if s < last.0 - EPS || (s <= last.0 + EPS && a < last.1) {
                         continue;
@@ -481,6 +532,14 @@ pub fn branch_and_bound(
         .map(|r| r.iter().copied().fold(f64::INFINITY, f64::min))
         .collect();
     let closed = inst.metric_closure();
+    let mut gaps_into = vec![Vec::new(); n];
+    for p in &inst.precedences {
+        if let (Some(g), [f], [t]) = (p.max_gap, p.first.as_slice(), p.then.as_slice())
+            && f != t
+        {
+            gaps_into[*t].push((*f, g));
+        }
+    }
     let mut s = Search {
         inst,
         relax: &closed,
@@ -501,6 +560,24 @@ pub fn branch_and_bound(
         nodes: 0,
         progress,
         seen: HashMap::new(),
+        gaps_into,
+        cando: (0..n)
+            .map(|t| (0..na).map(|a| inst.can_do(t, a)).collect())
+            .collect(),
+        into: (0..na)
+            .map(|a| {
+                (0..n)
+                    .map(|t| {
+                        let mut v: Vec<(f64, TaskId)> = (0..n)
+                            .filter(|&u| bounds.edge[a][u][t].is_finite())
+                            .map(|u| (bounds.edge[a][u][t], u))
+                            .collect();
+                        v.sort_by(|x, y| x.0.total_cmp(&y.0));
+                        v
+                    })
+                    .collect()
+            })
+            .collect(),
     };
     s.dfs(n, (0.0, 0));
     let lb =
