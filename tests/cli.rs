@@ -184,3 +184,63 @@ fn plan_rejects_bad_inputs_with_exit_code_2_and_writes_nothing() {
     assert!(!out_path.exists());
     assert!(out.stdout.is_empty());
 }
+
+/// `duet plan --moves N --nodes M` ignores the clock: a 0.05 s and a 5 s time limit give the
+/// same plan (all but the measured solve time); `--moves 0` is refused.
+#[test]
+fn plan_with_work_limits_is_reproducible_whatever_the_time_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let full = dir.path().join("full.json");
+    let out = duet(&[
+        "compile",
+        root.join("recordings/showcase1.jsonl").to_str().unwrap(),
+        "--format",
+        "json",
+        "--out",
+        full.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // the first five glue points only, to keep a debug build quick
+    let mut p: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&full).unwrap()).unwrap();
+    p["ovcs"].as_array_mut().unwrap().truncate(5);
+    let small = dir.path().join("small.json");
+    std::fs::write(&small, serde_json::to_string(&p).unwrap()).unwrap();
+    let bench = root.join("workcells/bench.toml");
+    let plan = |limit: &str, moves: &str| {
+        let out = duet(&[
+            "plan",
+            small.to_str().unwrap(),
+            "--workcell",
+            bench.to_str().unwrap(),
+            "--time-limit",
+            limit,
+            "--moves",
+            moves,
+            "--nodes",
+            "2000",
+        ]);
+        let plan = serde_json::from_slice::<serde_json::Value>(&out.stdout).ok();
+        (out, plan)
+    };
+    let (out, a) = plan("0.05", "400");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (_, b) = plan("5", "400");
+    let (mut a, mut b) = (a.unwrap(), b.unwrap());
+    for p in [&mut a, &mut b] {
+        p.as_object_mut().unwrap().remove("solve_time");
+    }
+    assert_eq!(a, b);
+    let (out, _) = plan("1", "0");
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--moves 0"));
+}

@@ -297,6 +297,7 @@ fn determinism_with_seeds() {
         seed: 3,
         exact_up_to: 0,
         move_limit: Some(3000),
+        node_limit: None,
     };
     let a = solve(&g.instance, &o, &mut |_| {}).unwrap();
     let b = solve(&g.instance, &o, &mut |_| {}).unwrap();
@@ -308,6 +309,34 @@ fn determinism_with_seeds() {
     })
     .unwrap();
     assert_eq!(g.positions, g2.positions);
+}
+
+/// With a move and a node limit the clock plays no part: a 1 ms and a 30 s time limit give
+/// the same plan and bound, branch and bound included (14 tasks: it runs and is cut by
+/// its node limit).
+#[test]
+fn work_limits_make_a_solve_reproducible_whatever_the_clock() {
+    let g = generate(&GeneratorConfig {
+        tasks: 14,
+        seed: 11,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let run = |secs: f64| {
+        let o = SolveOptions {
+            time_limit: Duration::from_secs_f64(secs),
+            move_limit: Some(2000),
+            node_limit: Some(20_000),
+            ..SolveOptions::default()
+        };
+        solve(&g.instance, &o, &mut |_| {}).unwrap()
+    };
+    let (fast, slow) = (run(0.001), run(30.0));
+    assert!(fast.nodes > 0, "the branch and bound ran");
+    assert_eq!(fast.nodes, slow.nodes);
+    assert_eq!(fast.moves, slow.moves);
+    assert_eq!(fast.schedule, slow.schedule);
+    assert_eq!(fast.lower_bound, slow.lower_bound);
 }
 
 /// Certified (time-scaled) travel times need not obey the triangle inequality: here going

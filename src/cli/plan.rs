@@ -42,6 +42,14 @@ pub struct PlanArgs {
     /// Also print the four strategies' makespans (STAAMS, demonstrated order, single arm).
     #[arg(long)]
     pub compare: bool,
+    /// Stop the local search after N moves. With `--nodes` too, the clock plays no part
+    /// and the plan is reproducible: the same problem, workcell and flags give the same
+    /// plan on any machine, however loaded (`--time-limit` is then ignored).
+    #[arg(long, value_name = "N")]
+    pub moves: Option<u64>,
+    /// Stop the branch and bound after N nodes (see `--moves`).
+    #[arg(long, value_name = "N")]
+    pub nodes: Option<u64>,
 }
 
 fn load_problem(path: &PathBuf) -> Result<Problem, CliError> {
@@ -65,6 +73,13 @@ fn load_problem(path: &PathBuf) -> Result<Problem, CliError> {
 
 /// Runs `duet plan`.
 pub fn run(args: PlanArgs) -> CliResult {
+    for (flag, v) in [("--moves", args.moves), ("--nodes", args.nodes)] {
+        if v == Some(0) {
+            return Err(CliError::input(anyhow::anyhow!(
+                "{flag} 0: the search needs at least one step"
+            )));
+        }
+    }
     if !(args.time_limit.is_finite() && args.time_limit > 0.0) {
         return Err(CliError::input(anyhow::anyhow!(
             "--time-limit {} must be a positive number of seconds",
@@ -75,6 +90,8 @@ pub fn run(args: PlanArgs) -> CliResult {
     let cell = Workcell::load(&args.workcell).map_err(CliError::input)?;
     let mut opts = PlanOptions::default();
     opts.solve.time_limit = Duration::from_secs_f64(args.time_limit);
+    opts.solve.move_limit = args.moves;
+    opts.solve.node_limit = args.nodes;
     let mut last = std::time::Instant::now();
     let p = plan(&problem, &cell, &opts, &mut |pr| {
         if last.elapsed() > Duration::from_millis(200) {

@@ -60,6 +60,7 @@ struct Search<'a> {
     unresolved: f64,
     open: f64,
     deadline: Instant,
+    node_limit: Option<u64>,
     timed_out: bool,
     nodes: u64,
     progress: &'a mut dyn FnMut(f64, f64),
@@ -400,7 +401,11 @@ impl Search<'_> {
             return;
         }
         self.nodes += 1;
-        if self.nodes % 256 == 0 && Instant::now() >= self.deadline {
+        let out = match self.node_limit {
+            Some(limit) => self.nodes >= limit,
+            None => self.nodes % 256 == 0 && Instant::now() >= self.deadline,
+        };
+        if out {
             self.timed_out = true;
         }
         if remaining == 0 {
@@ -512,12 +517,22 @@ impl Search<'_> {
     }
 }
 
-/// Runs the branch and bound until it finishes or `deadline`.
+/// When the branch and bound stops: at a deadline, or after a number of nodes (then the
+/// clock is ignored and the search is reproducible).
+#[derive(Debug, Clone, Copy)]
+pub struct Budget {
+    /// Wall-clock deadline (used when `nodes` is `None`).
+    pub deadline: Instant,
+    /// Node limit.
+    pub nodes: Option<u64>,
+}
+
+/// Runs the branch and bound until it finishes or its budget is spent.
 pub fn branch_and_bound(
     inst: &Instance,
     bounds: &Bounds,
     incumbent: Option<Evaluation>,
-    deadline: Instant,
+    budget: Budget,
     progress: &mut dyn FnMut(f64, f64),
 ) -> ExactResult {
     let n = inst.tasks.len();
@@ -555,7 +570,8 @@ pub fn branch_and_bound(
         ub,
         unresolved: f64::INFINITY,
         open: f64::INFINITY,
-        deadline,
+        deadline: budget.deadline,
+        node_limit: budget.nodes,
         timed_out: false,
         nodes: 0,
         progress,

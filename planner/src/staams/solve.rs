@@ -7,7 +7,7 @@ use super::bounds::Bounds;
 use super::clash::Occupancy;
 use super::decode::{Evaluation, evaluate};
 use super::error::StaamsError;
-use super::exact::branch_and_bound;
+use super::exact::{Budget, branch_and_bound};
 use super::explain::check;
 use super::greedy::{Rule, construct};
 use super::instance::Instance;
@@ -28,6 +28,10 @@ pub struct SolveOptions {
     pub exact_up_to: usize,
     /// Stop the local search after this many moves (deterministic runs); `None`: time only.
     pub move_limit: Option<u64>,
+    /// Stop the branch and bound after this many nodes; `None`: time only. With both
+    /// limits set the clock is ignored and a solve is reproducible: the same instance and
+    /// options give the same plan on any machine, however loaded.
+    pub node_limit: Option<u64>,
 }
 
 impl Default for SolveOptions {
@@ -38,6 +42,7 @@ impl Default for SolveOptions {
             seed: 0,
             exact_up_to: 24,
             move_limit: None,
+            node_limit: None,
         }
     }
 }
@@ -259,7 +264,16 @@ pub fn solve(
                 elapsed: t0.elapsed().as_secs_f64(),
             })
         };
-        let r = branch_and_bound(inst, &bounds, Some(best.clone()), deadline, &mut on);
+        let r = branch_and_bound(
+            inst,
+            &bounds,
+            Some(best.clone()),
+            Budget {
+                deadline,
+                nodes: opts.node_limit,
+            },
+            &mut on,
+        );
         nodes = r.nodes;
         exact_complete = r.complete;
         if let Some(b) = r.best
