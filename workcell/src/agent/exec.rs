@@ -188,9 +188,9 @@ impl Execution {
     }
 }
 
-/// The preview of `traj` after plan time `t`: `(dt, q, qd)` points every
-/// [`PREVIEW_STEP`] (or closer, to keep within [`PREVIEW_POINTS`]) over [`PREVIEW_WALL`]
-/// of wall-clock time, up to the plan's end.
+/// The preview of `traj` after plan time `t`: `(dt, q, qd)` points at most
+/// [`PREVIEW_STEP`] apart (wider only when [`PREVIEW_POINTS`] would not cover the horizon,
+/// above a 12.8x time-lapse) over [`PREVIEW_WALL`] of wall-clock time, up to the plan's end.
 fn preview(
     traj: &Trajectory,
     t: f64,
