@@ -28,7 +28,6 @@ use duet_protocol::messages::{
     ProblemMessage, ProblemRef, WorkcellDescription,
 };
 use duet_protocol::{Key, Plan, Problem, Recording};
-use duet_workcell::driver::{ArmDriver, SimArm};
 use duet_workcell::{AgentOptions, WorkcellAgent, load_cell};
 
 use super::compile::write_atomically;
@@ -190,15 +189,7 @@ async fn demo(
         .context("starting the planner service")?;
 
     // the workcell agent with simulated arms
-    let mut drivers: BTreeMap<String, Box<dyn ArmDriver>> = BTreeMap::new();
-    for arm in &cell.arms {
-        let v_max = arm.limits.iter().map(|l| l.v_max).collect();
-        let (sim, _) = SimArm::new(&arm.name, arm.joint_names.clone(), arm.home.clone(), v_max);
-        drivers.insert(
-            arm.name.clone(),
-            Box::new(sim.with_clock_rate(args.time_lapse)),
-        );
-    }
+    let drivers = super::workcell_agent::sim_drivers(&cell, args.time_lapse);
     let agent = WorkcellAgent::start(&s.cell, cell, drivers, AgentOptions::default())
         .await
         .context("starting the workcell agent")?;

@@ -8,7 +8,7 @@ use anyhow::Context;
 use clap::Args;
 use duet_net::NetArgs;
 use duet_workcell::driver::{ArmDriver, SimArm};
-use duet_workcell::{AgentOptions, WorkcellAgent, load_cell};
+use duet_workcell::{AgentOptions, CellConfig, WorkcellAgent, load_cell};
 
 use super::{CliError, CliResult};
 
@@ -32,6 +32,18 @@ pub struct RunArgs {
     net: NetArgs,
 }
 
+/// A simulated arm per arm of `cell`, at home, at its speed limits, running `time_lapse`
+/// arm seconds per wall second (the demo's and `duet workcell run`'s drivers).
+pub fn sim_drivers(cell: &CellConfig, time_lapse: f64) -> BTreeMap<String, Box<dyn ArmDriver>> {
+    let mut drivers: BTreeMap<String, Box<dyn ArmDriver>> = BTreeMap::new();
+    for arm in &cell.arms {
+        let v_max = arm.limits.iter().map(|l| l.v_max).collect();
+        let (sim, _) = SimArm::new(&arm.name, arm.joint_names.clone(), arm.home.clone(), v_max);
+        drivers.insert(arm.name.clone(), Box::new(sim.with_clock_rate(time_lapse)));
+    }
+    drivers
+}
+
 pub fn run_agent(args: RunArgs) -> CliResult {
     if let Some(text) = args.net.default_config_to_show() {
         print!("{text}");
@@ -45,15 +57,7 @@ pub fn run_agent(args: RunArgs) -> CliResult {
     }
     let net = args.net.resolve().map_err(CliError::input)?;
     let cell = load_cell(&args.config).map_err(CliError::input)?;
-    let mut drivers: BTreeMap<String, Box<dyn ArmDriver>> = BTreeMap::new();
-    for arm in &cell.arms {
-        let v_max = arm.limits.iter().map(|l| l.v_max).collect();
-        let (sim, _) = SimArm::new(&arm.name, arm.joint_names.clone(), arm.home.clone(), v_max);
-        drivers.insert(
-            arm.name.clone(),
-            Box::new(sim.with_clock_rate(args.time_lapse)),
-        );
-    }
+    let drivers = sim_drivers(&cell, args.time_lapse);
     let opts = AgentOptions {
         control_rate_hz: args.rate,
         state_dir: args.state_dir,
