@@ -7,7 +7,7 @@ mod common;
 use common::{brute_force, opts};
 
 use duet_planner::staams::{
-    Bounds, ClashOracle, GeneratorConfig, Occupancy, generate, solve, validate,
+    Bounds, ClashOracle, GeneratorConfig, NoClash, Occupancy, generate, solve, validate,
 };
 
 /// The static bound (precedence-aware travel: a bolt's place at `p` never comes right
@@ -174,4 +174,117 @@ fn planar_clash_filter_is_exact() {
     );
     // An unknown station still counts as a clash.
     assert!(oracle.clash(Occupancy::Dwell(99), Occupancy::Dwell(0)));
+}
+
+/// A dense random clash oracle: nothing clashes with an arm dwelling at home; any other
+/// pair of occupancies clashes with probability `p` (a seeded hash of the pair).
+struct Dense {
+    seed: u64,
+    p: f64,
+}
+
+impl ClashOracle for Dense {
+    fn clash(&self, a: Occupancy, b: Occupancy) -> bool {
+        use std::hash::{Hash, Hasher};
+        if a == Occupancy::Dwell(0) || b == Occupancy::Dwell(0) {
+            return false;
+        }
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        (self.seed, a, b).hash(&mut h);
+        (h.finish() % 10_000) as f64 / 10_000.0 < self.p
+    }
+}
+
+/// Three glue points and a bolt (glue, then pick from a two-slot storage and place) on
+/// random points that both arms reach, timed by distance.
+fn crowded(seed: u64, p: f64) -> duet_planner::staams::Instance {
+    use duet_planner::staams::{ActionSpec, InstanceBuilder};
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut b = InstanceBuilder::new();
+    let arms = [b.arm("left"), b.arm("right")];
+    let mut pts = vec![[0.0, 0.0]];
+    let mut locs = Vec::new();
+    for i in 0..3 {
+        locs.push(b.location(&format!("loc_{}", i + 1), None));
+        pts.push([rng.random_range(-1.0..1.0), rng.random_range(0.5..1.5)]);
+    }
+    let slots: Vec<_> = (0..2)
+        .map(|i| {
+            pts.push([0.1 * i as f64, 0.2]);
+            b.location(&format!("bolts_{}", i + 1), Some("bolts"))
+        })
+        .collect();
+    for a in arms {
+        for l in locs.iter().chain(&slots) {
+            b.station(a, *l);
+        }
+    }
+    for (i, &l) in locs.iter().enumerate() {
+        b.task(
+            &format!("o{}", i + 1),
+            vec![],
+            vec![ActionSpec::new("glue", None, vec![l])],
+        );
+    }
+    let pp = b.task(
+        "o4",
+        vec![],
+        vec![
+            ActionSpec::new("pick", None, slots.clone()),
+            ActionSpec::new("place", None, vec![locs[0]]),
+        ],
+    );
+    b.precedence(vec![0], vec![pp], Some(8.0));
+    // Both arms' homes sit at the origin; station s of either arm is at pts[s].
+    let travel = move |_: usize, f: usize, t: usize| {
+        let (x, y) = (pts[f], pts[t]);
+        0.3 + ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2)).sqrt()
+    };
+    b.build(travel, std::sync::Arc::new(Dense { seed, p }))
+        .unwrap()
+}
+
+/// The serial bound (arms whose clashes leave little room to work at once add their
+/// loads) stays below the brute-force optimum when nearly everything clashes (90, 97 and
+/// 100 % of occupancy pairs). When everything clashes it is within 15 % of the optimum
+/// (the parallel bound: about half of it), and at 97 % it still lifts most boards.
+#[test]
+fn serial_bound_holds_against_brute_force_on_crowded_cells() {
+    let (mut seen, mut lifted) = (0, 0);
+    for seed in 0..8 {
+        for p in [0.9, 0.97, 1.0] {
+            let inst = crowded(seed, p);
+            let Some(bf) = brute_force(&inst) else {
+                continue;
+            };
+            seen += 1;
+            let lb = Bounds::new(&inst).lower_bound;
+            assert!(
+                lb <= bf + 1e-6,
+                "seed {seed} p {p}: bound {lb} > optimum {bf}"
+            );
+            let out = solve(&inst, &opts(5.0), &mut |_| {}).unwrap();
+            validate(&inst, &out.schedule).unwrap();
+            assert!(
+                out.lower_bound <= bf + 1e-6,
+                "seed {seed} p {p}: solver bound"
+            );
+            let parallel = Bounds::new(&inst.with_clash(std::sync::Arc::new(NoClash))).lower_bound;
+            if p == 1.0 {
+                assert!(
+                    lb >= 0.85 * bf && lb >= 1.5 * parallel,
+                    "seed {seed}, all clashing: bound {lb}, parallel {parallel}, optimum {bf}"
+                );
+            }
+            if lb > 1.05 * parallel {
+                lifted += 1;
+            }
+        }
+    }
+    assert!(seen >= 20, "only {seen} boards solved");
+    assert!(
+        lifted >= 13,
+        "the serial bound lifted only {lifted} of {seen} boards"
+    );
 }

@@ -81,9 +81,9 @@ impl Bounds {
 
     /// [`Bounds::new`], steering the Held–Karp ascent with a known plan's makespan.
     #[allow(clippy::needless_range_loop)]
-    pub fn with_upper(inst: &Instance, upper: Option<f64>) -> Bounds {
+    pub fn with_upper(orig: &Instance, upper: Option<f64>) -> Bounds {
         // every bound below reasons about routes, so it needs the triangle inequality
-        let closed = inst.metric_closure();
+        let closed = orig.metric_closure();
         let inst = &closed;
         let n = inst.tasks.len();
         let na = inst.arms.len();
@@ -286,54 +286,28 @@ impl Bounds {
                 }
             }
             // The same two cases with the Held–Karp travel bound over entry/exit nodes.
-            let (w2, h2) = {
-                let m = 2 * n;
-                let mut w2 = vec![vec![inf; m]; m];
-                let mut h2 = vec![inf; m];
-                for t in 0..n {
-                    w2[2 * t][2 * t + 1] = 0.0;
-                    w2[2 * t + 1][2 * t] = 0.0;
-                }
-                for a in 0..na {
-                    let arm = &inst.arms[a];
-                    for t in 0..n {
-                        if !inst.can_do(t, a) || inst.tasks[t].actions.is_empty() {
-                            continue;
-                        }
-                        let firsts = inst.stations(t, a, 0);
-                        let lasts = inst.stations(t, a, inst.tasks[t].actions.len() - 1);
-                        for &s in firsts {
-                            h2[2 * t] = h2[2 * t].min(arm.travel(HOME, s));
-                        }
-                        for &s in lasts {
-                            h2[2 * t + 1] = h2[2 * t + 1].min(arm.travel(s, HOME));
-                        }
-                        for u in 0..n {
-                            if u == t
-                                || !inst.can_do(u, a)
-                                || inst.tasks[u].actions.is_empty()
-                                || never[u][t]
-                            {
-                                continue;
-                            }
-                            let ul = inst.stations(u, a, inst.tasks[u].actions.len() - 1);
-                            let d = ul
-                                .iter()
-                                .flat_map(|&x| firsts.iter().map(move |&y| arm.travel(x, y)))
-                                .fold(inf, f64::min);
-                            let (i, j) = (2 * u + 1, 2 * t);
-                            if d < w2[i][j] {
-                                w2[i][j] = d;
-                                w2[j][i] = d;
-                            }
-                        }
-                    }
-                }
-                (w2, h2)
-            };
+            let (w2, h2) = hk_graph(inst, &never, &|a, p, q| inst.arms[a].travel(p, q));
             let sum_p: f64 = pmin.iter().sum();
-            let mut hk = inf;
-            if na == 2 && (0..na).all(|a| (0..n).any(|t| inst.can_do(t, a))) && n >= 2 {
+            // Single-arm cases: one arm does everything.
+            let mut single = inf;
+            for a in 0..na {
+                if (0..n).all(|t| inst.can_do(t, a)) {
+                    let p: f64 = (0..n).map(|t| proc_time[t][a]).sum();
+                    single = single.min(
+                        p + super::heldkarp::travel_bound(
+                            &w2,
+                            &h2,
+                            1,
+                            1,
+                            300,
+                            upper.map(|u| 2.0 * u - p),
+                        ),
+                    );
+                }
+            }
+            let mut hk = single;
+            let both_work = na == 2 && (0..na).all(|a| (0..n).any(|t| inst.can_do(t, a))) && n >= 2;
+            if both_work {
                 let mut both = (sum_p
                     + super::heldkarp::travel_bound(
                         &w2,
@@ -346,20 +320,9 @@ impl Bounds {
                     / 2.0;
                 both = both.max(forced_load(inst, &cost, &ret_min));
                 hk = hk.min(both);
-            }
-            for a in 0..na {
-                if (0..n).all(|t| inst.can_do(t, a)) {
-                    let p: f64 = (0..n).map(|t| proc_time[t][a]).sum();
-                    hk = hk.min(
-                        p + super::heldkarp::travel_bound(
-                            &w2,
-                            &h2,
-                            1,
-                            1,
-                            300,
-                            upper.map(|u| 2.0 * u - p),
-                        ),
-                    );
+                // Where the arms can hardly work at once, their loads add up.
+                if let Some(serial) = super::serial::bound(orig, &never, upper) {
+                    lb = lb.max(serial.min(single));
                 }
             }
             if cases.is_finite() {
@@ -384,6 +347,58 @@ impl Bounds {
             lower_bound: lb,
         }
     }
+}
+
+/// The Held–Karp graph over task entry (`2t`) and exit (`2t + 1`) nodes: `w[i][j]` the least
+/// `travel(arm, from, to)` over arms between an exit and an entry (symmetric, infinite where
+/// no hop can run, 0 between a task's own entry and exit), `h[i]` the least travel between
+/// home and the node.
+#[allow(clippy::needless_range_loop)]
+pub(super) fn hk_graph(
+    inst: &Instance,
+    never: &[Vec<bool>],
+    travel: &dyn Fn(ArmId, StationId, StationId) -> f64,
+) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let n = inst.tasks.len();
+    let inf = f64::INFINITY;
+    let m = 2 * n;
+    let mut w2 = vec![vec![inf; m]; m];
+    let mut h2 = vec![inf; m];
+    for t in 0..n {
+        w2[2 * t][2 * t + 1] = 0.0;
+        w2[2 * t + 1][2 * t] = 0.0;
+    }
+    for a in 0..inst.arms.len() {
+        for t in 0..n {
+            if !inst.can_do(t, a) || inst.tasks[t].actions.is_empty() {
+                continue;
+            }
+            let firsts = inst.stations(t, a, 0);
+            let lasts = inst.stations(t, a, inst.tasks[t].actions.len() - 1);
+            for &s in firsts {
+                h2[2 * t] = h2[2 * t].min(travel(a, HOME, s));
+            }
+            for &s in lasts {
+                h2[2 * t + 1] = h2[2 * t + 1].min(travel(a, s, HOME));
+            }
+            for u in 0..n {
+                if u == t || !inst.can_do(u, a) || inst.tasks[u].actions.is_empty() || never[u][t] {
+                    continue;
+                }
+                let ul = inst.stations(u, a, inst.tasks[u].actions.len() - 1);
+                let d = ul
+                    .iter()
+                    .flat_map(|&x| firsts.iter().map(move |&y| travel(a, x, y)))
+                    .fold(inf, f64::min);
+                let (i, j) = (2 * u + 1, 2 * t);
+                if d < w2[i][j] {
+                    w2[i][j] = d;
+                    w2[j][i] = d;
+                }
+            }
+        }
+    }
+    (w2, h2)
 }
 
 /// `never[u][t]`: `t` can never directly follow `u` on an arm, because `t` must end before

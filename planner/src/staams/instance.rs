@@ -275,6 +275,14 @@ impl Instance {
         inst
     }
 
+    /// A copy with another clash oracle (e.g. [`super::NoClash`], to see what the arms'
+    /// clashes cost).
+    pub fn with_clash(&self, clash: Arc<dyn ClashOracle>) -> Instance {
+        let mut inst = self.clone();
+        inst.clash = clash;
+        inst
+    }
+
     /// A copy where only `arm` may do tasks (the other arm stays home): the single-arm
     /// baseline.
     pub fn only_arm(&self, arm: ArmId) -> Instance {

@@ -62,6 +62,7 @@ mod instance;
 mod leafbound;
 mod local;
 mod schedule;
+mod serial;
 mod solve;
 mod timed;
 mod validate;
