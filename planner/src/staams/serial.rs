@@ -19,6 +19,11 @@
 //! bounded like the parallel one ([`super::bounds`]): least processing per task plus a
 //! Held–Karp bound on the hops, over the case where both arms work (the single-arm cases
 //! are bounded by the caller).
+//!
+//! Any set `C` of occupancies meeting every reachable pair works as well as `O_d`: at an
+//! instant in `W_0 ∩ W_1` one arm is in `C`, so `|W_0 ∩ W_1| <= w(C)`. Besides the uniform
+//! shares above, minimum weight covers ([`Overlap::cover`]) are tried; the best bound
+//! counts.
 
 use std::collections::VecDeque;
 
@@ -27,6 +32,9 @@ use super::instance::{ArmId, HOME, Instance, StationId};
 
 /// Pair states explored before giving up (then no serial bound is claimed).
 const STATE_CAP: usize = 20_000;
+/// Occupancy pair tables up to this size are always searched; larger ones only when at
+/// most a quarter of the departures from home can start an overlap.
+const SMALL: usize = 1 << 16;
 /// Largest occupancy pair table built (arm 0 occupancies × arm 1 occupancies).
 const PAIR_CAP: usize = 1 << 21;
 
@@ -37,6 +45,18 @@ pub(super) struct Overlap {
     pub dwell: [Vec<bool>; 2],
     /// `[arm][f * n + t]`: travelling `f → t` can overlap.
     pub travel: [Vec<bool>; 2],
+    /// Every reachable pair `(arm 0 occupancy, arm 1 occupancy)`, numbered as [`occ`].
+    pairs: Vec<(usize, usize)>,
+    /// Stations per arm.
+    n: [usize; 2],
+}
+
+/// How much of each occupancy's time counts on a serial load, per arm: `dwell[a][s]` of
+/// actions at station `s`, `travel[a][f * n + t]` of travelling `f → t`.
+#[derive(Debug, Clone)]
+pub(super) struct Shares {
+    dwell: [Vec<f64>; 2],
+    travel: [Vec<f64>; 2],
 }
 
 /// Occupancy `i` of an arm with `n` stations: `0..n` dwell at `i` (0, home, unused),
@@ -77,9 +97,9 @@ fn away(n: usize, i: usize) -> bool {
     i != HOME && (i < n || (i - n) / n != (i - n) % n)
 }
 
-/// The overlap sets of a two-arm instance, or `None` when the arms overlap freely (more
-/// than a quarter of the departures from home can start an overlap, or the search grows
-/// too large): such cells gain nothing from this bound.
+/// The overlap sets of a two-arm instance, or `None` when the arms overlap freely (in a
+/// large instance more than a quarter of the departures from home can start an overlap,
+/// or the search grows too large): such cells gain nothing from this bound.
 pub(super) fn overlap(inst: &Instance) -> Option<Overlap> {
     if inst.arms.len() != 2 {
         return None;
@@ -121,7 +141,7 @@ pub(super) fn overlap(inst: &Instance) -> Option<Overlap> {
         }
         open += usize::from(any);
     }
-    if 4 * open > n[0] + n[1] {
+    if 4 * open > n[0] + n[1] && m[0] * m[1] > SMALL {
         return None;
     }
     let (mut ni, mut nj) = (Vec::new(), Vec::new());
@@ -142,10 +162,13 @@ pub(super) fn overlap(inst: &Instance) -> Option<Overlap> {
     let mut o = Overlap {
         dwell: [vec![false; n[0]], vec![false; n[1]]],
         travel: [vec![false; n[0] * n[0]], vec![false; n[1] * n[1]]],
+        pairs: Vec::new(),
+        n,
     };
     for i in 0..m[0] {
         for j in 0..m[1] {
             if state[i * m[1] + j] == 2 {
+                o.pairs.push((i, j));
                 for (x, k) in [(0, i), (1, j)] {
                     if k < n[x] {
                         o.dwell[x][k] = true;
@@ -159,10 +182,157 @@ pub(super) fn overlap(inst: &Instance) -> Option<Overlap> {
     Some(o)
 }
 
+impl Overlap {
+    /// `|W_0 ∩ W_1| <= λ w_0(O_0) + (1 - λ) w_1(O_1)`: arm 0's overlap parts count
+    /// `1 - λ`, arm 1's `λ`, the rest in full.
+    pub(super) fn uniform(&self, lambda: f64) -> Shares {
+        let w = [1.0 - lambda, lambda];
+        let pick = |a: usize, v: &[bool]| v.iter().map(|&x| if x { w[a] } else { 1.0 }).collect();
+        Shares {
+            dwell: [pick(0, &self.dwell[0]), pick(1, &self.dwell[1])],
+            travel: [pick(0, &self.travel[0]), pick(1, &self.travel[1])],
+        }
+    }
+
+    /// Any set `C` of occupancies that meets every reachable pair bounds the overlap:
+    /// at an instant in `W_0 ∩ W_1` one of the two arms is in `C`, so
+    /// `|W_0 ∩ W_1| <= w(C)`. Occupancies in `C` count nothing, the rest in full. `C` is
+    /// a minimum weight cover (a minimum cut, König), weighing a dwell by the longest action
+    /// at its station and a travel by `travel_factor` times its time.
+    pub(super) fn cover(&self, inst: &Instance, travel_factor: f64) -> Shares {
+        let n = self.n;
+        let weight = |a: usize, k: usize| -> f64 {
+            if k < n[a] {
+                let mut w: f64 = 0.0;
+                for t in 0..inst.tasks.len() {
+                    for (i, _) in inst.tasks[t].actions.iter().enumerate() {
+                        if inst.stations(t, a, i).contains(&k) {
+                            w = w.max(inst.duration(t, i));
+                        }
+                    }
+                }
+                w
+            } else {
+                let (f, t) = ((k - n[a]) / n[a], (k - n[a]) % n[a]);
+                travel_factor * inst.arms[a].travel(f, t)
+            }
+        };
+        let mut left: Vec<usize> = self.pairs.iter().map(|p| p.0).collect();
+        let mut right: Vec<usize> = self.pairs.iter().map(|p| p.1).collect();
+        left.sort_unstable();
+        left.dedup();
+        right.sort_unstable();
+        right.dedup();
+        let caps: Vec<f64> = left
+            .iter()
+            .map(|&k| weight(0, k))
+            .chain(right.iter().map(|&k| weight(1, k)))
+            .collect();
+        let edges: Vec<(usize, usize)> = self
+            .pairs
+            .iter()
+            .filter_map(|&(i, j)| {
+                Some((
+                    left.binary_search(&i).ok()?,
+                    left.len() + right.binary_search(&j).ok()?,
+                ))
+            })
+            .collect();
+        let cut = min_cover(left.len(), &caps, &edges);
+        let mut sh = self.uniform(0.0);
+        for a in 0..2 {
+            sh.dwell[a].iter_mut().for_each(|x| *x = 1.0);
+            sh.travel[a].iter_mut().for_each(|x| *x = 1.0);
+        }
+        for (idx, &k) in left.iter().chain(&right).enumerate() {
+            if cut[idx] {
+                let a = usize::from(idx >= left.len());
+                if k < n[a] {
+                    sh.dwell[a][k] = 0.0;
+                } else {
+                    sh.travel[a][k - n[a]] = 0.0;
+                }
+            }
+        }
+        sh
+    }
+}
+
+/// A minimum weight vertex cover of a bipartite graph: nodes `0..split` on the left,
+/// `split..caps.len()` on the right, `edges` left → right. Max flow (augmenting paths,
+/// shortest first) from a source through the left nodes (capacity = weight) and the edges
+/// (unbounded) to the right nodes and a sink; the cover is the left nodes the source cannot
+/// reach in the residual graph and the right nodes it can.
+fn min_cover(split: usize, caps: &[f64], edges: &[(usize, usize)]) -> Vec<bool> {
+    let m = caps.len();
+    let (src, sink) = (m, m + 1);
+    // arcs: (to, residual capacity); arc k's reverse is k ^ 1.
+    let mut to: Vec<usize> = Vec::new();
+    let mut cap: Vec<f64> = Vec::new();
+    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); m + 2];
+    let mut arc = |u: usize, v: usize, c: f64, to: &mut Vec<usize>, cap: &mut Vec<f64>| {
+        adj[u].push(to.len());
+        to.push(v);
+        cap.push(c);
+        adj[v].push(to.len());
+        to.push(u);
+        cap.push(0.0);
+    };
+    for (i, &c) in caps.iter().enumerate() {
+        if i < split {
+            arc(src, i, c, &mut to, &mut cap);
+        } else {
+            arc(i, sink, c, &mut to, &mut cap);
+        }
+    }
+    for &(u, v) in edges {
+        arc(u, v, f64::INFINITY, &mut to, &mut cap);
+    }
+    let reach = |cap: &[f64], prev: &mut Vec<usize>| -> bool {
+        prev.iter_mut().for_each(|p| *p = usize::MAX);
+        let mut queue = VecDeque::from([src]);
+        let mut seen = vec![false; m + 2];
+        seen[src] = true;
+        while let Some(u) = queue.pop_front() {
+            for &k in &adj[u] {
+                let v = to[k];
+                if !seen[v] && cap[k] > 1e-12 {
+                    seen[v] = true;
+                    prev[v] = k;
+                    queue.push_back(v);
+                }
+            }
+        }
+        seen[sink]
+    };
+    let mut prev = vec![usize::MAX; m + 2];
+    while reach(&cap, &mut prev) {
+        let mut push = f64::INFINITY;
+        let mut v = sink;
+        while v != src {
+            let k = prev[v];
+            push = push.min(cap[k]);
+            v = to[k ^ 1];
+        }
+        let mut v = sink;
+        while v != src {
+            let k = prev[v];
+            cap[k] -= push;
+            cap[k ^ 1] += push;
+            v = to[k ^ 1];
+        }
+    }
+    reach(&cap, &mut prev);
+    let reached: Vec<bool> = (0..m).map(|v| prev[v] != usize::MAX).collect();
+    (0..m)
+        .map(|v| if v < split { !reached[v] } else { reached[v] })
+        .collect()
+}
+
 /// Per arm, the least time of every route between two stations that counts on the serial
-/// load: arm `a`'s travels in its overlap set count `weight[a]` of their time. Legs are the
-/// instance's own (unclosed) travels, closed here under stops (Floyd–Warshall).
-pub(super) fn serial_travel(inst: &Instance, o: &Overlap, weight: [f64; 2]) -> Vec<Vec<f64>> {
+/// load: arm `a`'s travel `f → t` counts `shares.travel[a][f * n + t]` of its time. Legs
+/// are the instance's own (unclosed) travels, closed here under stops (Floyd–Warshall).
+pub(super) fn serial_travel(inst: &Instance, shares: &Shares) -> Vec<Vec<f64>> {
     (0..inst.arms.len())
         .map(|a| {
             let arm = &inst.arms[a];
@@ -172,10 +342,8 @@ pub(super) fn serial_travel(inst: &Instance, o: &Overlap, weight: [f64; 2]) -> V
                 for t in 0..n {
                     d[f * n + t] = if f == t {
                         0.0
-                    } else if o.travel[a][f * n + t] {
-                        weight[a] * arm.travel(f, t)
                     } else {
-                        arm.travel(f, t)
+                        shares.travel[a][f * n + t] * arm.travel(f, t)
                     };
                 }
             }
@@ -199,12 +367,8 @@ pub(super) fn serial_travel(inst: &Instance, o: &Overlap, weight: [f64; 2]) -> V
 }
 
 /// The share of arm `a`'s action time at station `s` that counts on the serial load.
-fn share(o: &Overlap, weight: [f64; 2], a: ArmId, s: StationId) -> f64 {
-    if o.dwell[a].get(s).copied().unwrap_or(false) {
-        weight[a]
-    } else {
-        1.0
-    }
+fn share(shares: &Shares, a: ArmId, s: StationId) -> f64 {
+    shares.dwell[a].get(s).copied().unwrap_or(1.0)
 }
 
 /// The serial bound of a two-arm instance for the case where both arms work (see the module
@@ -214,11 +378,15 @@ pub(super) fn bound(inst: &Instance, never: &[Vec<bool>], upper: Option<f64>) ->
     let o = overlap(inst)?;
     let n = inst.tasks.len();
     let mut best: f64 = 0.0;
-    // |W_0 ∩ W_1| <= λ w_0(O_0) + (1 - λ) w_1(O_1): arm 0's overlap parts count 1 - λ,
-    // arm 1's count λ.
-    for lambda in [0.0, 0.5, 1.0] {
-        let weight = [1.0 - lambda, lambda];
-        let dist = serial_travel(inst, &o, weight);
+    let mut ways: Vec<Shares> = [0.0, 0.5, 1.0].iter().map(|&l| o.uniform(l)).collect();
+    if !o.pairs.is_empty() {
+        let n = inst.arms[0].stations.len().max(2) as f64;
+        for factor in [1.0, 1.0 / (n - 1.0), 0.0] {
+            ways.push(o.cover(inst, factor));
+        }
+    }
+    for shares in &ways {
+        let dist = serial_travel(inst, shares);
         let travel = |a: ArmId, p: StationId, q: StationId| {
             let m = inst.arms[a].stations.len();
             if p < m && q < m {
@@ -236,7 +404,7 @@ pub(super) fn bound(inst: &Instance, never: &[Vec<bool>], upper: Option<f64>) ->
             }
             let mut least = f64::INFINITY;
             for a in (0..2).filter(|&a| inst.can_do(t, a)) {
-                let dur = |k: usize, s: StationId| share(&o, weight, a, s) * inst.duration(t, k);
+                let dur = |k: usize, s: StationId| share(shares, a, s) * inst.duration(t, k);
                 let mut cur: Vec<(StationId, f64)> = inst
                     .stations(t, a, 0)
                     .iter()
@@ -351,6 +519,17 @@ mod tests {
         let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
         validate(&inst, &out.schedule).unwrap();
         assert!(out.makespan >= lb - 1e-9 && out.lower_bound <= out.makespan + 1e-9);
+    }
+
+    #[test]
+    fn the_minimum_cover_meets_every_pair_at_least_weight() {
+        // Left 0 (weight 3) meets right 2 and 3 (weights 1 and 1); left 1 (weight 1) meets
+        // right 3: the cover {2, 3} weighs 2, less than {0, 1} (4) or {0, 3} (4).
+        let cover = min_cover(2, &[3.0, 1.0, 1.0, 1.0], &[(0, 2), (0, 3), (1, 3)]);
+        assert_eq!(cover, vec![false, false, true, true]);
+        // A heavy right node: {0, 1} (weight 2) beats anything with node 3 (weight 9).
+        let cover = min_cover(2, &[1.0, 1.0, 1.0, 9.0], &[(0, 2), (0, 3), (1, 3)]);
+        assert_eq!(cover, vec![true, true, false, false]);
     }
 
     #[test]
