@@ -11,7 +11,7 @@
 
 use super::clash::Occupancy;
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId, UNUSABLE_TRAVEL};
-use super::schedule::{Entry, Schedule, Segment, Sequences};
+use super::schedule::{Entry, Schedule, Segment, Sequences, Visit};
 
 const EPS: f64 = 1e-9;
 
@@ -211,6 +211,79 @@ pub(super) fn place_or_evacuate(
     )))
 }
 
+/// An arm's timeline state to return to: station, free time, segment count, and the end of
+/// its last segment.
+type Mark = Vec<(StationId, f64, usize, f64)>;
+
+fn snapshot(arms: &[ArmState]) -> Mark {
+    arms.iter()
+        .map(|s| {
+            let end = s.segs.last().map_or(f64::INFINITY, |g| g.end);
+            (s.station, s.free, s.segs.len(), end)
+        })
+        .collect()
+}
+
+fn restore(arms: &mut [ArmState], mark: &Mark) {
+    for (s, &(station, free, len, end)) in arms.iter_mut().zip(mark) {
+        s.station = station;
+        s.free = free;
+        s.segs.truncate(len);
+        if let Some(g) = s.segs.last_mut() {
+            g.end = end;
+        }
+    }
+}
+
+/// Arm `a`'s next visit and its release, when all its predecessors are done.
+fn ready<'s>(
+    inst: &Instance,
+    seqs: &'s Sequences,
+    ptr: &[usize],
+    done: &[bool],
+    end: &[f64],
+    release: &[f64],
+    a: ArmId,
+) -> Option<(&'s Visit, f64)> {
+    let v = seqs.arms.get(a)?.get(ptr[a])?;
+    let preds = inst.preds(v.task);
+    if !preds.iter().all(|&p| done[p]) {
+        return None;
+    }
+    let r = preds
+        .iter()
+        .map(|&p| end[p])
+        .fold(release.get(v.task).copied().unwrap_or(0.0), f64::max);
+    Some((v, r))
+}
+
+/// Places every action of visit `v` on arm `a`, the first no earlier than `release`.
+fn place_visit(
+    inst: &Instance,
+    arms: &mut [ArmState],
+    a: ArmId,
+    v: &Visit,
+    release: f64,
+) -> Result<Vec<Entry>, DecodeError> {
+    let mut out = Vec::with_capacity(v.stations.len());
+    let mut rel = release;
+    for (k, &q) in v.stations.iter().enumerate() {
+        let dur = inst.duration(v.task, k);
+        let (s, e) = place_or_evacuate(inst, arms, a, q, dur, rel)?;
+        out.push(Entry {
+            task: v.task,
+            action: k,
+            arm: a,
+            station: q,
+            location: inst.location_of(a, q).unwrap_or(usize::MAX),
+            start: s,
+            end: e,
+        });
+        rel = e;
+    }
+    Ok(out)
+}
+
 /// Times `seqs` with extra per-task release times (earliest starts).
 pub fn decode_with(
     inst: &Instance,
@@ -263,28 +336,46 @@ pub fn decode_with(
                 best = Some((possible, est, a, r));
             }
         }
-        let Some((_, _, a, r)) = best else {
+        let Some((_, _, mut a, mut r)) = best else {
             if remaining {
                 return Err(DecodeError::Deadlock);
             }
             break;
         };
-        let v = &seqs.arms[a][ptr[a]];
-        let mut rel = r;
-        for (k, &q) in v.stations.iter().enumerate() {
-            let dur = inst.duration(v.task, k);
-            let (s, e) = place_or_evacuate(inst, &mut arms, a, q, dur, rel)?;
-            entries.push(Entry {
-                task: v.task,
-                action: k,
-                arm: a,
-                station: q,
-                location: inst.location_of(a, q).unwrap_or(usize::MAX),
-                start: s,
-                end: e,
-            });
-            rel = e;
+        // Placing arm `a`'s visit first may park it where the other arm's ready visit can
+        // no longer start (its open dwell blocks the other's move); then the other arm goes
+        // first if that leaves `a`'s move possible.
+        let mark = snapshot(&arms);
+        let mut placed = place_visit(inst, &mut arms, a, &seqs.arms[a][ptr[a]], r)?;
+        if n_arms == 2 {
+            let b = 1 - a;
+            if let Some((vb, rb)) = ready(inst, seqs, &ptr, &done, &end, release, b) {
+                let sb = vb.stations.first().copied().unwrap_or(HOME);
+                if !can_move(inst, &arms, b, sb, rb) {
+                    let va = &seqs.arms[a][ptr[a]];
+                    let sa = va.stations.first().copied().unwrap_or(HOME);
+                    restore(&mut arms, &mark);
+                    let swapped = match place_visit(inst, &mut arms, b, vb, rb) {
+                        Ok(e) if can_move(inst, &arms, a, sa, r) => Some(e),
+                        _ => None,
+                    };
+                    match swapped {
+                        Some(e) => {
+                            placed = e;
+                            a = b;
+                            r = rb;
+                        }
+                        None => {
+                            restore(&mut arms, &mark);
+                            placed = place_visit(inst, &mut arms, a, va, r)?;
+                        }
+                    }
+                }
+            }
         }
+        let v = &seqs.arms[a][ptr[a]];
+        let rel = placed.last().map_or(r, |e| e.end);
+        entries.extend(placed);
         done[v.task] = true;
         end[v.task] = rel;
         ptr[a] += 1;

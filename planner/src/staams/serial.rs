@@ -513,12 +513,14 @@ mod tests {
         assert!(o.travel[1].iter().all(|x| !x));
         // Arm 1 glues at 1 (1–3 s) while arm 0 goes to 2 and back (1–5 s); arm 1 may leave
         // only then: 6 s, against 7 s for one arm. The bound is exactly that: 4 + 4 s of work
-        // and travel, less arm 1's 2 s that may overlap.
+        // and travel, less arm 1's 2 s that may overlap. (The decoder used to send arm 0 out
+        // first, parking it where arm 1 could not start, and found 7 s.)
         let lb = crate::staams::Bounds::new(&inst).lower_bound;
         assert!((lb - 6.0).abs() < 1e-9, "{lb}");
         let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
         validate(&inst, &out.schedule).unwrap();
-        assert!(out.makespan >= lb - 1e-9 && out.lower_bound <= out.makespan + 1e-9);
+        assert!((out.makespan - 6.0).abs() < 1e-9, "{}", out.makespan);
+        assert!(out.optimal, "bound {}", out.lower_bound);
     }
 
     #[test]
