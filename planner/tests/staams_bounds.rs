@@ -178,15 +178,24 @@ fn planar_clash_filter_is_exact() {
 
 /// A dense random clash oracle: nothing clashes with an arm dwelling at home; any other
 /// pair of occupancies clashes with probability `p` (a seeded hash of the pair).
+/// With `calm_storage`, nothing clashes with an arm dwelling at, or travelling between,
+/// home and the storage slots (stations 4 and 5) either.
 struct Dense {
     seed: u64,
     p: f64,
+    calm_storage: bool,
 }
 
 impl ClashOracle for Dense {
     fn clash(&self, a: Occupancy, b: Occupancy) -> bool {
         use std::hash::{Hash, Hasher};
-        if a == Occupancy::Dwell(0) || b == Occupancy::Dwell(0) {
+        let calm = |o: Occupancy| match o {
+            Occupancy::Dwell(s) => s == 0 || (self.calm_storage && s >= 4),
+            Occupancy::Travel(f, t) => {
+                self.calm_storage && [f, t].iter().all(|&s| s == 0 || s >= 4)
+            }
+        };
+        if calm(a) || calm(b) {
             return false;
         }
         let mut h = std::collections::hash_map::DefaultHasher::new();
@@ -197,7 +206,7 @@ impl ClashOracle for Dense {
 
 /// Three glue points and a bolt (glue, then pick from a two-slot storage and place) on
 /// random points that both arms reach, timed by distance.
-fn crowded(seed: u64, p: f64) -> duet_planner::staams::Instance {
+fn crowded(seed: u64, p: f64, calm_storage: bool) -> duet_planner::staams::Instance {
     use duet_planner::staams::{ActionSpec, InstanceBuilder};
     use rand::{Rng, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
@@ -241,8 +250,15 @@ fn crowded(seed: u64, p: f64) -> duet_planner::staams::Instance {
         let (x, y) = (pts[f], pts[t]);
         0.3 + ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2)).sqrt()
     };
-    b.build(travel, std::sync::Arc::new(Dense { seed, p }))
-        .unwrap()
+    b.build(
+        travel,
+        std::sync::Arc::new(Dense {
+            seed,
+            p,
+            calm_storage,
+        }),
+    )
+    .unwrap()
 }
 
 /// The serial bound (arms whose clashes leave little room to work at once add their
@@ -254,7 +270,7 @@ fn serial_bound_holds_against_brute_force_on_crowded_cells() {
     let (mut seen, mut lifted) = (0, 0);
     for seed in 0..8 {
         for p in [0.9, 0.97, 1.0] {
-            let inst = crowded(seed, p);
+            let inst = crowded(seed, p, false);
             let Some(bf) = brute_force(&inst) else {
                 continue;
             };
@@ -286,5 +302,36 @@ fn serial_bound_holds_against_brute_force_on_crowded_cells() {
     assert!(
         lifted >= 13,
         "the serial bound lifted only {lifted} of {seen} boards"
+    );
+}
+
+/// The same with a calm storage (arms never clash while picking or between home and the
+/// slots): the arms are not serial as a whole, but their work on the board is, and the
+/// serial bound over the board's stations still holds and lifts the bound.
+#[test]
+fn board_serial_bound_holds_against_brute_force_with_a_calm_storage() {
+    let (mut seen, mut lifted) = (0, 0);
+    for seed in 0..8 {
+        for p in [0.97, 1.0] {
+            let inst = crowded(seed, p, true);
+            let Some(bf) = brute_force(&inst) else {
+                continue;
+            };
+            seen += 1;
+            let lb = Bounds::new(&inst).lower_bound;
+            assert!(
+                lb <= bf + 1e-6,
+                "seed {seed} p {p}: bound {lb} > optimum {bf}"
+            );
+            let parallel = Bounds::new(&inst.with_clash(std::sync::Arc::new(NoClash))).lower_bound;
+            if lb > 1.05 * parallel {
+                lifted += 1;
+            }
+        }
+    }
+    assert!(seen >= 12, "only {seen} boards solved");
+    assert!(
+        lifted >= 8,
+        "the board bound lifted only {lifted} of {seen} boards"
     );
 }

@@ -1,0 +1,303 @@
+//! A bound for cells where the arms' bodies leave little room to work at the same time.
+//!
+//! Let `W_x` be the instants at which arm `x` works or travels (never at home: no action is
+//! at home). Both fit in `[0, makespan]`, so `makespan >= |W_0| + |W_1| - |W_0 ∩ W_1|`.
+//! While both arms work or travel, both are away from home, in one *overlap*: a maximal
+//! interval with both arms away. An overlap starts when one arm leaves home (travels
+//! `home → q`) while the other is away, and it evolves one occupancy change at a time
+//! (dwell → travel out of it, travel → dwell at, or travel on from, its end), every pair
+//! along the way clash-free. [`overlap`] collects every pair of occupancies reachable that
+//! way; the occupancies of arm `x` in them are its *overlap set* `O_x`. So
+//! `|W_0 ∩ W_1| <= w_x(O_x)`, the time arm `x` works or travels in `O_x`, and
+//!
+//! `makespan >= |W_0| + |W_1| - w_d(O_d)` for either arm `d`.
+//!
+//! That is a load in which arm `d`'s travels along `O_d` and its actions at `O_d` stations
+//! cost nothing and everything else counts in full, serially. When every departure from
+//! home clashes with everything the other arm can do away from home, no overlap exists and
+//! the arms are strictly serial; showcases 1 and 2 at the bench are nearly so. The load is
+//! bounded like the parallel one ([`super::bounds`]): least processing per task plus a
+//! Held–Karp bound on the hops, over the case where both arms work (the single-arm cases
+//! are bounded by the caller).
+//!
+//! The same holds within any *region* (a set of stations per arm, never home): with `W_x`
+//! the instants arm `x` works at a region station or travels from or to one, an overlap
+//! (both arms in the region) starts when an arm enters the region while the other is in
+//! it. Two regions are tried: every station but home, and the workpiece's stations (not
+//! the storages), where arms that pick in parallel may still have to take turns on the
+//! board.
+//!
+//! Any set `C` of occupancies meeting every reachable pair works as well as `O_d`: at an
+//! instant in `W_0 ∩ W_1` one arm is in `C`, so `|W_0 ∩ W_1| <= w(C)`. Besides the uniform
+//! shares above, minimum weight covers ([`Overlap::cover`]) are tried; the best bound
+//! counts.
+
+mod cover;
+mod overlap;
+
+use super::instance::{ArmId, HOME, Instance, StationId};
+use overlap::{Shares, overlap};
+
+/// Per arm, the least time of every route between two stations that counts on the serial
+/// load: arm `a`'s travel `f → t` counts `shares.travel[a][f * n + t]` of its time. Legs
+/// are the instance's own (unclosed) travels, closed here under stops (Floyd–Warshall).
+fn serial_travel(inst: &Instance, shares: &Shares) -> Vec<Vec<f64>> {
+    (0..inst.arms.len())
+        .map(|a| {
+            let arm = &inst.arms[a];
+            let n = arm.stations.len();
+            let mut d = vec![0.0; n * n];
+            for f in 0..n {
+                for t in 0..n {
+                    d[f * n + t] = if f == t {
+                        0.0
+                    } else {
+                        shares.travel[a][f * n + t] * arm.travel(f, t)
+                    };
+                }
+            }
+            for k in 0..n {
+                for f in 0..n {
+                    let dfk = d[f * n + k];
+                    if !dfk.is_finite() {
+                        continue;
+                    }
+                    for t in 0..n {
+                        let via = dfk + d[k * n + t];
+                        if via < d[f * n + t] {
+                            d[f * n + t] = via;
+                        }
+                    }
+                }
+            }
+            d
+        })
+        .collect()
+}
+
+/// The share of arm `a`'s action time at station `s` that counts on the serial load.
+fn share(shares: &Shares, a: ArmId, s: StationId) -> f64 {
+    shares.dwell[a].get(s).copied().unwrap_or(1.0)
+}
+
+/// The serial bound of a two-arm instance for the case where both arms work (see the module
+/// doc), or `None` when [`overlap`] claims nothing. `never` is [`super::bounds::never_next`];
+/// `upper`, a known plan's makespan, steers the Held–Karp ascent.
+pub(super) fn bound(inst: &Instance, never: &[Vec<bool>], upper: Option<f64>) -> Option<f64> {
+    if inst.arms.len() != 2 {
+        return None;
+    }
+    // Regions: every station but home; the stations of workpiece locations (not storages).
+    let region = |board: bool| -> [Vec<bool>; 2] {
+        [0, 1].map(|a| {
+            (0..inst.arms[a].stations.len())
+                .map(|s| {
+                    s != HOME
+                        && (!board
+                            || inst
+                                .location_of(a, s)
+                                .is_some_and(|l| inst.locations[l].storage.is_none()))
+                })
+                .collect()
+        })
+    };
+    let all = region(false);
+    let board = region(true);
+    let mut ways: Vec<Shares> = Vec::new();
+    for r in [Some(all.clone()), (board != all).then_some(board)]
+        .into_iter()
+        .flatten()
+    {
+        let Some(o) = overlap(inst, &r) else {
+            continue;
+        };
+        ways.extend([0.0, 0.5, 1.0].iter().map(|&l| o.uniform(l)));
+        if !o.pairs.is_empty() {
+            let n = inst.arms[0].stations.len().max(2) as f64;
+            for factor in [1.0, 1.0 / (n - 1.0), 0.0] {
+                ways.push(o.cover(inst, factor));
+            }
+        }
+    }
+    if ways.is_empty() {
+        return None;
+    }
+    let n = inst.tasks.len();
+    let mut best: f64 = 0.0;
+    for shares in &ways {
+        let dist = serial_travel(inst, shares);
+        let travel = |a: ArmId, p: StationId, q: StationId| {
+            let m = inst.arms[a].stations.len();
+            if p < m && q < m {
+                dist[a][p * m + q]
+            } else {
+                f64::INFINITY
+            }
+        };
+        // Least processing per task: counted durations plus counted travel between actions.
+        let mut sum_p = 0.0;
+        for t in 0..n {
+            let k_max = inst.tasks[t].actions.len();
+            if k_max == 0 {
+                continue;
+            }
+            let mut least = f64::INFINITY;
+            for a in (0..2).filter(|&a| inst.can_do(t, a)) {
+                let dur = |k: usize, s: StationId| share(shares, a, s) * inst.duration(t, k);
+                let mut cur: Vec<(StationId, f64)> = inst
+                    .stations(t, a, 0)
+                    .iter()
+                    .map(|&s| (s, dur(0, s)))
+                    .collect();
+                for k in 1..k_max {
+                    cur = inst
+                        .stations(t, a, k)
+                        .iter()
+                        .map(|&s| {
+                            let c = cur
+                                .iter()
+                                .map(|&(p, c)| c + travel(a, p, s))
+                                .fold(f64::INFINITY, f64::min);
+                            (s, c + dur(k, s))
+                        })
+                        .collect();
+                }
+                least = cur.iter().map(|e| e.1).fold(least, f64::min);
+            }
+            if !least.is_finite() {
+                return None;
+            }
+            sum_p += least;
+        }
+        let (w, h) = super::bounds::hk_graph(inst, never, &travel);
+        let hops = super::heldkarp::travel_bound(&w, &h, 2, 1, 300, upper.map(|u| u - sum_p));
+        best = best.max(sum_p + hops);
+    }
+    Some(best)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::*;
+    use crate::staams::clash::Occupancy;
+    use crate::staams::{ActionSpec, ClashOracle, InstanceBuilder, SolveOptions, solve, validate};
+
+    /// Everything away from home clashes, except the listed pairs.
+    struct Serial(Vec<(Occupancy, Occupancy)>);
+
+    impl ClashOracle for Serial {
+        fn clash(&self, a: Occupancy, b: Occupancy) -> bool {
+            a != Occupancy::Dwell(HOME) && b != Occupancy::Dwell(HOME) && !self.0.contains(&(a, b))
+        }
+    }
+
+    /// Every station but home, for both arms.
+    fn everywhere(inst: &Instance) -> [Vec<bool>; 2] {
+        [0, 1].map(|a| {
+            (0..inst.arms[a].stations.len())
+                .map(|s| s != HOME)
+                .collect()
+        })
+    }
+
+    /// Two glue points 1 s from home and from each other, 2 s of glue each.
+    fn two_points(oracle: Serial) -> Instance {
+        let mut b = InstanceBuilder::new();
+        let arms = [b.arm("left"), b.arm("right")];
+        let locs = [b.location("loc_1", None), b.location("loc_2", None)];
+        for a in arms {
+            for l in locs {
+                b.station(a, l);
+            }
+        }
+        for (i, l) in locs.into_iter().enumerate() {
+            b.task(
+                &format!("o{}", i + 1),
+                vec![],
+                vec![ActionSpec::new("glue", None, vec![l])],
+            );
+        }
+        b.build(|_, _, _| 1.0, Arc::new(oracle)).unwrap()
+    }
+
+    #[test]
+    fn strictly_serial_arms_are_proven_no_faster_than_one_arm() {
+        // In parallel each arm would take 4 s; serially two arms take 8 s and one arm 7 s.
+        let inst = two_points(Serial(vec![]));
+        let o = overlap(&inst, &everywhere(&inst)).unwrap();
+        assert!(
+            o.dwell
+                .iter()
+                .flatten()
+                .chain(o.travel.iter().flatten())
+                .all(|x| !x)
+        );
+        let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
+        validate(&inst, &out.schedule).unwrap();
+        assert!((out.makespan - 7.0).abs() < 1e-9, "{}", out.makespan);
+        assert!(out.optimal, "bound {}", out.lower_bound);
+    }
+
+    #[test]
+    fn an_overlap_reaches_only_what_its_clash_free_pairs_allow() {
+        // Arm 1 may dwell at station 1 while arm 0 travels home → 2, dwells at 2 and
+        // travels back home: that excursion of arm 0 is the only overlap.
+        let d1 = Occupancy::Dwell(1);
+        let inst = two_points(Serial(vec![
+            (Occupancy::Travel(HOME, 2), d1),
+            (Occupancy::Dwell(2), d1),
+            (Occupancy::Travel(2, HOME), d1),
+        ]));
+        let o = overlap(&inst, &everywhere(&inst)).unwrap();
+        assert_eq!(o.dwell[0], vec![false, false, true]);
+        assert_eq!(o.dwell[1], vec![false, true, false]);
+        let n = 3;
+        let travels: Vec<(usize, usize)> = (0..n * n)
+            .filter(|&k| o.travel[0][k])
+            .map(|k| (k / n, k % n))
+            .collect();
+        assert_eq!(travels, vec![(HOME, 2), (2, HOME)]);
+        assert!(o.travel[1].iter().all(|x| !x));
+        // Arm 1 glues at 1 (1–3 s) while arm 0 goes to 2 and back (1–5 s); arm 1 may leave
+        // only then: 6 s, against 7 s for one arm. The bound is exactly that: 4 + 4 s of work
+        // and travel, less arm 1's 2 s that may overlap. (The decoder used to send arm 0 out
+        // first, parking it where arm 1 could not start, and found 7 s.)
+        let lb = crate::staams::Bounds::new(&inst).lower_bound;
+        assert!((lb - 6.0).abs() < 1e-9, "{lb}");
+        let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
+        validate(&inst, &out.schedule).unwrap();
+        assert!((out.makespan - 6.0).abs() < 1e-9, "{}", out.makespan);
+        assert!(out.optimal, "bound {}", out.lower_bound);
+    }
+
+    #[test]
+    fn arms_that_never_clash_claim_nothing_beyond_the_parallel_bound() {
+        // No clash at all: every pair is reachable, each arm's overlap set is everything.
+        let mut all = Vec::new();
+        for f in 0..3 {
+            for t in 0..3 {
+                let o0 = if f == t {
+                    Occupancy::Dwell(f)
+                } else {
+                    Occupancy::Travel(f, t)
+                };
+                for g in 0..3 {
+                    for u in 0..3 {
+                        let o1 = if g == u {
+                            Occupancy::Dwell(g)
+                        } else {
+                            Occupancy::Travel(g, u)
+                        };
+                        all.push((o0, o1));
+                    }
+                }
+            }
+        }
+        let inst = two_points(Serial(all));
+        let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
+        assert!((out.makespan - 4.0).abs() < 1e-9, "{}", out.makespan);
+        assert!(out.optimal);
+    }
+}
