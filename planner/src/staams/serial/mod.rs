@@ -29,7 +29,7 @@
 //!
 //! Any set `C` of occupancies meeting every reachable pair works as well as `O_d`: at an
 //! instant in `W_0 ∩ W_1` one arm is in `C`, so `|W_0 ∩ W_1| <= w(C)`. Besides the uniform
-//! shares above, minimum weight covers ([`Overlap::cover`]) are tried; the best bound
+//! shares above, minimum weight covers (`Overlap::cover`) are tried; the best bound
 //! counts.
 
 mod cover;
