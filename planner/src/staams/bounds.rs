@@ -41,6 +41,11 @@ pub struct Bounds {
     pub io: Vec<Vec<f64>>,
     /// The static lower bound.
     pub lower_bound: f64,
+    /// The serial bound of the case where both arms work ([`super::serial`]), when the
+    /// arms' clashes leave little room to work at once.
+    pub serial: Option<f64>,
+    /// The least bound of the cases where one arm does everything (infinite if none can).
+    pub single_arm: f64,
 }
 
 fn chain(
@@ -240,6 +245,8 @@ impl Bounds {
         }
         // Load, split by case: both arms work (two tasks are entered from home, two
         // returns), or a single arm does everything.
+        let mut serial = None;
+        let mut single = inf;
         if n > 0 {
             let home_in = |t: TaskId, a: ArmId| {
                 let arm = &inst.arms[a];
@@ -289,7 +296,6 @@ impl Bounds {
             let (w2, h2) = hk_graph(inst, &never, &|a, p, q| inst.arms[a].travel(p, q));
             let sum_p: f64 = pmin.iter().sum();
             // Single-arm cases: one arm does everything.
-            let mut single = inf;
             for a in 0..na {
                 if (0..n).all(|t| inst.can_do(t, a)) {
                     let p: f64 = (0..n).map(|t| proc_time[t][a]).sum();
@@ -321,8 +327,9 @@ impl Bounds {
                 both = both.max(forced_load(inst, &cost, &ret_min));
                 hk = hk.min(both);
                 // Where the arms can hardly work at once, their loads add up.
-                if let Some(serial) = super::serial::bound(orig, &never, upper) {
-                    lb = lb.max(serial.min(single));
+                serial = super::serial::bound(orig, &never, upper);
+                if let Some(v) = serial {
+                    lb = lb.max(v.min(single));
                 }
             }
             if cases.is_finite() {
@@ -345,6 +352,8 @@ impl Bounds {
             hop,
             io,
             lower_bound: lb,
+            serial,
+            single_arm: single,
         }
     }
 }

@@ -229,7 +229,45 @@ pub fn solve(
     } else {
         deadline
     };
-    let moves;
+    let mut moves = 0;
+    // Where one arm can do everything, each such arm alone gets an eighth of the local
+    // search (a quarter where the serial bound says a second arm gains little: its
+    // both-arms case within 10 % of one arm's bound). The two-arm search rarely empties an
+    // arm, and on crowded cells the one-arm plan may be the best there is.
+    if bounds.single_arm.is_finite() {
+        let share = if bounds.serial.is_some_and(|s| s >= 0.9 * bounds.single_arm) {
+            4
+        } else {
+            8
+        };
+        let span = ls_deadline.saturating_duration_since(Instant::now());
+        for a in (0..inst.arms.len()).filter(|&a| (0..inst.tasks.len()).all(|t| inst.can_do(t, a)))
+        {
+            let one = inst.only_arm(a);
+            let Some(start) = construct(&one, Rule::EarliestCompletion, Some(&[a]))
+                .and_then(|s| evaluate(&one, &s).ok())
+            else {
+                continue;
+            };
+            let (b, m) = improve(
+                &one,
+                start,
+                Instant::now() + span / share,
+                opts.move_limit.map(|m| m / u64::from(share)),
+                opts.seed,
+                lb,
+                &mut |_| {},
+            );
+            moves += m;
+            if let Ok(ev) = evaluate(inst, &b.schedule.sequences)
+                && ev.cost() < best.cost() - 1e-9
+            {
+                best = ev;
+                method = Method::LocalSearch;
+                report(Some(best.schedule.makespan), lb, progress);
+            }
+        }
+    }
     {
         let mut first = time_to_first;
         let mut on_best = |e: &Evaluation| {
@@ -247,7 +285,7 @@ pub fn solve(
             lb,
             &mut on_best,
         );
-        moves = m;
+        moves += m;
         time_to_first = first;
         if b.cost() < best.cost() - 1e-9 {
             best = b;
