@@ -295,17 +295,24 @@ impl Bounds {
             // The same two cases with the Held–Karp travel bound over entry/exit nodes.
             let (w2, h2) = hk_graph(inst, &never, &|a, p, q| inst.arms[a].travel(p, q));
             let sum_p: f64 = pmin.iter().sum();
-            // Single-arm cases: one arm does everything.
+            // Single-arm cases: one arm does everything, on its own travel times.
             for a in 0..na {
                 if (0..n).all(|t| inst.can_do(t, a)) {
                     let p: f64 = (0..n).map(|t| proc_time[t][a]).sum();
+                    let (wa, ha) = hk_graph(inst, &never, &|x, f, t| {
+                        if x == a {
+                            inst.arms[a].travel(f, t)
+                        } else {
+                            inf
+                        }
+                    });
                     single = single.min(
                         p + super::heldkarp::travel_bound(
-                            &w2,
-                            &h2,
+                            &wa,
+                            &ha,
                             1,
                             1,
-                            300,
+                            super::heldkarp::iterations(n),
                             upper.map(|u| 2.0 * u - p),
                         ),
                     );
@@ -320,7 +327,7 @@ impl Bounds {
                         &h2,
                         2,
                         1,
-                        300,
+                        super::heldkarp::iterations(n),
                         upper.map(|u| 2.0 * u - sum_p),
                     ))
                     / 2.0;

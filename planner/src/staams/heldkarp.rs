@@ -9,6 +9,12 @@
 //! arm, at most two per task). Degree penalties `π` (subgradient ascent toward degree 2)
 //! tighten it the way Held and Karp tighten 1-trees; every iterate is a valid bound.
 
+/// Subgradient iterations for `tasks` tasks: 1000 up to 60 tasks (a few milliseconds; 300
+/// left showcase 1's single-arm bound 0.01 s short of its optimum), 300 beyond.
+pub fn iterations(tasks: usize) -> usize {
+    if tasks <= 60 { 1000 } else { 300 }
+}
+
 /// Least total travel when `arms` arms (1 or 2) work: `w` symmetric node-to-node weights
 /// (infinite where no tour edge can run), `h[t]` least travel between home and node `t`,
 /// each node taking at most `cap` home edges.

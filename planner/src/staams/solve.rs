@@ -10,7 +10,7 @@ use super::error::StaamsError;
 use super::exact::{Budget, branch_and_bound};
 use super::explain::check;
 use super::greedy::{Rule, construct};
-use super::instance::Instance;
+use super::instance::{ArmId, Instance};
 use super::local::improve;
 use super::schedule::Schedule;
 
@@ -233,42 +233,73 @@ pub fn solve(
     // Where one arm can do everything, each such arm alone gets an eighth of the local
     // search (a quarter where the serial bound says a second arm gains little: its
     // both-arms case within 10 % of one arm's bound). The two-arm search rarely empties an
-    // arm, and on crowded cells the one-arm plan may be the best there is.
-    if bounds.single_arm.is_finite() {
-        let share = if bounds.serial.is_some_and(|s| s >= 0.9 * bounds.single_arm) {
+    // arm, and on crowded cells the one-arm plan may be the best there is. Once the serial
+    // bound of the both-arms case reaches the incumbent, no plan using both arms can do
+    // better: the one-arm searches go on with all of the local search left.
+    let capable: Vec<ArmId> = (0..inst.arms.len())
+        .filter(|&a| (0..inst.tasks.len()).all(|t| inst.can_do(t, a)))
+        .collect();
+    let beaten = |best: &Evaluation| {
+        best.feasible()
+            && bounds
+                .serial
+                .is_some_and(|s| s >= best.schedule.makespan - 1e-9)
+    };
+    let mut one_arm_only = false;
+    if !capable.is_empty() {
+        let mut starts: Vec<Option<Evaluation>> = capable
+            .iter()
+            .map(|&a| {
+                let one = inst.only_arm(a);
+                construct(&one, Rule::EarliestCompletion, Some(&[a]))
+                    .and_then(|s| evaluate(&one, &s).ok())
+            })
+            .collect();
+        let first: u32 = if bounds.serial.is_some_and(|s| s >= 0.9 * bounds.single_arm) {
             4
         } else {
             8
         };
-        let span = ls_deadline.saturating_duration_since(Instant::now());
-        for a in (0..inst.arms.len()).filter(|&a| (0..inst.tasks.len()).all(|t| inst.can_do(t, a)))
-        {
-            let one = inst.only_arm(a);
-            let Some(start) = construct(&one, Rule::EarliestCompletion, Some(&[a]))
-                .and_then(|s| evaluate(&one, &s).ok())
-            else {
-                continue;
+        for round in 0..2 {
+            if round == 1 {
+                one_arm_only = beaten(&best);
+                if !one_arm_only {
+                    break;
+                }
+            }
+            let share = if round == 0 {
+                first
+            } else {
+                capable.len() as u32
             };
-            let (b, m) = improve(
-                &one,
-                start,
-                Instant::now() + span / share,
-                opts.move_limit.map(|m| m / u64::from(share)),
-                opts.seed,
-                lb,
-                &mut |_| {},
-            );
-            moves += m;
-            if let Ok(ev) = evaluate(inst, &b.schedule.sequences)
-                && ev.cost() < best.cost() - 1e-9
-            {
-                best = ev;
-                method = Method::LocalSearch;
-                report(Some(best.schedule.makespan), lb, progress);
+            let span = ls_deadline.saturating_duration_since(Instant::now());
+            for (k, &a) in capable.iter().enumerate() {
+                let Some(start) = starts[k].take() else {
+                    continue;
+                };
+                let one = inst.only_arm(a);
+                let (b, m) = improve(
+                    &one,
+                    start,
+                    Instant::now() + span / share,
+                    opts.move_limit.map(|m| m / u64::from(share)),
+                    opts.seed + round,
+                    lb,
+                    &mut |_| {},
+                );
+                moves += m;
+                if let Ok(ev) = evaluate(inst, &b.schedule.sequences)
+                    && ev.cost() < best.cost() - 1e-9
+                {
+                    best = ev;
+                    method = Method::LocalSearch;
+                    report(Some(best.schedule.makespan), lb, progress);
+                }
+                starts[k] = Some(b);
             }
         }
     }
-    {
+    if !one_arm_only {
         let mut first = time_to_first;
         let mut on_best = |e: &Evaluation| {
             if first.is_none() {
