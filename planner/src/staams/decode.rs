@@ -211,17 +211,17 @@ pub(super) fn place_or_evacuate(
     )))
 }
 
-/// An arm's timeline state to return to: station, free time, segment count, and the end of
-/// its last segment.
-type Mark = Vec<(StationId, f64, usize, f64)>;
+/// The timeline state of (up to) two arms to return to: per arm its station, free time,
+/// segment count and the end of its last segment.
+type Mark = [(StationId, f64, usize, f64); 2];
 
 fn snapshot(arms: &[ArmState]) -> Mark {
-    arms.iter()
-        .map(|s| {
-            let end = s.segs.last().map_or(f64::INFINITY, |g| g.end);
-            (s.station, s.free, s.segs.len(), end)
-        })
-        .collect()
+    let mut m = [(HOME, 0.0, 0, f64::INFINITY); 2];
+    for (slot, s) in m.iter_mut().zip(arms) {
+        let end = s.segs.last().map_or(f64::INFINITY, |g| g.end);
+        *slot = (s.station, s.free, s.segs.len(), end);
+    }
+    m
 }
 
 fn restore(arms: &mut [ArmState], mark: &Mark) {
@@ -233,6 +233,18 @@ fn restore(arms: &mut [ArmState], mark: &Mark) {
             g.end = end;
         }
     }
+}
+
+/// Whether arm `b`'s move to `q` is blocked for good by arm `a`'s open dwell (the only
+/// segment without an end): what [`can_move`] finds, without scanning the timeline.
+fn parked_in_the_way(inst: &Instance, arms: &[ArmState], a: ArmId, b: ArmId, q: StationId) -> bool {
+    let p = arms[b].station;
+    if p == q {
+        return false;
+    }
+    let open = Occupancy::Dwell(arms[a].station);
+    occ_clash(inst, b, Occupancy::Dwell(q), open)
+        || (inst.arms[b].travel(p, q) > 0.0 && occ_clash(inst, b, Occupancy::Travel(p, q), open))
 }
 
 /// Arm `a`'s next visit and its release, when all its predecessors are done.
@@ -351,7 +363,7 @@ pub fn decode_with(
             let b = 1 - a;
             if let Some((vb, rb)) = ready(inst, seqs, &ptr, &done, &end, release, b) {
                 let sb = vb.stations.first().copied().unwrap_or(HOME);
-                if !can_move(inst, &arms, b, sb, rb) {
+                if parked_in_the_way(inst, &arms, a, b, sb) && !can_move(inst, &arms, b, sb, rb) {
                     let va = &seqs.arms[a][ptr[a]];
                     let sa = va.stations.first().copied().unwrap_or(HOME);
                     restore(&mut arms, &mark);
