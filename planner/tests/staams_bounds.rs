@@ -261,6 +261,20 @@ fn crowded(seed: u64, p: f64, calm_storage: bool) -> duet_planner::staams::Insta
     .unwrap()
 }
 
+/// A crowded board's brute-force optimum, static bound (checked to stay below it) and
+/// parallel bound (clashes relaxed), when the board has a plan.
+fn crowded_bounds(seed: u64, p: f64, calm_storage: bool) -> Option<(f64, f64, f64)> {
+    let inst = crowded(seed, p, calm_storage);
+    let bf = brute_force(&inst)?;
+    let lb = Bounds::new(&inst).lower_bound;
+    assert!(
+        lb <= bf + 1e-6,
+        "seed {seed} p {p}: bound {lb} > optimum {bf}"
+    );
+    let parallel = Bounds::new(&inst.with_clash(std::sync::Arc::new(NoClash))).lower_bound;
+    Some((bf, lb, parallel))
+}
+
 /// The serial bound (arms whose clashes leave little room to work at once add their
 /// loads) stays below the brute-force optimum when nearly everything clashes (90, 97 and
 /// 100 % of occupancy pairs). When everything clashes it is within 15 % of the optimum
@@ -270,23 +284,17 @@ fn serial_bound_holds_against_brute_force_on_crowded_cells() {
     let (mut seen, mut lifted) = (0, 0);
     for seed in 0..8 {
         for p in [0.9, 0.97, 1.0] {
-            let inst = crowded(seed, p, false);
-            let Some(bf) = brute_force(&inst) else {
+            let Some((bf, lb, parallel)) = crowded_bounds(seed, p, false) else {
                 continue;
             };
             seen += 1;
-            let lb = Bounds::new(&inst).lower_bound;
-            assert!(
-                lb <= bf + 1e-6,
-                "seed {seed} p {p}: bound {lb} > optimum {bf}"
-            );
+            let inst = crowded(seed, p, false);
             let out = solve(&inst, &opts(5.0), &mut |_| {}).unwrap();
             validate(&inst, &out.schedule).unwrap();
             assert!(
                 out.lower_bound <= bf + 1e-6,
                 "seed {seed} p {p}: solver bound"
             );
-            let parallel = Bounds::new(&inst.with_clash(std::sync::Arc::new(NoClash))).lower_bound;
             if p == 1.0 {
                 assert!(
                     lb >= 0.85 * bf && lb >= 1.5 * parallel,
@@ -300,7 +308,7 @@ fn serial_bound_holds_against_brute_force_on_crowded_cells() {
     }
     assert!(seen >= 20, "only {seen} boards solved");
     assert!(
-        lifted >= 13,
+        lifted >= 15,
         "the serial bound lifted only {lifted} of {seen} boards"
     );
 }
@@ -313,17 +321,10 @@ fn board_serial_bound_holds_against_brute_force_with_a_calm_storage() {
     let (mut seen, mut lifted) = (0, 0);
     for seed in 0..8 {
         for p in [0.97, 1.0] {
-            let inst = crowded(seed, p, true);
-            let Some(bf) = brute_force(&inst) else {
+            let Some((_, lb, parallel)) = crowded_bounds(seed, p, true) else {
                 continue;
             };
             seen += 1;
-            let lb = Bounds::new(&inst).lower_bound;
-            assert!(
-                lb <= bf + 1e-6,
-                "seed {seed} p {p}: bound {lb} > optimum {bf}"
-            );
-            let parallel = Bounds::new(&inst.with_clash(std::sync::Arc::new(NoClash))).lower_bound;
             if lb > 1.05 * parallel {
                 lifted += 1;
             }

@@ -48,34 +48,48 @@ pub struct Bounds {
     pub single_arm: f64,
 }
 
-fn chain(
+/// Per last station of task `t` on arm `a`: the least `entry(first station)` plus the
+/// task's actions (`dur(action, station)`) and the travels between them.
+pub(super) fn chain_with(
     inst: &Instance,
     t: TaskId,
     a: ArmId,
     entry: &dyn Fn(StationId) -> f64,
-) -> Vec<(StationId, f64, f64)> {
-    // Returns, per last station, (last station, best total, unused); total includes entry.
-    let acts = inst.tasks[t].actions.len();
-    let arm = &inst.arms[a];
+    travel: &dyn Fn(StationId, StationId) -> f64,
+    dur: &dyn Fn(usize, StationId) -> f64,
+) -> Vec<(StationId, f64)> {
     let mut cur: Vec<(StationId, f64)> = inst
         .stations(t, a, 0)
         .iter()
-        .map(|&s| (s, entry(s) + inst.duration(t, 0)))
+        .map(|&s| (s, entry(s) + dur(0, s)))
         .collect();
-    for k in 1..acts {
+    for k in 1..inst.tasks[t].actions.len() {
         cur = inst
             .stations(t, a, k)
             .iter()
             .map(|&s| {
                 let best = cur
                     .iter()
-                    .map(|&(p, c)| c + arm.travel(p, s))
+                    .map(|&(p, c)| c + travel(p, s))
                     .fold(f64::INFINITY, f64::min);
-                (s, best + inst.duration(t, k))
+                (s, best + dur(k, s))
             })
             .collect();
     }
-    cur.into_iter().map(|(s, c)| (s, c, 0.0)).collect()
+    cur
+}
+
+/// [`chain_with`] on the arm's travel times and the actions' durations.
+fn chain(
+    inst: &Instance,
+    t: TaskId,
+    a: ArmId,
+    entry: &dyn Fn(StationId) -> f64,
+) -> Vec<(StationId, f64)> {
+    let arm = &inst.arms[a];
+    chain_with(inst, t, a, entry, &|p, q| arm.travel(p, q), &|k, _| {
+        inst.duration(t, k)
+    })
 }
 
 impl Bounds {

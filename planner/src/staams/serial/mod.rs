@@ -137,32 +137,20 @@ pub(super) fn bound(inst: &Instance, never: &[Vec<bool>], upper: Option<f64>) ->
         // Least processing per task: counted durations plus counted travel between actions.
         let mut sum_p = 0.0;
         for t in 0..n {
-            let k_max = inst.tasks[t].actions.len();
-            if k_max == 0 {
+            if inst.tasks[t].actions.is_empty() {
                 continue;
             }
             let mut least = f64::INFINITY;
             for a in (0..2).filter(|&a| inst.can_do(t, a)) {
-                let dur = |k: usize, s: StationId| share(shares, a, s) * inst.duration(t, k);
-                let mut cur: Vec<(StationId, f64)> = inst
-                    .stations(t, a, 0)
-                    .iter()
-                    .map(|&s| (s, dur(0, s)))
-                    .collect();
-                for k in 1..k_max {
-                    cur = inst
-                        .stations(t, a, k)
-                        .iter()
-                        .map(|&s| {
-                            let c = cur
-                                .iter()
-                                .map(|&(p, c)| c + travel(a, p, s))
-                                .fold(f64::INFINITY, f64::min);
-                            (s, c + dur(k, s))
-                        })
-                        .collect();
-                }
-                least = cur.iter().map(|e| e.1).fold(least, f64::min);
+                let ends = super::bounds::chain_with(
+                    inst,
+                    t,
+                    a,
+                    &|_| 0.0,
+                    &|p, q| travel(a, p, q),
+                    &|k, s| share(shares, a, s) * inst.duration(t, k),
+                );
+                least = ends.iter().map(|e| e.1).fold(least, f64::min);
             }
             if !least.is_finite() {
                 return None;
