@@ -278,10 +278,12 @@ fn crowded_bounds(seed: u64, p: f64, calm_storage: bool) -> Option<(f64, f64, f6
 /// The serial bound (arms whose clashes leave little room to work at once add their
 /// loads) stays below the brute-force optimum when nearly everything clashes (90, 97 and
 /// 100 % of occupancy pairs). When everything clashes it is within 15 % of the optimum
-/// (the parallel bound: about half of it), and at 97 % it still lifts most boards.
+/// (the parallel bound: about half of it), and at 97 % it still lifts most boards. The
+/// solver's proven bound (its leaves' clash-aware bound included) holds too, within 20 %
+/// of the optimum on most boards.
 #[test]
 fn serial_bound_holds_against_brute_force_on_crowded_cells() {
-    let (mut seen, mut lifted) = (0, 0);
+    let (mut seen, mut lifted, mut leaves) = (0, 0, 0);
     for seed in 0..8 {
         for p in [0.9, 0.97, 1.0] {
             let Some((bf, lb, parallel)) = crowded_bounds(seed, p, false) else {
@@ -295,6 +297,11 @@ fn serial_bound_holds_against_brute_force_on_crowded_cells() {
                 out.lower_bound <= bf + 1e-6,
                 "seed {seed} p {p}: solver bound"
             );
+            // The leaf bound knows that a stay clashes with the other arm's departures when
+            // every travel out of that station does (last session's leaf bound: 8 boards).
+            if out.lower_bound >= 0.8 * bf {
+                leaves += 1;
+            }
             if p == 1.0 {
                 assert!(
                     lb >= 0.85 * bf && lb >= 1.5 * parallel,
@@ -310,6 +317,10 @@ fn serial_bound_holds_against_brute_force_on_crowded_cells() {
     assert!(
         lifted >= 15,
         "the serial bound lifted only {lifted} of {seen} boards"
+    );
+    assert!(
+        leaves >= 16,
+        "the solver's bound is within 20 % on only {leaves} of {seen} boards"
     );
 }
 

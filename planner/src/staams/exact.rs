@@ -18,7 +18,7 @@ use std::time::Instant;
 use super::bounds::Bounds;
 use super::decode::{Evaluation, evaluate};
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
-use super::leafbound::leaf_bound;
+use super::leafbound::{LegTables, leaf_bound};
 use super::schedule::{Sequences, Visit};
 
 const EPS: f64 = 1e-9;
@@ -73,6 +73,8 @@ struct Search<'a> {
     cando: Vec<Vec<bool>>,
     /// `[a][t]`: the finite `b.edge[a][u][t]` as `(value, u)`, least first.
     into: Vec<Vec<Vec<(f64, TaskId)>>>,
+    /// Which travels surely clash with which dwells (for the leaf bound).
+    legs: Option<LegTables>,
 }
 
 fn bits(v: &[bool]) -> Vec<u64> {
@@ -339,8 +341,9 @@ impl Search<'_> {
         }
         // When the decoder's timing is slower than the relaxed one, the clash-aware leaf
         // bound says how much of the difference any timing must pay.
-        let resolve =
-            |s: &Self, ub: f64| leaf_bound(s.inst, s.relax, &s.seqs, ub, LEAF_CAP).max(relaxed);
+        let resolve = |s: &Self, ub: f64| {
+            leaf_bound(s.inst, s.relax, s.legs.as_ref(), &s.seqs, ub, LEAF_CAP).max(relaxed)
+        };
         match evaluate(self.inst, &self.seqs) {
             Ok(ev) if ev.feasible() => {
                 let m = ev.schedule.makespan;
@@ -580,6 +583,7 @@ pub fn branch_and_bound(
         cando: (0..n)
             .map(|t| (0..na).map(|a| inst.can_do(t, a)).collect())
             .collect(),
+        legs: LegTables::new(inst),
         into: (0..na)
             .map(|a| {
                 (0..n)

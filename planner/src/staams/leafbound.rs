@@ -1,46 +1,115 @@
 //! A clash-aware lower bound for fixed arm sequences (a leaf of the branch and bound).
 //!
-//! Whatever the timing of given sequences, each action occupies its station for its
-//! duration, consecutive actions of an arm are at least the closed travel time apart
-//! ([`super::Instance::metric_closure`]), tasks wait for their predecessors, a single-task
-//! `max_gap` caps the time between its two tasks, and two actions of the two arms at
-//! stations whose dwells clash cannot overlap. Everything else (travel clashes, where an
-//! arm waits) is relaxed. The least makespan of that relaxation is found by branching on
-//! the clashing overlaps (either action first), with earliest starts from a longest-path
-//! pass over the time lags; a positive cycle means no timing exists. The search stops at
-//! `cap` nodes, the bound then being the least value of its open nodes.
+//! Whatever the timing of given sequences, and whatever route an arm takes between two
+//! actions (direct, via home, via any station), each arm's timeline is a series of *stays*
+//! (from the last arrival at a station to the first departure from it, its actions inside;
+//! two actions in a row at one station make two stays, as the arm may step away between
+//! them) joined by *hops*: a hop leaves its station at `d` on some travel out of it, which lasts
+//! at least the shortest travel out; it arrives at `a >= d + closed travel`, its last travel
+//! lasting at least the shortest travel in. Tasks wait for their predecessors and a
+//! single-task `max_gap` caps the time between its two tasks. Two occupancies of the two
+//! arms cannot overlap when they surely clash: two stays whose dwells clash, or a stay and
+//! a hop's first (last) travel when *every* travel out of (into) that station clashes with
+//! the dwell. What the route does in between is relaxed. The least makespan of that
+//! relaxation is found by branching on the clashing overlaps (either one first), with
+//! earliest times from a longest-path pass over the time lags; a positive cycle means no
+//! timing exists. The search stops at `cap` nodes, the bound then being the least value of
+//! its open nodes.
 
 use super::clash::Occupancy;
-use super::instance::{HOME, Instance, StationId};
+use super::instance::{ArmId, HOME, Instance, StationId};
 use super::schedule::Sequences;
 
 const EPS: f64 = 1e-9;
 
-struct Act {
-    arm: usize,
-    station: StationId,
-    dur: f64,
+/// Per arm, which stations' travels out of (into) them all clash with a dwell of the
+/// other arm: `out[a][p * n_other + r]` when every travel of arm `a` from `p` clashes with
+/// the other arm dwelling at `r`; `into` the same for travels to `p`. Also the shortest
+/// travel out of and into each station.
+pub(super) struct LegTables {
+    out: [Vec<bool>; 2],
+    into: [Vec<bool>; 2],
+    out_min: [Vec<f64>; 2],
+    in_min: [Vec<f64>; 2],
+    n: [usize; 2],
+}
+
+impl LegTables {
+    /// The tables of a two-arm instance (`None` otherwise).
+    pub(super) fn new(inst: &Instance) -> Option<LegTables> {
+        if inst.arms.len() != 2 {
+            return None;
+        }
+        let n = [inst.arms[0].stations.len(), inst.arms[1].stations.len()];
+        let mut t = LegTables {
+            out: [vec![false; n[0] * n[1]], vec![false; n[1] * n[0]]],
+            into: [vec![false; n[0] * n[1]], vec![false; n[1] * n[0]]],
+            out_min: [vec![f64::INFINITY; n[0]], vec![f64::INFINITY; n[1]]],
+            in_min: [vec![f64::INFINITY; n[0]], vec![f64::INFINITY; n[1]]],
+            n,
+        };
+        for a in 0..2 {
+            let (na, nb) = (n[a], n[1 - a]);
+            let arm = &inst.arms[a];
+            for p in 0..na {
+                for x in (0..na).filter(|&x| x != p) {
+                    t.out_min[a][p] = t.out_min[a][p].min(arm.travel(p, x));
+                    t.in_min[a][p] = t.in_min[a][p].min(arm.travel(x, p));
+                }
+                for r in 1..nb {
+                    let dwell = Occupancy::Dwell(r);
+                    t.out[a][p * nb + r] = (0..na)
+                        .filter(|&x| x != p)
+                        .all(|x| inst.clashes(a, Occupancy::Travel(p, x), dwell));
+                    t.into[a][p * nb + r] = (0..na)
+                        .filter(|&x| x != p)
+                        .all(|x| inst.clashes(a, Occupancy::Travel(x, p), dwell));
+                }
+            }
+        }
+        Some(t)
+    }
+}
+
+/// A time point of the relaxation plus an offset.
+type At = (usize, f64);
+
+/// An interval of one arm's timeline, with what it occupies.
+struct Iv {
+    arm: ArmId,
+    from: At,
+    to: At,
+    what: Piece,
+}
+
+#[derive(Clone, Copy)]
+enum Piece {
+    /// A stay at a station (not home).
+    Stay(StationId),
+    /// The first travel of a hop out of the station.
+    Out(StationId),
+    /// The last travel of a hop into the station.
+    In(StationId),
 }
 
 struct Leaf {
-    acts: Vec<Act>,
-    /// `start[v] >= start[u] + lag`.
-    edges: Vec<(usize, usize, f64)>,
-    /// Earliest start per action (from home).
-    release: Vec<f64>,
-    /// Per action: closed travel home after it when it is its arm's last, else `None`.
-    home: Vec<Option<f64>>,
-    /// Pairs of actions (arm 0, arm 1) whose dwells clash.
-    clashing: Vec<(usize, usize)>,
     nodes: usize,
+    /// `t[v] >= t[u] + lag`.
+    edges: Vec<(usize, usize, f64)>,
+    /// Each arm's final arrival home.
+    ends: Vec<usize>,
+    ivs: Vec<Iv>,
+    /// Pairs of intervals (arm 0, arm 1) that cannot overlap.
+    clashing: Vec<(usize, usize)>,
+    searched: usize,
     cap: usize,
 }
 
 impl Leaf {
-    /// Earliest starts under `extra` lags, or `None` on a positive cycle.
-    fn starts(&self, extra: &[(usize, usize, f64)]) -> Option<Vec<f64>> {
-        let mut es = self.release.clone();
-        for _round in 0..=self.acts.len() {
+    /// Earliest times under `extra` lags, or `None` on a positive cycle.
+    fn times(&self, extra: &[(usize, usize, f64)]) -> Option<Vec<f64>> {
+        let mut es = vec![0.0; self.nodes];
+        for _round in 0..=self.nodes {
             let mut changed = false;
             for &(u, v, lag) in self.edges.iter().chain(extra) {
                 if es[u] + lag > es[v] + EPS {
@@ -56,31 +125,35 @@ impl Leaf {
     }
 
     fn makespan(&self, es: &[f64]) -> f64 {
-        self.home
-            .iter()
-            .enumerate()
-            .filter_map(|(i, h)| h.map(|h| es[i] + self.acts[i].dur + h))
-            .fold(0.0, f64::max)
+        self.ends.iter().map(|&e| es[e]).fold(0.0, f64::max)
+    }
+
+    fn at(es: &[f64], p: At) -> f64 {
+        es[p.0] + p.1
     }
 
     fn search(&mut self, extra: &mut Vec<(usize, usize, f64)>, ub: f64) -> f64 {
-        self.nodes += 1;
-        let Some(es) = self.starts(extra) else {
+        self.searched += 1;
+        let Some(es) = self.times(extra) else {
             return f64::INFINITY;
         };
         let value = self.makespan(&es);
-        if value >= ub - EPS || self.nodes >= self.cap {
+        if value >= ub - EPS || self.searched >= self.cap {
             return value;
         }
         let overlap = self.clashing.iter().find(|&&(i, j)| {
-            es[i] < es[j] + self.acts[j].dur - EPS && es[j] < es[i] + self.acts[i].dur - EPS
+            let (x, y) = (&self.ivs[i], &self.ivs[j]);
+            Self::at(&es, x.from) < Self::at(&es, y.to) - EPS
+                && Self::at(&es, y.from) < Self::at(&es, x.to) - EPS
         });
         let Some(&(i, j)) = overlap else {
             return value;
         };
         let mut best = f64::INFINITY;
         for (a, b) in [(i, j), (j, i)] {
-            extra.push((a, b, self.acts[a].dur));
+            // a ends before b starts: t[b.from] + off >= t[a.to] + off'.
+            let (x, y) = (&self.ivs[a], &self.ivs[b]);
+            extra.push((x.to.0, y.from.0, x.to.1 - y.from.1));
             best = best.min(self.search(extra, ub.min(best)));
             extra.pop();
         }
@@ -89,52 +162,138 @@ impl Leaf {
 }
 
 /// A lower bound on the makespan of every timing of `seqs` (see the module doc); `relax` is
-/// `inst` with closed travel times. Values at or above `ub` are not refined further.
+/// `inst` with closed travel times, `legs` its [`LegTables`]. Values at or above `ub` are
+/// not refined further.
 pub(super) fn leaf_bound(
     inst: &Instance,
     relax: &Instance,
+    legs: Option<&LegTables>,
     seqs: &Sequences,
     ub: f64,
     cap: usize,
 ) -> f64 {
     let n = inst.tasks.len();
-    let mut acts = Vec::new();
-    let mut edges = Vec::new();
-    let mut release = Vec::new();
-    let mut home = Vec::new();
-    // [task] -> (first action, last action)
-    let mut span = vec![(usize::MAX, usize::MAX); n];
+    let mut leaf = Leaf {
+        nodes: 0,
+        edges: Vec::new(),
+        ends: Vec::new(),
+        ivs: Vec::new(),
+        clashing: Vec::new(),
+        searched: 0,
+        cap,
+    };
+    let node = |leaf: &mut Leaf| {
+        leaf.nodes += 1;
+        leaf.nodes - 1
+    };
+    // [task] -> (start node of its first action, (start node, duration) of its last)
+    let mut span = vec![(usize::MAX, (usize::MAX, 0.0)); n];
     for (a, seq) in seqs.arms.iter().enumerate() {
         let arm = &relax.arms[a];
+        let acts: Vec<(usize, StationId, f64)> = seq
+            .iter()
+            .flat_map(|v| {
+                v.stations
+                    .iter()
+                    .enumerate()
+                    .map(move |(k, &s)| (v.task, s, inst.duration(v.task, k)))
+            })
+            .collect();
+        if acts.is_empty() {
+            continue;
+        }
+        // Leave home: departure at d >= 0.
         let mut at = HOME;
-        let mut prev: Option<usize> = None;
-        for v in seq {
-            for (k, &s) in v.stations.iter().enumerate() {
-                let i = acts.len();
-                acts.push(Act {
-                    arm: a,
-                    station: s,
-                    dur: inst.duration(v.task, k),
-                });
-                release.push(if prev.is_none() {
-                    arm.travel(HOME, s)
-                } else {
-                    0.0
-                });
-                home.push(None);
-                if let Some(p) = prev {
-                    edges.push((p, i, acts[p].dur + arm.travel(at, s)));
+        let mut depart = node(&mut leaf);
+        let mut stay_from: Option<At> = None;
+        let mut prev_end: Option<At> = None;
+        for (i, &(task, s, dur)) in acts.iter().enumerate() {
+            let start = node(&mut leaf);
+            if s != at || prev_end.is_none() {
+                // A hop from `at` (departure node `depart`) to `s`.
+                if let Some(end) = prev_end {
+                    leaf.edges.push((end.0, depart, end.1));
+                    if let Some(from) = stay_from {
+                        leaf.ivs.push(Iv {
+                            arm: a,
+                            from,
+                            to: (depart, 0.0),
+                            what: Piece::Stay(at),
+                        });
+                    }
                 }
-                if k == 0 {
-                    span[v.task].0 = i;
+                let arrive = node(&mut leaf);
+                leaf.edges.push((depart, arrive, arm.travel(at, s)));
+                leaf.edges.push((arrive, start, 0.0));
+                if let Some(l) = legs {
+                    leaf.ivs.push(Iv {
+                        arm: a,
+                        from: (depart, 0.0),
+                        to: (depart, l.out_min[a][at]),
+                        what: Piece::Out(at),
+                    });
+                    leaf.ivs.push(Iv {
+                        arm: a,
+                        from: (arrive, -l.in_min[a][s]),
+                        to: (arrive, 0.0),
+                        what: Piece::In(s),
+                    });
                 }
-                span[v.task].1 = i;
-                prev = Some(i);
+                stay_from = Some((arrive, 0.0));
                 at = s;
+            } else if let Some(end) = prev_end {
+                // Same station again: the arm may step away in between, so the stay ends
+                // with the last action and a new one starts with this one.
+                leaf.edges.push((end.0, start, end.1));
+                if let Some(from) = stay_from {
+                    leaf.ivs.push(Iv {
+                        arm: a,
+                        from,
+                        to: end,
+                        what: Piece::Stay(at),
+                    });
+                }
+                stay_from = Some((start, 0.0));
+            }
+            if span[task].0 == usize::MAX {
+                span[task].0 = start;
+            }
+            span[task].1 = (start, dur);
+            prev_end = Some((start, dur));
+            // The next hop's departure (or the trip home after the last action).
+            let last = i + 1 == acts.len();
+            if last || acts[i + 1].1 != s {
+                depart = node(&mut leaf);
             }
         }
-        if let Some(p) = prev {
-            home[p] = Some(arm.travel(at, HOME));
+        // Home after the last action.
+        if let Some(end) = prev_end {
+            leaf.edges.push((end.0, depart, end.1));
+            if let Some(from) = stay_from {
+                leaf.ivs.push(Iv {
+                    arm: a,
+                    from,
+                    to: (depart, 0.0),
+                    what: Piece::Stay(at),
+                });
+            }
+            let home = node(&mut leaf);
+            leaf.edges.push((depart, home, arm.travel(at, HOME)));
+            if let Some(l) = legs {
+                leaf.ivs.push(Iv {
+                    arm: a,
+                    from: (depart, 0.0),
+                    to: (depart, l.out_min[a][at]),
+                    what: Piece::Out(at),
+                });
+                leaf.ivs.push(Iv {
+                    arm: a,
+                    from: (home, -l.in_min[a][HOME]),
+                    to: (home, 0.0),
+                    what: Piece::In(HOME),
+                });
+            }
+            leaf.ends.push(home);
         }
     }
     for t in 0..n {
@@ -143,42 +302,53 @@ pub(super) fn leaf_bound(
             continue;
         }
         for &p in inst.preds(t) {
-            let (_, last) = span[p];
+            let (last, dur) = span[p].1;
             if last != usize::MAX {
-                edges.push((last, first, acts[last].dur));
+                leaf.edges.push((last, first, dur));
             }
         }
     }
     for p in &inst.precedences {
         if let (Some(g), [f], [t]) = (p.max_gap, p.first.as_slice(), p.then.as_slice()) {
-            let (last, first) = (span[*f].1, span[*t].0);
+            let ((last, dur), first) = (span[*f].1, span[*t].0);
             if last != usize::MAX && first != usize::MAX {
                 // start(t) <= end(f) + g
-                edges.push((first, last, -(g + acts[last].dur)));
+                leaf.edges.push((first, last, -(g + dur)));
             }
         }
     }
-    let mut clashing = Vec::new();
     if inst.arms.len() == 2 {
-        for (i, x) in acts.iter().enumerate().filter(|(_, x)| x.arm == 0) {
-            for (j, y) in acts.iter().enumerate().filter(|(_, y)| y.arm == 1) {
-                if x.dur > 0.0
-                    && y.dur > 0.0
-                    && inst.clashes(0, Occupancy::Dwell(x.station), Occupancy::Dwell(y.station))
-                {
-                    clashing.push((i, j));
+        let clash = |x: &Iv, y: &Iv| -> bool {
+            match (x.what, y.what) {
+                (Piece::Stay(p), Piece::Stay(r)) => {
+                    inst.clashes(x.arm, Occupancy::Dwell(p), Occupancy::Dwell(r))
+                }
+                (Piece::Stay(r), Piece::Out(p)) | (Piece::Out(p), Piece::Stay(r)) => {
+                    let (mover, other) = if matches!(x.what, Piece::Out(_)) {
+                        (x.arm, y.arm)
+                    } else {
+                        (y.arm, x.arm)
+                    };
+                    legs.is_some_and(|l| r != HOME && l.out[mover][p * l.n[other] + r])
+                }
+                (Piece::Stay(r), Piece::In(p)) | (Piece::In(p), Piece::Stay(r)) => {
+                    let (mover, other) = if matches!(x.what, Piece::In(_)) {
+                        (x.arm, y.arm)
+                    } else {
+                        (y.arm, x.arm)
+                    };
+                    legs.is_some_and(|l| r != HOME && l.into[mover][p * l.n[other] + r])
+                }
+                _ => false,
+            }
+        };
+        for (i, x) in leaf.ivs.iter().enumerate().filter(|(_, x)| x.arm == 0) {
+            for (j, y) in leaf.ivs.iter().enumerate().filter(|(_, y)| y.arm == 1) {
+                if clash(x, y) {
+                    leaf.clashing.push((i, j));
                 }
             }
         }
     }
-    let mut leaf = Leaf {
-        acts,
-        edges,
-        release,
-        home,
-        clashing,
-        nodes: 0,
-        cap,
-    };
     leaf.search(&mut Vec::new(), ub)
 }
