@@ -9,8 +9,9 @@
 //! the remaining tasks (which all start no earlier than the last appended one), and the
 //! remaining load split over the arms that can take it. A leaf's relaxed makespan bounds
 //! every real timing of its sequences; the decoder times it for real, and when that is
-//! slower the leaf's clash-aware bound ([`super::leafbound`]: clashing actions never
-//! overlap, single-task `max_gap`s hold) stays in the proven bound.
+//! slower the leaf's clash-aware bound ([`super::leafbound`]: clashing stays never
+//! overlap, nor a stay and a travel that surely clashes with it; single-task `max_gap`s
+//! hold) stays in the proven bound.
 
 use std::collections::HashMap;
 use std::time::Instant;
