@@ -347,3 +347,33 @@ fn board_serial_bound_holds_against_brute_force_with_a_calm_storage() {
         "the board bound lifted only {lifted} of {seen} boards"
     );
 }
+
+/// The seeded 10-task board of the scale table is proven optimal: its last open leaf needed
+/// the leaf bound's route branching (a hop goes direct, on its own travel, or takes at least
+/// the detour's time), which put the leaf at the incumbent's 16.53 s. Work limits make the
+/// run the same on any machine.
+#[test]
+fn the_ten_task_board_is_proven_optimal() {
+    let g = generate(&GeneratorConfig {
+        tasks: 10,
+        seed: 1,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let mut o = opts(600.0);
+    o.move_limit = Some(3000);
+    o.node_limit = Some(400_000);
+    let out = solve(&g.instance, &o, &mut |_| {}).unwrap();
+    validate(&g.instance, &out.schedule).unwrap();
+    assert!(
+        out.exact_complete,
+        "the branch and bound stopped at {} nodes",
+        out.nodes
+    );
+    assert!(
+        out.optimal,
+        "makespan {} bound {}",
+        out.makespan, out.lower_bound
+    );
+    assert!((out.makespan - 16.528).abs() < 1e-3, "{}", out.makespan);
+}

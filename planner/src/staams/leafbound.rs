@@ -10,7 +10,11 @@
 //! single-task `max_gap` caps the time between its two tasks. Two occupancies of the two
 //! arms cannot overlap when they surely clash: two stays whose dwells clash, or a stay and
 //! a hop's first (last) travel when *every* travel out of (into) that station clashes with
-//! the dwell. What the route does in between is relaxed. The least makespan of that
+//! the dwell. A hop's route is branched on when its direct travel would clash: either it
+//! is direct (the arm is on that travel from departure to arrival, which then clash with
+//! the other arm's stays and direct travels as the oracle says), or it is any other route
+//! and takes at least the detour (the least time through some other station). Whatever
+//! else a route does in between is relaxed. The least makespan of that
 //! relaxation is found by branching on the clashing overlaps (either one first), with
 //! earliest times from a longest-path pass over the time lags; a positive cycle means no
 //! timing exists. The search stops at `cap` nodes, the bound then being the least value of
@@ -31,6 +35,9 @@ pub(super) struct LegTables {
     into: [Vec<bool>; 2],
     out_min: [Vec<f64>; 2],
     in_min: [Vec<f64>; 2],
+    /// `detour[a][p * n + q]`: the least time from `p` to `q` by any route but the direct
+    /// travel (through at least one other station).
+    detour: [Vec<f64>; 2],
     n: [usize; 2],
 }
 
@@ -46,8 +53,13 @@ impl LegTables {
             into: [vec![false; n[0] * n[1]], vec![false; n[1] * n[0]]],
             out_min: [vec![f64::INFINITY; n[0]], vec![f64::INFINITY; n[1]]],
             in_min: [vec![f64::INFINITY; n[0]], vec![f64::INFINITY; n[1]]],
+            detour: [
+                vec![f64::INFINITY; n[0] * n[0]],
+                vec![f64::INFINITY; n[1] * n[1]],
+            ],
             n,
         };
+        let closed = inst.metric_closure();
         for a in 0..2 {
             let (na, nb) = (n[a], n[1 - a]);
             let arm = &inst.arms[a];
@@ -55,6 +67,12 @@ impl LegTables {
                 for x in (0..na).filter(|&x| x != p) {
                     t.out_min[a][p] = t.out_min[a][p].min(arm.travel(p, x));
                     t.in_min[a][p] = t.in_min[a][p].min(arm.travel(x, p));
+                }
+                for q in (0..na).filter(|&q| q != p) {
+                    t.detour[a][p * na + q] = (0..na)
+                        .filter(|&x| x != p && x != q)
+                        .map(|x| arm.travel(p, x) + closed.arms[a].travel(x, q))
+                        .fold(f64::INFINITY, f64::min);
                 }
                 for r in 1..nb {
                     let dwell = Occupancy::Dwell(r);
@@ -80,6 +98,25 @@ struct Iv {
     from: At,
     to: At,
     what: Piece,
+    /// For a hop's direct travel: the hop (the interval exists only if the hop is direct).
+    hop: Option<usize>,
+}
+
+/// A hop between two stays: departure and arrival nodes, its direct travel time and the
+/// least time of any other route.
+struct Hop {
+    dep: usize,
+    arr: usize,
+    direct: f64,
+    detour: f64,
+}
+
+/// What a hop's route is known to be.
+#[derive(Clone, Copy, PartialEq)]
+enum Route {
+    Open,
+    Direct,
+    Other,
 }
 
 #[derive(Clone, Copy)]
@@ -90,6 +127,8 @@ enum Piece {
     Out(StationId),
     /// The last travel of a hop into the station.
     In(StationId),
+    /// A hop's direct travel.
+    Travel(StationId, StationId),
 }
 
 struct Leaf {
@@ -101,6 +140,9 @@ struct Leaf {
     ivs: Vec<Iv>,
     /// Pairs of intervals (arm 0, arm 1) that cannot overlap.
     clashing: Vec<(usize, usize)>,
+    hops: Vec<Hop>,
+    /// Per hop, its route in the current search node.
+    routes: Vec<Route>,
     searched: usize,
     cap: usize,
 }
@@ -132,6 +174,22 @@ impl Leaf {
         es[p.0] + p.1
     }
 
+    /// Whether interval `i` exists in the current node (a direct travel only once its hop
+    /// is known to be direct).
+    fn live(&self, i: usize) -> bool {
+        self.ivs[i]
+            .hop
+            .is_none_or(|h| self.routes[h] == Route::Direct)
+    }
+
+    fn overlaps(x: (f64, f64), y: (f64, f64)) -> bool {
+        x.0 < y.1 - EPS && y.0 < x.1 - EPS
+    }
+
+    fn span(es: &[f64], iv: &Iv) -> (f64, f64) {
+        (Self::at(es, iv.from), Self::at(es, iv.to))
+    }
+
     fn search(&mut self, extra: &mut Vec<(usize, usize, f64)>, ub: f64) -> f64 {
         self.searched += 1;
         let Some(es) = self.times(extra) else {
@@ -142,21 +200,59 @@ impl Leaf {
             return value;
         }
         let overlap = self.clashing.iter().find(|&&(i, j)| {
-            let (x, y) = (&self.ivs[i], &self.ivs[j]);
-            Self::at(&es, x.from) < Self::at(&es, y.to) - EPS
-                && Self::at(&es, y.from) < Self::at(&es, x.to) - EPS
+            self.live(i)
+                && self.live(j)
+                && Self::overlaps(Self::span(&es, &self.ivs[i]), Self::span(&es, &self.ivs[j]))
         });
-        let Some(&(i, j)) = overlap else {
+        if let Some(&(i, j)) = overlap {
+            let mut best = f64::INFINITY;
+            for (a, b) in [(i, j), (j, i)] {
+                // a ends before b starts: t[b.from] + off >= t[a.to] + off'.
+                let (x, y) = (&self.ivs[a], &self.ivs[b]);
+                extra.push((x.to.0, y.from.0, x.to.1 - y.from.1));
+                best = best.min(self.search(extra, ub.min(best)));
+                extra.pop();
+            }
+            return best.max(value);
+        }
+        // An open hop whose direct travel, left at its departure now, would clash: it is
+        // either direct (arrival exactly one direct travel after departure) or another route
+        // (at least the detour's time).
+        let open = self.clashing.iter().find_map(|&(i, j)| {
+            for (m, o) in [(i, j), (j, i)] {
+                let Some(h) = self.ivs[m].hop else { continue };
+                if self.routes[h] != Route::Open || !self.live(o) {
+                    continue;
+                }
+                let hop = &self.hops[h];
+                let d = es[hop.dep];
+                if Self::overlaps((d, d + hop.direct), Self::span(&es, &self.ivs[o])) {
+                    return Some(h);
+                }
+            }
+            None
+        });
+        let Some(h) = open else {
             return value;
         };
+        let (dep, arr, direct, detour) = {
+            let hop = &self.hops[h];
+            (hop.dep, hop.arr, hop.direct, hop.detour)
+        };
         let mut best = f64::INFINITY;
-        for (a, b) in [(i, j), (j, i)] {
-            // a ends before b starts: t[b.from] + off >= t[a.to] + off'.
-            let (x, y) = (&self.ivs[a], &self.ivs[b]);
-            extra.push((x.to.0, y.from.0, x.to.1 - y.from.1));
+        self.routes[h] = Route::Direct;
+        extra.push((dep, arr, direct));
+        extra.push((arr, dep, -direct));
+        best = best.min(self.search(extra, ub.min(best)));
+        extra.pop();
+        extra.pop();
+        if detour.is_finite() {
+            self.routes[h] = Route::Other;
+            extra.push((dep, arr, detour));
             best = best.min(self.search(extra, ub.min(best)));
             extra.pop();
         }
+        self.routes[h] = Route::Open;
         best.max(value)
     }
 }
@@ -179,6 +275,8 @@ pub(super) fn leaf_bound(
         ends: Vec::new(),
         ivs: Vec::new(),
         clashing: Vec::new(),
+        hops: Vec::new(),
+        routes: Vec::new(),
         searched: 0,
         cap,
     };
@@ -219,6 +317,7 @@ pub(super) fn leaf_bound(
                             from,
                             to: (depart, 0.0),
                             what: Piece::Stay(at),
+                            hop: None,
                         });
                     }
                 }
@@ -226,17 +325,22 @@ pub(super) fn leaf_bound(
                 leaf.edges.push((depart, arrive, arm.travel(at, s)));
                 leaf.edges.push((arrive, start, 0.0));
                 if let Some(l) = legs {
+                    add_hop(&mut leaf, l, inst, a, at, s, depart, arrive);
+                }
+                if let Some(l) = legs {
                     leaf.ivs.push(Iv {
                         arm: a,
                         from: (depart, 0.0),
                         to: (depart, l.out_min[a][at]),
                         what: Piece::Out(at),
+                        hop: None,
                     });
                     leaf.ivs.push(Iv {
                         arm: a,
                         from: (arrive, -l.in_min[a][s]),
                         to: (arrive, 0.0),
                         what: Piece::In(s),
+                        hop: None,
                     });
                 }
                 stay_from = Some((arrive, 0.0));
@@ -251,6 +355,7 @@ pub(super) fn leaf_bound(
                         from,
                         to: end,
                         what: Piece::Stay(at),
+                        hop: None,
                     });
                 }
                 stay_from = Some((start, 0.0));
@@ -275,22 +380,28 @@ pub(super) fn leaf_bound(
                     from,
                     to: (depart, 0.0),
                     what: Piece::Stay(at),
+                    hop: None,
                 });
             }
             let home = node(&mut leaf);
             leaf.edges.push((depart, home, arm.travel(at, HOME)));
+            if let Some(l) = legs {
+                add_hop(&mut leaf, l, inst, a, at, HOME, depart, home);
+            }
             if let Some(l) = legs {
                 leaf.ivs.push(Iv {
                     arm: a,
                     from: (depart, 0.0),
                     to: (depart, l.out_min[a][at]),
                     what: Piece::Out(at),
+                    hop: None,
                 });
                 leaf.ivs.push(Iv {
                     arm: a,
                     from: (home, -l.in_min[a][HOME]),
                     to: (home, 0.0),
                     what: Piece::In(HOME),
+                    hop: None,
                 });
             }
             leaf.ends.push(home);
@@ -339,6 +450,15 @@ pub(super) fn leaf_bound(
                     };
                     legs.is_some_and(|l| r != HOME && l.into[mover][p * l.n[other] + r])
                 }
+                (Piece::Travel(f, t), Piece::Stay(r)) if r != HOME => {
+                    inst.clashes(x.arm, Occupancy::Travel(f, t), Occupancy::Dwell(r))
+                }
+                (Piece::Stay(r), Piece::Travel(f, t)) if r != HOME => {
+                    inst.clashes(x.arm, Occupancy::Dwell(r), Occupancy::Travel(f, t))
+                }
+                (Piece::Travel(f, t), Piece::Travel(g, u)) => {
+                    inst.clashes(x.arm, Occupancy::Travel(f, t), Occupancy::Travel(g, u))
+                }
                 _ => false,
             }
         };
@@ -350,5 +470,38 @@ pub(super) fn leaf_bound(
             }
         }
     }
+    leaf.routes = vec![Route::Open; leaf.hops.len()];
     leaf.search(&mut Vec::new(), ub)
+}
+
+/// Registers the hop of arm `a` from `p` (departure node `dep`) to `q` (arrival `arr`):
+/// its direct travel as an interval that exists once the hop is known to be direct.
+#[allow(clippy::too_many_arguments)]
+fn add_hop(
+    leaf: &mut Leaf,
+    legs: &LegTables,
+    inst: &Instance,
+    a: ArmId,
+    p: StationId,
+    q: StationId,
+    dep: usize,
+    arr: usize,
+) {
+    let direct = inst.arms[a].travel(p, q);
+    if p == q || !direct.is_finite() {
+        return;
+    }
+    leaf.ivs.push(Iv {
+        arm: a,
+        from: (dep, 0.0),
+        to: (dep, direct),
+        what: Piece::Travel(p, q),
+        hop: Some(leaf.hops.len()),
+    });
+    leaf.hops.push(Hop {
+        dep,
+        arr,
+        direct,
+        detour: legs.detour[a][p * legs.n[a] + q],
+    });
 }
