@@ -13,6 +13,7 @@
 //! overlap, nor a stay and a travel that surely clashes with it; single-task `max_gap`s
 //! hold) stays in the proven bound.
 
+use std::cell::RefCell;
 use std::collections::HashMap;
 use std::time::Instant;
 
@@ -39,8 +40,8 @@ pub struct ExactResult {
     pub nodes: u64,
 }
 
-/// Done tasks, arm stations, used storage slots.
-type StateKey = (Vec<u64>, Vec<StationId>, Vec<u64>);
+/// Done tasks (bits), arm stations, used storage slots (bits), in one word list.
+type StateKey = Vec<u64>;
 
 struct Search<'a> {
     inst: &'a Instance,
@@ -76,16 +77,33 @@ struct Search<'a> {
     into: Vec<Vec<Vec<(f64, TaskId)>>>,
     /// Which travels surely clash with which dwells (for the leaf bound).
     legs: Option<LegTables>,
+    /// Reused buffers of [`Search::bound`], [`Search::forest`] and [`Search::dominated`].
+    scratch: RefCell<Scratch>,
 }
 
-fn bits(v: &[bool]) -> Vec<u64> {
-    let mut b = vec![0u64; v.len().div_ceil(64)];
+/// Buffers [`Search::bound`], [`Search::forest`] and [`Search::dominated`] reuse from
+/// node to node.
+#[derive(Default)]
+struct Scratch {
+    head: Vec<f64>,
+    forced: Vec<f64>,
+    capable: Vec<bool>,
+    rem: Vec<TaskId>,
+    dist: Vec<f64>,
+    inside: Vec<bool>,
+    key: Vec<u64>,
+    times: Vec<f64>,
+}
+
+/// Appends `v` as bits, 64 to a word.
+fn push_bits(out: &mut Vec<u64>, v: &[bool]) {
+    let at = out.len();
+    out.resize(at + v.len().div_ceil(64), 0);
     for (i, &x) in v.iter().enumerate() {
         if x {
-            b[i / 64] |= 1 << (i % 64);
+            out[at + i / 64] |= 1 << (i % 64);
         }
     }
-    b
 }
 
 struct Child {
@@ -176,10 +194,21 @@ impl Search<'_> {
             lb = lb.max(self.time[a] + self.relax.arms[a].travel(self.station[a], HOME));
         }
         let n = inst.tasks.len();
-        let mut head = vec![0.0f64; n];
+        // Scratch buffers live in the search (this runs twice per child).
+        let mut sc = self.scratch.borrow_mut();
+        let Scratch {
+            head,
+            forced,
+            capable,
+            ..
+        } = &mut *sc;
+        head.clear();
+        head.resize(n, 0.0);
+        forced.clear();
+        forced.resize(na, 0.0);
+        capable.clear();
+        capable.resize(na, false);
         let mut load = 0.0;
-        let mut forced = vec![0.0; na];
-        let mut capable = vec![false; na];
         let mut any = false;
         for &t in &self.b.topo {
             if self.done[t] {
@@ -266,6 +295,7 @@ impl Search<'_> {
                 // Spanning-forest form: the remaining tasks' entry hops form a forest rooted
                 // at the arms' positions, at least a minimum spanning forest.
                 if with_forest && lb < self.ub - EPS {
+                    drop(sc);
                     let sum2 = sum - load + self.forest();
                     lb = lb.max(sum2 / k as f64);
                 }
@@ -281,9 +311,15 @@ impl Search<'_> {
         // joined for free, an exit reaches another task's entry, the arms' positions reach
         // entries. The remaining entry hops form such a forest rooted at the positions.
         let inst = self.inst;
-        let rem: Vec<TaskId> = (0..inst.tasks.len()).filter(|&t| !self.done[t]).collect();
+        let mut sc = self.scratch.borrow_mut();
+        let Scratch {
+            rem, dist, inside, ..
+        } = &mut *sc;
+        rem.clear();
+        rem.extend((0..inst.tasks.len()).filter(|&t| !self.done[t]));
         let m = 2 * rem.len();
-        let mut dist = vec![f64::INFINITY; m];
+        dist.clear();
+        dist.resize(m, f64::INFINITY);
         for (i, &t) in rem.iter().enumerate() {
             dist[2 * i] = (0..inst.arms.len())
                 .filter(|&a| inst.can_do(t, a))
@@ -296,7 +332,8 @@ impl Search<'_> {
                 })
                 .fold(f64::INFINITY, f64::min);
         }
-        let mut inside = vec![false; m];
+        inside.clear();
+        inside.resize(m, false);
         let mut total: f64 = rem.iter().map(|&t| self.pmin[t]).sum();
         for _ in 0..m {
             let mut best = usize::MAX;
@@ -371,8 +408,11 @@ impl Search<'_> {
     /// start, the releases of the remaining tasks): everything reachable from here is
     /// reachable from there no later (relaxed timing).
     fn dominated(&mut self, last: (f64, ArmId)) -> bool {
-        let mut v: Vec<f64> = self.time.clone();
-        v.push(last.0);
+        let mut sc = self.scratch.borrow_mut();
+        let Scratch { key, times, .. } = &mut *sc;
+        times.clear();
+        times.extend_from_slice(&self.time);
+        times.push(last.0);
         for t in 0..self.inst.tasks.len() {
             if !self.done[t] && !self.inst.preds(t).is_empty() {
                 let r = self
@@ -382,20 +422,28 @@ impl Search<'_> {
                     .filter(|&&p| self.done[p])
                     .map(|&p| self.end[p])
                     .fold(0.0, f64::max);
-                v.push(r);
+                times.push(r);
             }
         }
-        let key = (bits(&self.done), self.station.clone(), bits(&self.used));
-        let list = self.seen.entry(key).or_default();
-        if list
-            .iter()
-            .any(|w| w.iter().zip(&v).all(|(a, b)| *a <= *b + EPS))
-        {
-            return true;
-        }
-        list.retain(|w| !w.iter().zip(&v).all(|(a, b)| *b <= *a + EPS));
-        if list.len() < 16 {
-            list.push(v);
+        // The state key in one word list: done tasks, arm stations, used slots.
+        key.clear();
+        push_bits(key, &self.done);
+        key.extend(self.station.iter().map(|&s| s as u64));
+        push_bits(key, &self.used);
+        let v: &[f64] = times;
+        if let Some(list) = self.seen.get_mut(key.as_slice()) {
+            if list
+                .iter()
+                .any(|w| w.iter().zip(v).all(|(a, b)| *a <= *b + EPS))
+            {
+                return true;
+            }
+            list.retain(|w| !w.iter().zip(v).all(|(a, b)| *b <= *a + EPS));
+            if list.len() < 16 {
+                list.push(v.to_vec());
+            }
+        } else {
+            self.seen.insert(key.clone(), vec![v.to_vec()]);
         }
         false
     }
@@ -585,6 +633,7 @@ pub fn branch_and_bound(
             .map(|t| (0..na).map(|a| inst.can_do(t, a)).collect())
             .collect(),
         legs: LegTables::new(inst),
+        scratch: RefCell::default(),
         into: (0..na)
             .map(|a| {
                 (0..n)
