@@ -218,15 +218,25 @@ impl Leaf {
         // An open hop whose direct travel, left at its departure now, would clash: it is
         // either direct (arrival exactly one direct travel after departure) or another route
         // (at least the detour's time).
+        // The other side may be an open hop's direct travel too (where it would be now).
+        let candidate = |i: usize| -> Option<(f64, f64)> {
+            match self.ivs[i].hop {
+                Some(h) if self.routes[h] == Route::Open => {
+                    let d = es[self.hops[h].dep];
+                    Some((d, d + self.hops[h].direct))
+                }
+                _ => self.live(i).then(|| Self::span(&es, &self.ivs[i])),
+            }
+        };
         let open = self.clashing.iter().find_map(|&(i, j)| {
             for (m, o) in [(i, j), (j, i)] {
                 let Some(h) = self.ivs[m].hop else { continue };
-                if self.routes[h] != Route::Open || !self.live(o) {
+                if self.routes[h] != Route::Open {
                     continue;
                 }
-                let hop = &self.hops[h];
-                let d = es[hop.dep];
-                if Self::overlaps((d, d + hop.direct), Self::span(&es, &self.ivs[o])) {
+                if let (Some(x), Some(y)) = (candidate(m), candidate(o))
+                    && Self::overlaps(x, y)
+                {
                     return Some(h);
                 }
             }
