@@ -297,7 +297,6 @@ pub(super) fn leaf_bound(
     // [task] -> (start node of its first action, (start node, duration) of its last)
     let mut span = vec![(usize::MAX, (usize::MAX, 0.0)); n];
     for (a, seq) in seqs.arms.iter().enumerate() {
-        let arm = &relax.arms[a];
         let acts: Vec<(usize, StationId, f64)> = seq
             .iter()
             .flat_map(|v| {
@@ -318,41 +317,18 @@ pub(super) fn leaf_bound(
         for (i, &(task, s, dur)) in acts.iter().enumerate() {
             let start = node(&mut leaf);
             if s != at || prev_end.is_none() {
-                // A hop from `at` (departure node `depart`) to `s`.
-                if let Some(end) = prev_end {
-                    leaf.edges.push((end.0, depart, end.1));
-                    if let Some(from) = stay_from {
-                        leaf.ivs.push(Iv {
-                            arm: a,
-                            from,
-                            to: (depart, 0.0),
-                            what: Piece::Stay(at),
-                            hop: None,
-                        });
-                    }
-                }
-                let arrive = node(&mut leaf);
-                leaf.edges.push((depart, arrive, arm.travel(at, s)));
+                let arrive = hop(
+                    &mut leaf,
+                    legs,
+                    inst,
+                    relax,
+                    a,
+                    (at, s),
+                    depart,
+                    prev_end,
+                    stay_from,
+                );
                 leaf.edges.push((arrive, start, 0.0));
-                if let Some(l) = legs {
-                    add_hop(&mut leaf, l, inst, a, at, s, depart, arrive);
-                }
-                if let Some(l) = legs {
-                    leaf.ivs.push(Iv {
-                        arm: a,
-                        from: (depart, 0.0),
-                        to: (depart, l.out_min[a][at]),
-                        what: Piece::Out(at),
-                        hop: None,
-                    });
-                    leaf.ivs.push(Iv {
-                        arm: a,
-                        from: (arrive, -l.in_min[a][s]),
-                        to: (arrive, 0.0),
-                        what: Piece::In(s),
-                        hop: None,
-                    });
-                }
                 stay_from = Some((arrive, 0.0));
                 at = s;
             } else if let Some(end) = prev_end {
@@ -382,38 +358,18 @@ pub(super) fn leaf_bound(
             }
         }
         // Home after the last action.
-        if let Some(end) = prev_end {
-            leaf.edges.push((end.0, depart, end.1));
-            if let Some(from) = stay_from {
-                leaf.ivs.push(Iv {
-                    arm: a,
-                    from,
-                    to: (depart, 0.0),
-                    what: Piece::Stay(at),
-                    hop: None,
-                });
-            }
-            let home = node(&mut leaf);
-            leaf.edges.push((depart, home, arm.travel(at, HOME)));
-            if let Some(l) = legs {
-                add_hop(&mut leaf, l, inst, a, at, HOME, depart, home);
-            }
-            if let Some(l) = legs {
-                leaf.ivs.push(Iv {
-                    arm: a,
-                    from: (depart, 0.0),
-                    to: (depart, l.out_min[a][at]),
-                    what: Piece::Out(at),
-                    hop: None,
-                });
-                leaf.ivs.push(Iv {
-                    arm: a,
-                    from: (home, -l.in_min[a][HOME]),
-                    to: (home, 0.0),
-                    what: Piece::In(HOME),
-                    hop: None,
-                });
-            }
+        if prev_end.is_some() {
+            let home = hop(
+                &mut leaf,
+                legs,
+                inst,
+                relax,
+                a,
+                (at, HOME),
+                depart,
+                prev_end,
+                stay_from,
+            );
             leaf.ends.push(home);
         }
     }
@@ -482,6 +438,58 @@ pub(super) fn leaf_bound(
     }
     leaf.routes = vec![Route::Open; leaf.hops.len()];
     leaf.search(&mut Vec::new(), ub)
+}
+
+/// Adds arm `a`'s hop `from → to` leaving at node `depart`: the departure after the last
+/// action (`prev_end`), the stay it ends (from `stay_from`), the arrival node (returned) at
+/// least the closed travel later, and with `legs` its first and last travel and its direct
+/// travel.
+#[allow(clippy::too_many_arguments)]
+fn hop(
+    leaf: &mut Leaf,
+    legs: Option<&LegTables>,
+    inst: &Instance,
+    relax: &Instance,
+    a: ArmId,
+    (from, to): (StationId, StationId),
+    depart: usize,
+    prev_end: Option<At>,
+    stay_from: Option<At>,
+) -> usize {
+    if let Some(end) = prev_end {
+        leaf.edges.push((end.0, depart, end.1));
+        if let Some(start) = stay_from {
+            leaf.ivs.push(Iv {
+                arm: a,
+                from: start,
+                to: (depart, 0.0),
+                what: Piece::Stay(from),
+                hop: None,
+            });
+        }
+    }
+    leaf.nodes += 1;
+    let arrive = leaf.nodes - 1;
+    leaf.edges
+        .push((depart, arrive, relax.arms[a].travel(from, to)));
+    if let Some(l) = legs {
+        add_hop(leaf, l, inst, a, from, to, depart, arrive);
+        leaf.ivs.push(Iv {
+            arm: a,
+            from: (depart, 0.0),
+            to: (depart, l.out_min[a][from]),
+            what: Piece::Out(from),
+            hop: None,
+        });
+        leaf.ivs.push(Iv {
+            arm: a,
+            from: (arrive, -l.in_min[a][to]),
+            to: (arrive, 0.0),
+            what: Piece::In(to),
+            hop: None,
+        });
+    }
+    arrive
 }
 
 /// Registers the hop of arm `a` from `p` (departure node `dep`) to `q` (arrival `arr`):
