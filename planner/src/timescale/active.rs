@@ -156,31 +156,19 @@ pub(crate) fn solve_from(grid: &Grid, guess: &[f64]) -> Result<Vec<f64>, Timesca
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::timescale::{JointPath, Limits, Scaling};
-    use rand::{Rng, SeedableRng};
-
-    fn duration(grid: &Grid, b: &[f64]) -> f64 {
-        (0..grid.intervals())
-            .map(|k| 2.0 * grid.ds(k) / (b[k].max(0.0).sqrt() + b[k + 1].max(0.0).sqrt()))
-            .sum()
-    }
+    use crate::timescale::Scaling;
+    use crate::timescale::tests::random_case;
+    use rand::SeedableRng;
 
     #[test]
     fn reduced_rows_give_the_full_problems_optimum() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
-        let limits = Limits::iiwa14("");
         for case in 0..16 {
-            let n = rng.random_range(2..=7);
-            let w: Vec<Vec<f64>> = (0..n)
-                .map(|_| (0..7).map(|_| rng.random_range(-1.5..1.5)).collect())
-                .collect();
-            let tol = [0.0, 0.02, 0.1, 0.3][case % 4];
-            let path = JointPath::new(w, tol).unwrap();
-            let grid = Grid::new(&path, &limits, [40, 100, 250][case % 3]).unwrap();
+            let (path, limits, grid) = random_case(&mut rng, case);
             let mut full = socp::solve(&grid, &Objective::TimeOptimal).unwrap();
             polish(&grid, &mut full);
             let reduced = solve(&grid).unwrap();
-            let (tf, tr) = (duration(&grid, &full), duration(&grid, &reduced));
+            let (tf, tr) = (grid.traversal_time(&full), grid.traversal_time(&reduced));
             let certified = |b: Vec<f64>| {
                 Scaling::from_profile(&path, &limits, grid.s.clone(), grid.span.clone(), b)
                     .unwrap()

@@ -55,6 +55,16 @@ impl Grid {
         self.s[k + 1] - self.s[k]
     }
 
+    /// Time to traverse the grid along the profile `b` (`b = ṡ²` at the points; linear in
+    /// `s` between them, so interval `k` takes `2Δs_k / (√b_k + √b_{k+1})`), before any
+    /// certification (what the cone programs' tests compare).
+    #[cfg(test)]
+    pub fn traversal_time(&self, b: &[f64]) -> f64 {
+        (0..self.intervals())
+            .map(|k| 2.0 * self.ds(k) / (b[k].max(0.0).sqrt() + b[k + 1].max(0.0).sqrt()))
+            .sum()
+    }
+
     /// Rows of interval `k`.
     pub fn rows_of(&self, k: usize) -> &[Row] {
         &self.rows[self.row_start[k]..self.row_start[k + 1]]

@@ -45,13 +45,7 @@ pub fn time_optimal(
     limits: &Limits,
     options: &Options,
 ) -> Result<Scaling, TimescaleError> {
-    check_inputs(path, limits)?;
-    if path.length() == 0.0 {
-        return Ok(Scaling::at_rest(path, limits, 0.0));
-    }
-    let grid = Grid::new(path, limits, options.grid_points)?;
-    let b = window::solve(&grid)?;
-    Scaling::from_profile(path, limits, grid.s, grid.span, b)
+    scale_with(path, limits, options, window::solve)
 }
 
 /// The time-optimal scaling on the same grid as [`time_optimal`], computed independently
@@ -62,12 +56,23 @@ pub fn time_optimal_reachability(
     limits: &Limits,
     options: &Options,
 ) -> Result<Scaling, TimescaleError> {
+    scale_with(path, limits, options, reachability::solve)
+}
+
+/// The scaling whose profile `solve` computes on the grid of `options` (rest to rest,
+/// certified); a zero-length path gives duration 0.
+fn scale_with(
+    path: &JointPath,
+    limits: &Limits,
+    options: &Options,
+    solve: fn(&Grid) -> Result<Vec<f64>, TimescaleError>,
+) -> Result<Scaling, TimescaleError> {
     check_inputs(path, limits)?;
     if path.length() == 0.0 {
         return Ok(Scaling::at_rest(path, limits, 0.0));
     }
     let grid = Grid::new(path, limits, options.grid_points)?;
-    let b = reachability::solve(&grid)?;
+    let b = solve(&grid)?;
     Scaling::from_profile(path, limits, grid.s, grid.span, b)
 }
 

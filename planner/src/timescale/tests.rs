@@ -4,6 +4,25 @@ use super::*;
 use duet_protocol::Trajectory;
 use duet_robots::trajectory_check::{MAX_SAMPLE_SPACING, TrajectoryLimits, check_trajectory};
 
+/// A seeded random 7-joint path (2 to 7 waypoints in [-1.5, 1.5]) with case `case`'s
+/// blend tolerance (0, 0.02, 0.1, 0.3) and grid size (40, 100, 250), on iiwa 14 limits: the
+/// cases on which the reduced and windowed cone programs are checked against the full one.
+pub(super) fn random_case(
+    rng: &mut rand_chacha::ChaCha8Rng,
+    case: usize,
+) -> (JointPath, Limits, grid::Grid) {
+    use rand::Rng;
+    let limits = Limits::iiwa14("");
+    let n = rng.random_range(2..=7);
+    let w: Vec<Vec<f64>> = (0..n)
+        .map(|_| (0..7).map(|_| rng.random_range(-1.5..1.5)).collect())
+        .collect();
+    let tol = [0.0, 0.02, 0.1, 0.3][case % 4];
+    let path = JointPath::new(w, tol).unwrap();
+    let grid = grid::Grid::new(&path, &limits, [40, 100, 250][case % 3]).unwrap();
+    (path, limits, grid)
+}
+
 fn iiwa_path() -> JointPath {
     let w = vec![
         vec![0.0, 0.3, 0.0, -1.2, 0.0, 0.8, 0.0],

@@ -293,28 +293,16 @@ fn feasible(grid: &Grid, b: &[f64]) -> bool {
 mod tests {
     use super::*;
     use crate::timescale::socp::{self, Objective};
+    use crate::timescale::tests::random_case;
     use crate::timescale::{JointPath, Limits};
-    use rand::{Rng, SeedableRng};
-
-    fn duration(grid: &Grid, b: &[f64]) -> f64 {
-        (0..grid.intervals())
-            .map(|k| 2.0 * grid.ds(k) / (b[k].max(0.0).sqrt() + b[k + 1].max(0.0).sqrt()))
-            .sum()
-    }
+    use rand::SeedableRng;
 
     #[test]
     fn windows_give_the_full_problems_optimum() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(23);
-        let limits = Limits::iiwa14("");
         let mut with_windows = 0;
         for case in 0..24 {
-            let n = rng.random_range(2..=7);
-            let w: Vec<Vec<f64>> = (0..n)
-                .map(|_| (0..7).map(|_| rng.random_range(-1.5..1.5)).collect())
-                .collect();
-            let tol = [0.0, 0.02, 0.1, 0.3][case % 4];
-            let path = JointPath::new(w, tol).unwrap();
-            let grid = Grid::new(&path, &limits, [40, 100, 250][case % 3]).unwrap();
+            let (_, _, grid) = random_case(&mut rng, case);
             let mut full = socp::solve(&grid, &Objective::TimeOptimal).unwrap();
             active::polish(&grid, &mut full);
             let b = solve(&grid).unwrap();
@@ -333,7 +321,7 @@ mod tests {
                     grid.intervals() + 1
                 );
             }
-            let (tf, tw) = (duration(&grid, &full), duration(&grid, &b));
+            let (tf, tw) = (grid.traversal_time(&full), grid.traversal_time(&b));
             eprintln!(
                 "case {case}: full {tf} windows {tw} rel {:.2e}",
                 (tw - tf) / tf
@@ -370,7 +358,7 @@ mod tests {
         for (w, h) in windows.iter().zip(&stacked) {
             let alone = solve_windows(&grid, &u, &[*w]).unwrap().remove(0);
             let sub = grid.slice(w.first, w.last);
-            let (ts, ta) = (duration(&sub, h), duration(&sub, &alone));
+            let (ts, ta) = (sub.traversal_time(h), sub.traversal_time(&alone));
             assert_eq!(h.len(), w.last - w.first + 1);
             assert!(
                 ((ts - ta) / ta).abs() < 2e-6,
@@ -391,7 +379,7 @@ mod tests {
         assert!(violated_intervals(&grid, &g).is_empty());
         let mut full = socp::solve(&grid, &Objective::TimeOptimal).unwrap();
         active::polish(&grid, &mut full);
-        let (tf, tg) = (duration(&grid, &full), duration(&grid, &g));
+        let (tf, tg) = (grid.traversal_time(&full), grid.traversal_time(&g));
         assert!(((tg - tf) / tf).abs() < 2e-6, "{tg} vs {tf}");
     }
 }
