@@ -235,8 +235,9 @@ fn restore(arms: &mut [ArmState], mark: &Mark) {
     }
 }
 
-/// Whether arm `b`'s move to `q` is blocked for good by arm `a`'s open dwell (the only
-/// segment without an end): what [`can_move`] finds, without scanning the timeline.
+/// Whether arm `a`'s open dwell (the only segment without an end) clashes with arm `b`'s
+/// move to `q`: two oracle queries, a necessary condition for [`can_move`] to fail because
+/// of it (a travel may still leave before the dwell starts), checked before the scan.
 fn parked_in_the_way(inst: &Instance, arms: &[ArmState], a: ArmId, b: ArmId, q: StationId) -> bool {
     let p = arms[b].station;
     if p == q {
@@ -325,18 +326,13 @@ pub fn decode_with(
         let mut best: Option<(bool, f64, ArmId, f64)> = None;
         let mut remaining = false;
         for a in 0..n_arms {
-            let Some(v) = seqs.arms.get(a).and_then(|s| s.get(ptr[a])) else {
-                continue;
-            };
-            remaining = true;
-            let preds = inst.preds(v.task);
-            if !preds.iter().all(|&p| done[p]) {
+            if seqs.arms.get(a).and_then(|s| s.get(ptr[a])).is_none() {
                 continue;
             }
-            let r = preds
-                .iter()
-                .map(|&p| end[p])
-                .fold(release.get(v.task).copied().unwrap_or(0.0), f64::max);
+            remaining = true;
+            let Some((v, r)) = ready(inst, seqs, &ptr, &done, &end, release, a) else {
+                continue;
+            };
             let s0 = v.stations.first().copied().unwrap_or(HOME);
             let est = (arms[a].free + inst.arms[a].travel(arms[a].station, s0)).max(r);
             let possible = can_move(inst, &arms, a, s0, r);

@@ -247,12 +247,13 @@ pub fn solve(
     };
     let mut one_arm_only = false;
     if !capable.is_empty() {
+        let ones: Vec<Instance> = capable.iter().map(|&a| inst.only_arm(a)).collect();
         let mut starts: Vec<Option<Evaluation>> = capable
             .iter()
-            .map(|&a| {
-                let one = inst.only_arm(a);
-                construct(&one, Rule::EarliestCompletion, Some(&[a]))
-                    .and_then(|s| evaluate(&one, &s).ok())
+            .zip(&ones)
+            .map(|(&a, one)| {
+                construct(one, Rule::EarliestCompletion, Some(&[a]))
+                    .and_then(|s| evaluate(one, &s).ok())
             })
             .collect();
         let first: u32 = if bounds.serial.is_some_and(|s| s >= 0.9 * bounds.single_arm) {
@@ -273,13 +274,12 @@ pub fn solve(
                 capable.len() as u32
             };
             let span = ls_deadline.saturating_duration_since(Instant::now());
-            for (k, &a) in capable.iter().enumerate() {
+            for (k, one) in ones.iter().enumerate() {
                 let Some(start) = starts[k].take() else {
                     continue;
                 };
-                let one = inst.only_arm(a);
                 let (b, m) = improve(
-                    &one,
+                    one,
                     start,
                     Instant::now() + span / share,
                     opts.move_limit.map(|m| m / u64::from(share)),
