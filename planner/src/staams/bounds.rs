@@ -307,7 +307,6 @@ impl Bounds {
                 }
             }
             // The same two cases with the Held–Karp travel bound over entry/exit nodes.
-            let (w2, h2) = hk_graph(inst, &never, &|a, p, q| inst.arms[a].travel(p, q));
             let sum_p: f64 = pmin.iter().sum();
             // Single-arm cases: one arm does everything, on its own travel times.
             for a in 0..na {
@@ -335,16 +334,13 @@ impl Bounds {
             let mut hk = single;
             let both_work = na == 2 && (0..na).all(|a| (0..n).any(|t| inst.can_do(t, a))) && n >= 2;
             if both_work {
-                let mut both = (sum_p
-                    + super::heldkarp::travel_bound(
-                        &w2,
-                        &h2,
-                        2,
-                        1,
-                        super::heldkarp::iterations(n),
-                        upper.map(|u| 2.0 * u - sum_p),
-                    ))
-                    / 2.0;
+                let travel = two_arm_travel(
+                    inst,
+                    &never,
+                    &|a, p, q| inst.arms[a].travel(p, q),
+                    upper.map(|u| 2.0 * u - sum_p),
+                );
+                let mut both = (sum_p + travel) / 2.0;
                 both = both.max(forced_load(inst, &cost, &ret_min));
                 hk = hk.min(both);
                 // Where the arms can hardly work at once, their loads add up.
@@ -429,6 +425,57 @@ pub(super) fn hk_graph(
         }
     }
     (w2, h2)
+}
+
+/// The least total travel (hops between tasks and home) of two arms that both work: the
+/// better of two Held–Karp bounds, on the two-path forest of [`hk_graph`] and on
+/// [`two_homes_graph`]. The second knows that each arm comes back to its own home and is
+/// usually the higher; their Lagrangian ascents differ, so neither is always.
+/// `target`: an upper estimate of that travel.
+pub(super) fn two_arm_travel(
+    inst: &Instance,
+    never: &[Vec<bool>],
+    travel: &dyn Fn(ArmId, StationId, StationId) -> f64,
+    target: Option<f64>,
+) -> f64 {
+    let iterations = super::heldkarp::iterations(inst.tasks.len());
+    let (w2, h2) = hk_graph(inst, never, travel);
+    let forest = super::heldkarp::travel_bound(&w2, &h2, 2, 1, iterations, target);
+    let (w, h) = two_homes_graph(inst, &w2, travel);
+    forest.max(super::heldkarp::travel_bound(&w, &h, 1, 1, iterations, target))
+}
+
+/// [`super::heldkarp::two_homes`] on the entry/exit graph `w2` of [`hk_graph`]: the
+/// graph whose one-arm Held–Karp bound is the least total travel of two arms that both
+/// work, each from and back to its own home.
+fn two_homes_graph(
+    inst: &Instance,
+    w2: &[Vec<f64>],
+    travel: &dyn Fn(ArmId, StationId, StationId) -> f64,
+) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let n = inst.tasks.len();
+    let inf = f64::INFINITY;
+    let mut out = [vec![inf; n], vec![inf; n]];
+    let mut ret = [vec![inf; n], vec![inf; n]];
+    for a in 0..inst.arms.len().min(2) {
+        for t in 0..n {
+            if !inst.can_do(t, a) || inst.tasks[t].actions.is_empty() {
+                continue;
+            }
+            let last = inst.tasks[t].actions.len() - 1;
+            out[a][t] = inst
+                .stations(t, a, 0)
+                .iter()
+                .map(|&s| travel(a, HOME, s))
+                .fold(inf, f64::min);
+            ret[a][t] = inst
+                .stations(t, a, last)
+                .iter()
+                .map(|&s| travel(a, s, HOME))
+                .fold(inf, f64::min);
+        }
+    }
+    super::heldkarp::two_homes(w2, [&out[0], &out[1]], [&ret[0], &ret[1]])
 }
 
 /// `never[u][t]`: `t` can never directly follow `u` on an arm, because `t` must end before

@@ -157,15 +157,7 @@ pub(super) fn bound(inst: &Instance, never: &[Vec<bool>], upper: Option<f64>) ->
             }
             sum_p += least;
         }
-        let (w, h) = super::bounds::hk_graph(inst, never, &travel);
-        let hops = super::heldkarp::travel_bound(
-            &w,
-            &h,
-            2,
-            1,
-            super::heldkarp::iterations(n),
-            upper.map(|u| u - sum_p),
-        );
+        let hops = super::bounds::two_arm_travel(inst, never, &travel, upper.map(|u| u - sum_p));
         best = best.max(sum_p + hops);
     }
     Some(best)
