@@ -442,7 +442,9 @@ pub(super) fn two_arm_travel(
     let (w2, h2) = hk_graph(inst, never, travel);
     let forest = super::heldkarp::travel_bound(&w2, &h2, 2, 1, iterations, target);
     let (w, h) = two_homes_graph(inst, &w2, travel);
-    forest.max(super::heldkarp::travel_bound(&w, &h, 1, 1, iterations, target))
+    forest.max(super::heldkarp::travel_bound(
+        &w, &h, 1, 1, iterations, target,
+    ))
 }
 
 /// [`super::heldkarp::two_homes`] on the entry/exit graph `w2` of [`hk_graph`]: the

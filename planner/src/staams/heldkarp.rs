@@ -89,11 +89,7 @@ pub fn travel_bound(
 /// 1-tree's special node: the returned `h` holds its edges, `w` every other node (tasks
 /// `0..2n`, then `Z0`'s exit, `Z1`'s entry, `Z1`'s exit). No pseudo-task links the other
 /// directly, so both arms work.
-pub fn two_homes(
-    w: &[Vec<f64>],
-    out: [&[f64]; 2],
-    ret: [&[f64]; 2],
-) -> (Vec<Vec<f64>>, Vec<f64>) {
+pub fn two_homes(w: &[Vec<f64>], out: [&[f64]; 2], ret: [&[f64]; 2]) -> (Vec<Vec<f64>>, Vec<f64>) {
     let m = w.len();
     let n = m / 2;
     let inf = f64::INFINITY;
@@ -257,13 +253,18 @@ mod tests {
             let e: Vec<Point> = (0..n).map(|_| pt()).collect();
             // Half the tasks are glue points (entered and left at one place), half are
             // pick-and-place.
-            let x: Vec<Point> = (0..n).map(|t| if t % 2 == 0 { e[t] } else { pt() }).collect();
+            let x: Vec<Point> = (0..n)
+                .map(|t| if t % 2 == 0 { e[t] } else { pt() })
+                .collect();
             let exact = brute(homes, &e, &x);
             let (w, out, ret, h) = graphs(homes, &e, &x);
             let (g, h1) = two_homes(&w, [&out[0], &out[1]], [&ret[0], &ret[1]]);
             let new = travel_bound(&g, &h1, 1, 1, iterations(n), Some(exact * 1.05));
             let old = travel_bound(&w, &h, 2, 1, iterations(n), Some(exact * 1.05));
-            assert!(new <= exact + 1e-9, "case {case}: bound {new} above the optimum {exact}");
+            assert!(
+                new <= exact + 1e-9,
+                "case {case}: bound {new} above the optimum {exact}"
+            );
             if new > old + 1e-6 {
                 tighter += 1;
             }
