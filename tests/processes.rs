@@ -252,6 +252,8 @@ async fn teach_plan_execute(me: &Session, net: Topology, tag: &str) {
             workcell: "cell-b".into(),
             time_limit: Some(10.0),
             execute: true,
+            move_limit: None,
+            node_limit: None,
         }),
     )
     .await

@@ -155,3 +155,30 @@ fn dwell_versus_travel_clearances_are_sound() {
     }
     assert!(checked > 20, "{checked}");
 }
+
+/// What a factory's job with work limits gets from the service's planning function: the
+/// same plan whatever its time limit (the service test checks that the limits cross
+/// Zenoh to this function).
+#[test]
+fn a_job_budget_with_work_limits_gives_the_same_plan_whatever_the_clock() {
+    use duet_planner::plan::StaamsPlanner;
+    use duet_planner::planner_trait::{Budget, Planner};
+    let problem = compile(&showcase(1)).unwrap();
+    let c = cell("bench");
+    let planner = StaamsPlanner::default();
+    let run = |time_limit: f64| {
+        let budget = Budget {
+            time_limit,
+            move_limit: Some(300),
+            node_limit: Some(500),
+        };
+        let p = planner.plan(&problem, &c, &budget, &mut |_, _| {}).unwrap();
+        validate_plan(&p, &problem, &c).unwrap();
+        p
+    };
+    // (without the limits, 3 s of search finds a better plan than the least 50 ms)
+    let (quick, slow) = (run(0.001), run(3.0));
+    assert_eq!(quick.makespan, slow.makespan);
+    assert_eq!(quick.lower_bound, slow.lower_bound);
+    assert_eq!(quick.schedule, slow.schedule);
+}

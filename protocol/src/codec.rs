@@ -2,7 +2,8 @@
 //!
 //! ```text
 //! byte 0..2  magic  b"DU"
-//! byte 2     envelope version (ENVELOPE_VERSION)
+//! byte 2     envelope version (ENVELOPE_VERSION; older ones down to OLDEST_ENVELOPE_VERSION
+//!            are read and upgraded, see `legacy`)
 //! byte 3..5  message kind, u16 little-endian (WireMessage::KIND)
 //! byte 5..   bincode 2, standard config, of the message
 //! ```
@@ -12,11 +13,19 @@
 use serde::{Serialize, de::DeserializeOwned};
 use thiserror::Error;
 
-/// The envelope version this build writes and reads.
-pub const ENVELOPE_VERSION: u8 = 1;
+/// The envelope version this build writes (and reads).
+///
+/// - 1: the first layout.
+/// - 2: [`crate::messages::Job`] gained its work limits (`move_limit`, `node_limit`); every
+///   other message is laid out as in version 1.
+pub const ENVELOPE_VERSION: u8 = 2;
+/// The oldest envelope version this build still reads: a version-1 message is decoded in
+/// its own layout and upgraded (a version-1 job has no work limits), so stores and peers
+/// of the previous release keep working.
+pub const OLDEST_ENVELOPE_VERSION: u8 = 1;
 /// First two bytes of every Duet message.
 pub const MAGIC: [u8; 2] = *b"DU";
-const HEADER_LEN: usize = 5;
+pub(crate) const HEADER_LEN: usize = 5;
 
 /// A message type that crosses the wire.
 pub trait WireMessage: Serialize + DeserializeOwned {
@@ -43,7 +52,9 @@ pub enum CodecError {
         found: [u8; 2],
     },
     /// Written by a newer (or unknown) protocol version.
-    #[error("unknown envelope version {found} (this build reads version {ENVELOPE_VERSION})")]
+    #[error(
+        "unknown envelope version {found} (this build reads versions {OLDEST_ENVELOPE_VERSION} to {ENVELOPE_VERSION})"
+    )]
     UnknownVersion {
         /// Version byte found.
         found: u8,
@@ -93,7 +104,7 @@ pub enum CodecError {
 /// Largest payload the decoder will allocate for (a plan with dense trajectories fits).
 pub const MAX_PAYLOAD: usize = 256 << 20;
 
-fn config() -> impl bincode::config::Config {
+pub(crate) fn config() -> impl bincode::config::Config {
     bincode::config::standard().with_limit::<MAX_PAYLOAD>()
 }
 
@@ -118,6 +129,11 @@ pub fn encode_into<T: WireMessage>(msg: &T, out: &mut Vec<u8>) -> Result<(), Cod
 
 /// Reads the envelope: `(kind, payload)`, checking magic and version.
 pub fn peek_kind(bytes: &[u8]) -> Result<(u16, &[u8]), CodecError> {
+    peek(bytes).map(|(_, kind, payload)| (kind, payload))
+}
+
+/// Reads the envelope: `(version, kind, payload)`, checking magic and version.
+pub fn peek(bytes: &[u8]) -> Result<(u8, u16, &[u8]), CodecError> {
     if bytes.len() < HEADER_LEN {
         return Err(CodecError::Truncated { len: bytes.len() });
     }
@@ -125,16 +141,17 @@ pub fn peek_kind(bytes: &[u8]) -> Result<(u16, &[u8]), CodecError> {
     if magic != MAGIC {
         return Err(CodecError::BadMagic { found: magic });
     }
-    if bytes[2] != ENVELOPE_VERSION {
-        return Err(CodecError::UnknownVersion { found: bytes[2] });
+    let version = bytes[2];
+    if !(OLDEST_ENVELOPE_VERSION..=ENVELOPE_VERSION).contains(&version) {
+        return Err(CodecError::UnknownVersion { found: version });
     }
     let kind = u16::from_le_bytes([bytes[3], bytes[4]]);
-    Ok((kind, &bytes[HEADER_LEN..]))
+    Ok((version, kind, &bytes[HEADER_LEN..]))
 }
 
 /// Decodes a message of type `T`.
 pub fn decode<T: WireMessage>(bytes: &[u8]) -> Result<T, CodecError> {
-    let (kind, payload) = peek_kind(bytes)?;
+    let (version, kind, payload) = peek(bytes)?;
     if kind != T::KIND {
         if !crate::messages::KINDS.iter().any(|(k, _)| *k == kind) {
             return Err(CodecError::UnknownKind { kind });
@@ -145,6 +162,8 @@ pub fn decode<T: WireMessage>(bytes: &[u8]) -> Result<T, CodecError> {
             found: kind,
         });
     }
+    let upgraded = crate::legacy::upgrade(version, kind, payload)?;
+    let payload = upgraded.as_deref().unwrap_or(payload);
     let (msg, used) =
         bincode::serde::decode_from_slice::<T, _>(payload, config()).map_err(|e| {
             CodecError::Payload {

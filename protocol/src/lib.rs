@@ -26,6 +26,7 @@
 pub mod codec;
 pub mod geometry;
 pub mod keys;
+mod legacy;
 pub mod messages;
 pub mod plan;
 pub mod problem;

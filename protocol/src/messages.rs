@@ -212,6 +212,12 @@ pub struct Job {
     pub time_limit: Option<f64>,
     /// Execute the plan once published (otherwise plan only).
     pub execute: bool,
+    /// Work limit of the local search (moves). With `node_limit` too, the solver stops on
+    /// work done, not on the clock (`time_limit` is then ignored), so the same job gives
+    /// the same plan on any machine, however loaded.
+    pub move_limit: Option<u64>,
+    /// Work limit of the branch and bound (nodes); see `move_limit`.
+    pub node_limit: Option<u64>,
 }
 
 /// A job's state.
@@ -493,7 +499,7 @@ mod tests {
         bytes[2] = 9;
         assert_eq!(
             decode::<JobStatus>(&bytes).unwrap_err().to_string(),
-            "unknown envelope version 9 (this build reads version 1)"
+            "unknown envelope version 9 (this build reads versions 1 to 2)"
         );
         bytes[2] = 1;
         bytes[3] = 0xEE;

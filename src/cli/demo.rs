@@ -21,7 +21,7 @@ use duet_edge::agent::{ReplayOptions, format_feedback, replay};
 use duet_net::{LocalNet, Session, Subscriber, get_one, put};
 use duet_planner::plan::{PlanOptions, StaamsPlanner, gantt, raise_travel_times};
 use duet_planner::service::ground::regrounded_workcell;
-use duet_planner::service::{PlannerService, ServiceOptions};
+use duet_planner::service::{Budget, PlannerService, ServiceOptions};
 use duet_planner::staams::{compare, ground_on_workcell};
 use duet_protocol::messages::{
     DetectedFrames, ExecutionState, ExecutionStatus, Job, JobState, JobStatus, PlanMessage,
@@ -55,6 +55,13 @@ pub struct DemoArgs {
     /// Planner time limit (seconds).
     #[arg(long, default_value_t = 5.0, allow_negative_numbers = true)]
     pub time_limit: f64,
+    /// Stop the planner's local search after N moves. With `--nodes` too, the job carries
+    /// work limits instead of a time limit and the plan is the same on any machine.
+    #[arg(long, value_name = "N")]
+    pub moves: Option<u64>,
+    /// Stop the planner's branch and bound after N nodes (see `--moves`).
+    #[arg(long, value_name = "N")]
+    pub nodes: Option<u64>,
     /// Where the Gantt chart goes (SVG).
     #[arg(long, value_name = "FILE", default_value = "demo.svg")]
     pub svg: PathBuf,
@@ -98,6 +105,13 @@ pub fn run(args: DemoArgs) -> CliResult {
     positive("teach-speed", args.teach_speed)?;
     positive("time-lapse", args.time_lapse)?;
     positive("time-limit", args.time_limit)?;
+    for (flag, v) in [("--moves", args.moves), ("--nodes", args.nodes)] {
+        if v == Some(0) {
+            return Err(CliError::input(anyhow!(
+                "{flag} 0: the search needs at least one step"
+            )));
+        }
+    }
     let (recording, source) = match &args.recording {
         Some(p) => (
             duet_edge::read_recording(p).map_err(CliError::input)?,
@@ -252,6 +266,8 @@ async fn demo(
             workcell: cell_name.clone(),
             time_limit: Some(args.time_limit),
             execute: true,
+            move_limit: args.moves,
+            node_limit: args.nodes,
         },
     )
     .await?;
@@ -303,7 +319,12 @@ async fn demo(
     };
     // the baselines run after the execution: on two cores a solver running beside the
     // control loop would delay its ticks, and a time-lapse magnifies every delay
-    let baselines = baselines(&s.factory, &cell_name, problem.clone(), args.time_limit)
+    let budget = Budget {
+        time_limit: args.time_limit.min(2.0),
+        move_limit: args.moves,
+        node_limit: args.nodes,
+    };
+    let baselines = baselines(&s.factory, &cell_name, problem.clone(), budget)
         .await
         .await
         .unwrap_or_else(|e| Err(anyhow!("{e}")));
@@ -339,7 +360,7 @@ async fn baselines(
     session: &Session,
     cell: &str,
     problem: Problem,
-    time_limit: f64,
+    budget: Budget,
 ) -> tokio::task::JoinHandle<Baselines> {
     let fetched = async {
         let desc: WorkcellDescription = get_one(
@@ -361,7 +382,9 @@ async fn baselines(
         let (desc, frames) = fetched?;
         let wc = regrounded_workcell(&desc, &frames).map_err(|e| anyhow!(e))?;
         let mut opts = PlanOptions::default();
-        opts.solve.time_limit = Duration::from_secs_f64(time_limit.min(2.0));
+        opts.solve.time_limit = Duration::from_secs_f64(budget.time_limit);
+        opts.solve.move_limit = budget.move_limit;
+        opts.solve.node_limit = budget.node_limit;
         let mut g = ground_on_workcell(&problem, &wc, &opts.roadmap)?;
         raise_travel_times(&mut g, &wc, &opts);
         let c = compare(&g.instance, &opts.solve)?;

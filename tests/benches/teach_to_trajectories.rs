@@ -173,6 +173,8 @@ async fn once(w: &World, showcase: u32, iteration: usize, speed: f64) -> Duratio
                 workcell: "cell-b".into(),
                 time_limit: None,
                 execute: false,
+                move_limit: None,
+                node_limit: None,
             },
         )
         .await

@@ -14,7 +14,7 @@ use std::time::{Duration, Instant};
 use duet_edge::agent::{ReplayOptions, ReplayReport};
 use duet_net::testing::within;
 use duet_net::{LocalNet, Publisher, Session, Subscriber, get, get_one, put, serve};
-use duet_planner::service::{PlannerService, ServiceOptions};
+use duet_planner::service::{Budget, PlannerService, ServiceOptions};
 use duet_protocol::keys::patterns;
 use duet_protocol::messages::{
     ArmTrajectory, DetectedFrames, ExecutionState, ExecutionStatus, Feedback, Job, JobState,
@@ -506,6 +506,8 @@ async fn jobs_from_a_plain_zenoh_client_reach_done_or_fail_with_a_reason() {
         workcell: workcell.into(),
         time_limit: Some(5.0),
         execute: true,
+        move_limit: Some(4321),
+        node_limit: Some(765),
     };
     let mut submitter = within(
         T,
@@ -533,6 +535,17 @@ async fn jobs_from_a_plain_zenoh_client_reach_done_or_fail_with_a_reason() {
         assert!(seq.contains(&want), "{seq:?}");
     }
     assert!(last.makespan.unwrap() > 0.0);
+    // the job's work limits reached the planning function
+    let want = Budget {
+        time_limit: 5.0,
+        move_limit: Some(4321),
+        node_limit: Some(765),
+    };
+    assert!(
+        planner::budgets().contains(&want),
+        "{:?}",
+        planner::budgets()
+    );
     let plan = within(T, plans.recv()).await.unwrap().msg.plan;
     assert_eq!(plan.schedule.len(), 23);
     let executed = within(T, cell).await.unwrap();
@@ -602,6 +615,13 @@ mod planner {
 
     const DT: f64 = 0.05;
 
+    /// Every budget `sequential` was called with, in this test binary.
+    static BUDGETS: std::sync::Mutex<Vec<Budget>> = std::sync::Mutex::new(Vec::new());
+
+    pub fn budgets() -> Vec<Budget> {
+        BUDGETS.lock().map(|b| b.clone()).unwrap_or_default()
+    }
+
     fn dwell(q: &[f64], t0: f64, d: f64, out: &mut Vec<duet_protocol::TrajectoryPoint>) {
         let n = (d / DT).ceil().max(1.0) as usize;
         for i in 1..=n {
@@ -617,9 +637,12 @@ mod planner {
     pub fn sequential(
         problem: &Problem,
         cell: &Workcell,
-        _time_limit: f64,
+        budget: &Budget,
         progress: &mut dyn FnMut(f64, f64),
     ) -> Result<Plan, String> {
+        if let Ok(mut b) = BUDGETS.lock() {
+            b.push(*budget);
+        }
         let kinds: Vec<&str> = problem
             .ovcs
             .iter()

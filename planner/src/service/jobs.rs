@@ -17,7 +17,7 @@ use duet_protocol::messages::{
 };
 
 use super::ground::{check_grounding, regrounded_workcell};
-use super::planner::Planner;
+use super::planner::{Budget, Planner};
 use super::store::Store;
 
 /// What a job run needs.
@@ -127,14 +127,18 @@ async fn job_steps(r: &mut Reporter<'_>, job: &Job) -> Result<String, String> {
     check_grounding(&problem, &workcell)?;
     r.status(JobState::Solving, format!("planning for {cell}"))
         .await;
-    let time_limit = job.time_limit.unwrap_or(ctx.default_time_limit);
+    let budget = Budget {
+        time_limit: job.time_limit.unwrap_or(ctx.default_time_limit),
+        move_limit: job.move_limit,
+        node_limit: job.node_limit,
+    };
     let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel::<(f64, f64)>();
     let planner = Arc::clone(&ctx.planner);
     let solving = tokio::task::spawn_blocking(move || {
         let mut progress = |m: f64, lb: f64| {
             let _ = tx.send((m, lb));
         };
-        planner.plan(&problem, &workcell, time_limit, &mut progress)
+        planner.plan(&problem, &workcell, &budget, &mut progress)
     });
     tokio::pin!(solving);
     let plan = loop {

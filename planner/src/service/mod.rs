@@ -44,6 +44,6 @@ mod store;
 
 pub use error::ServiceError;
 pub use follow::{Follower, Outputs};
-pub use planner::{NoPlanner, Planner};
+pub use planner::{Budget, NoPlanner, Planner};
 pub use run::{DEFAULT_STORE, PlannerService, ServiceOptions};
 pub use store::{LogEntry, Store};

@@ -1,3 +1,3 @@
 //! The planning function the service calls for a job (see [`crate::planner_trait`]).
 
-pub use crate::planner_trait::{NoPlanner, Planner};
+pub use crate::planner_trait::{Budget, NoPlanner, Planner};
