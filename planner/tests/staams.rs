@@ -11,8 +11,8 @@ use common::{brute_force, opts};
 
 use duet_planner::staams::{
     ActionSpec, ClashOracle, Evaluation, GeneratorConfig, Instance, InstanceBuilder, NoClash,
-    Occupancy, Schedule, Sequences, SolveOptions, StaamsError, Visit, check, compare, evaluate,
-    generate, solve, validate,
+    Occupancy, Schedule, Sequences, SolveOptions, StaamsError, Stations, Visit, check, compare,
+    evaluate, generate, solve, validate,
 };
 
 /// Two arms on a line: arm 0 home at x=0, arm 1 home at x=10; stations at x=1..4 for
@@ -218,20 +218,20 @@ fn validator_catches_violations() {
     seqs.arms[0] = vec![
         Visit {
             task: 1,
-            stations: vec![2],
+            stations: Stations::from_slice(&[2]),
         },
         Visit {
             task: 0,
-            stations: vec![1],
+            stations: Stations::from_slice(&[1]),
         },
         Visit {
             task: 2,
-            stations: vec![3],
+            stations: Stations::from_slice(&[3]),
         },
     ];
     seqs.arms[1] = vec![Visit {
         task: 3,
-        stations: vec![5, 4],
+        stations: Stations::from_slice(&[5, 4]),
     }];
     let ev: Evaluation = evaluate(&tight, &seqs).unwrap();
     if !ev.feasible() {

@@ -21,7 +21,7 @@ use super::bounds::Bounds;
 use super::decode::{Evaluation, evaluate};
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use super::leafbound::{LegTables, leaf_bound};
-use super::schedule::{Sequences, Visit};
+use super::schedule::{Sequences, Stations, Visit};
 
 const EPS: f64 = 1e-9;
 /// Search nodes of one clash-aware leaf bound.
@@ -109,15 +109,15 @@ fn push_bits(out: &mut Vec<u64>, v: &[bool]) {
 struct Child {
     task: TaskId,
     arm: ArmId,
-    stations: Vec<StationId>,
+    stations: Stations,
     start: f64,
     end: f64,
     lb: f64,
 }
 
 impl Search<'_> {
-    fn chains(&self, t: TaskId, a: ArmId) -> Vec<Vec<StationId>> {
-        let mut out: Vec<Vec<StationId>> = vec![Vec::new()];
+    fn chains(&self, t: TaskId, a: ArmId) -> Vec<Stations> {
+        let mut out: Vec<Stations> = vec![Stations::new()];
         for k in 0..self.inst.tasks[t].actions.len() {
             let mut next = Vec::new();
             for c in &out {

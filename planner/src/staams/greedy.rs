@@ -5,7 +5,7 @@ use std::collections::BTreeSet;
 
 use super::explain::topo_order;
 use super::instance::{ArmId, Instance, LocationId, StationId, TaskId};
-use super::schedule::{Sequences, Visit};
+use super::schedule::{Sequences, Stations, Visit};
 
 /// How the next task is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -31,10 +31,10 @@ pub fn pick_stations(
     arm: ArmId,
     from: StationId,
     used: &BTreeSet<LocationId>,
-) -> Option<(Vec<StationId>, f64)> {
+) -> Option<(Stations, f64)> {
     let mut at = from;
     let mut t = 0.0;
-    let mut out = Vec::new();
+    let mut out = Stations::new();
     let mut mine: BTreeSet<LocationId> = BTreeSet::new();
     for k in 0..inst.tasks[task].actions.len() {
         let free = |s: &&StationId| {
@@ -61,7 +61,7 @@ pub fn pick_stations(
     Some((out, t))
 }
 
-fn trial(inst: &Instance, st: &Relaxed, t: TaskId, a: ArmId) -> Option<(f64, Vec<StationId>)> {
+fn trial(inst: &Instance, st: &Relaxed, t: TaskId, a: ArmId) -> Option<(f64, Stations)> {
     let (stations, _) = pick_stations(inst, t, a, st.station[a], &st.used)?;
     let arm = &inst.arms[a];
     let release = inst.preds(t).iter().map(|&p| st.end[p]).fold(0.0, f64::max);
@@ -82,7 +82,7 @@ fn commit(
     t: TaskId,
     a: ArmId,
     end: f64,
-    stations: Vec<StationId>,
+    stations: Stations,
 ) {
     for &s in &stations {
         if let Some(l) = inst.location_of(a, s)

@@ -85,6 +85,6 @@ pub use instance::{
     ActionSpec, Arm, ArmId, HOME, Instance, InstanceBuilder, Location, LocationId, Precedence,
     Station, StationId, Task, TaskId, UNUSABLE_TRAVEL, default_duration,
 };
-pub use schedule::{Entry, Schedule, Segment, Sequences, Visit};
+pub use schedule::{Entry, Schedule, Segment, Sequences, Stations, Visit};
 pub use solve::{Method, Outcome, Progress, SolveOptions, solve};
 pub use validate::validate;

@@ -13,8 +13,12 @@ pub struct Visit {
     /// The task.
     pub task: TaskId,
     /// Station per action.
-    pub stations: Vec<StationId>,
+    pub stations: Stations,
 }
+
+/// A visit's stations, one per action: inline up to two (glue: one; pick-and-place: two),
+/// so copying decisions in the search allocates nothing per visit.
+pub type Stations = smallvec::SmallVec<[StationId; 2]>;
 
 /// The discrete decisions: per arm, its tasks in order.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Hash)]

@@ -8,7 +8,7 @@ use std::collections::BTreeSet;
 use super::decode::{ArmState, earliest_departure, place_or_evacuate};
 use super::greedy::pick_stations;
 use super::instance::{ArmId, Instance, LocationId, TaskId};
-use super::schedule::{Sequences, Visit};
+use super::schedule::{Sequences, Stations, Visit};
 
 /// Builds sequences by timed list scheduling (None when some task cannot be placed).
 pub fn timed_construct(inst: &Instance) -> Option<Sequences> {
@@ -27,7 +27,7 @@ pub fn timed_construct_in(inst: &Instance, order: Option<&[TaskId]>) -> Option<S
     let mut seqs = Sequences::empty(na);
     for step in 0..n {
         let forced = order.and_then(|o| o.get(step).copied());
-        let mut best: Option<(f64, TaskId, ArmId, Vec<usize>, f64)> = None;
+        let mut best: Option<(f64, TaskId, ArmId, Stations, f64)> = None;
         let mut urgent: Option<(f64, TaskId)> = None;
         for t in (0..n).filter(|&t| !done[t] && inst.preds(t).iter().all(|&p| done[p])) {
             for p in &inst.precedences {

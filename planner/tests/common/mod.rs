@@ -45,7 +45,7 @@ pub fn brute_force(inst: &Instance) -> Option<f64> {
                 for c in chains(inst, t, a) {
                     seqs.arms[a].push(Visit {
                         task: t,
-                        stations: c,
+                        stations: c.into(),
                     });
                     rec(inst, seqs, left, best);
                     seqs.arms[a].pop();
