@@ -379,17 +379,53 @@ impl Bounds {
 /// `travel(arm, from, to)` over arms between an exit and an entry (symmetric, infinite where
 /// no hop can run, 0 between a task's own entry and exit), `h[i]` the least travel between
 /// home and the node.
-#[allow(clippy::needless_range_loop)]
 pub(super) fn hk_graph(
     inst: &Instance,
     never: &[Vec<bool>],
     travel: &dyn Fn(ArmId, StationId, StationId) -> f64,
 ) -> (Vec<Vec<f64>>, Vec<f64>) {
+    let g = hk_legs(inst, never, travel);
+    let h = g.home();
+    (g.w, h)
+}
+
+/// The entry/exit graph of [`hk_graph`] with each arm's own legs from and to home.
+struct HkLegs {
+    /// Node-to-node weights.
+    w: Vec<Vec<f64>>,
+    /// `out[a][t]`: least travel of arm `a` from home to `t`'s first station.
+    out: Vec<Vec<f64>>,
+    /// `ret[a][t]`: least travel of arm `a` from `t`'s last station home.
+    ret: Vec<Vec<f64>>,
+}
+
+impl HkLegs {
+    /// Per node, the least travel between it and any arm's home.
+    fn home(&self) -> Vec<f64> {
+        let n = self.w.len() / 2;
+        let mut h = vec![f64::INFINITY; 2 * n];
+        for (out, ret) in self.out.iter().zip(&self.ret) {
+            for t in 0..n {
+                h[2 * t] = h[2 * t].min(out[t]);
+                h[2 * t + 1] = h[2 * t + 1].min(ret[t]);
+            }
+        }
+        h
+    }
+}
+
+#[allow(clippy::needless_range_loop)]
+fn hk_legs(
+    inst: &Instance,
+    never: &[Vec<bool>],
+    travel: &dyn Fn(ArmId, StationId, StationId) -> f64,
+) -> HkLegs {
     let n = inst.tasks.len();
     let inf = f64::INFINITY;
     let m = 2 * n;
     let mut w2 = vec![vec![inf; m]; m];
-    let mut h2 = vec![inf; m];
+    let mut out = vec![vec![inf; n]; inst.arms.len()];
+    let mut ret = vec![vec![inf; n]; inst.arms.len()];
     for t in 0..n {
         w2[2 * t][2 * t + 1] = 0.0;
         w2[2 * t + 1][2 * t] = 0.0;
@@ -402,10 +438,10 @@ pub(super) fn hk_graph(
             let firsts = inst.stations(t, a, 0);
             let lasts = inst.stations(t, a, inst.tasks[t].actions.len() - 1);
             for &s in firsts {
-                h2[2 * t] = h2[2 * t].min(travel(a, HOME, s));
+                out[a][t] = out[a][t].min(travel(a, HOME, s));
             }
             for &s in lasts {
-                h2[2 * t + 1] = h2[2 * t + 1].min(travel(a, s, HOME));
+                ret[a][t] = ret[a][t].min(travel(a, s, HOME));
             }
             for u in 0..n {
                 if u == t || !inst.can_do(u, a) || inst.tasks[u].actions.is_empty() || never[u][t] {
@@ -424,13 +460,13 @@ pub(super) fn hk_graph(
             }
         }
     }
-    (w2, h2)
+    HkLegs { w: w2, out, ret }
 }
 
 /// The least total travel (hops between tasks and home) of two arms that both work: the
 /// better of two Held–Karp bounds, on the two-path forest of [`hk_graph`] and on
-/// [`two_homes_graph`]. The second knows that each arm comes back to its own home and is
-/// usually the higher; their Lagrangian ascents differ, so neither is always.
+/// [`super::heldkarp::two_homes`]. The second knows that each arm comes back to its own
+/// home and is usually the higher; their Lagrangian ascents differ, so neither is always.
 /// `target`: an upper estimate of that travel.
 pub(super) fn two_arm_travel(
     inst: &Instance,
@@ -439,45 +475,15 @@ pub(super) fn two_arm_travel(
     target: Option<f64>,
 ) -> f64 {
     let iterations = super::heldkarp::iterations(inst.tasks.len());
-    let (w2, h2) = hk_graph(inst, never, travel);
-    let forest = super::heldkarp::travel_bound(&w2, &h2, 2, 1, iterations, target);
-    let (w, h) = two_homes_graph(inst, &w2, travel);
+    let legs = hk_legs(inst, never, travel);
+    let forest = super::heldkarp::travel_bound(&legs.w, &legs.home(), 2, 1, iterations, target);
+    let (Some(o), Some(r)) = (legs.out.get(..2), legs.ret.get(..2)) else {
+        return forest;
+    };
+    let (w, h) = super::heldkarp::two_homes(&legs.w, [&o[0], &o[1]], [&r[0], &r[1]]);
     forest.max(super::heldkarp::travel_bound(
         &w, &h, 1, 1, iterations, target,
     ))
-}
-
-/// [`super::heldkarp::two_homes`] on the entry/exit graph `w2` of [`hk_graph`]: the
-/// graph whose one-arm Held–Karp bound is the least total travel of two arms that both
-/// work, each from and back to its own home.
-fn two_homes_graph(
-    inst: &Instance,
-    w2: &[Vec<f64>],
-    travel: &dyn Fn(ArmId, StationId, StationId) -> f64,
-) -> (Vec<Vec<f64>>, Vec<f64>) {
-    let n = inst.tasks.len();
-    let inf = f64::INFINITY;
-    let mut out = [vec![inf; n], vec![inf; n]];
-    let mut ret = [vec![inf; n], vec![inf; n]];
-    for a in 0..inst.arms.len().min(2) {
-        for t in 0..n {
-            if !inst.can_do(t, a) || inst.tasks[t].actions.is_empty() {
-                continue;
-            }
-            let last = inst.tasks[t].actions.len() - 1;
-            out[a][t] = inst
-                .stations(t, a, 0)
-                .iter()
-                .map(|&s| travel(a, HOME, s))
-                .fold(inf, f64::min);
-            ret[a][t] = inst
-                .stations(t, a, last)
-                .iter()
-                .map(|&s| travel(a, s, HOME))
-                .fold(inf, f64::min);
-        }
-    }
-    super::heldkarp::two_homes(w2, [&out[0], &out[1]], [&ret[0], &ret[1]])
 }
 
 /// `never[u][t]`: `t` can never directly follow `u` on an arm, because `t` must end before
