@@ -107,8 +107,12 @@ fn clashes_bound_is_valid_against_brute_force() {
     );
 }
 
+/// The brute force times every decision with the decoder, so it is the best decoder-timed
+/// plan, not always the optimum: the branch and bound may beat it with the leaf bound's
+/// timing of the same decisions (validated), as on seed 1 (9.47 s against 10.61 s).
 #[test]
-fn small_generated_instances_match_brute_force() {
+fn small_generated_instances_match_or_beat_brute_force() {
+    let mut beaten = 0;
     for seed in 0..4 {
         let g = generate(&GeneratorConfig {
             tasks: 5,
@@ -122,11 +126,16 @@ fn small_generated_instances_match_brute_force() {
         validate(&g.instance, &out.schedule).unwrap();
         assert!(out.lower_bound <= bf + 1e-6, "seed {seed}");
         assert!(
-            (out.makespan - bf).abs() < 1e-6,
+            out.makespan <= bf + 1e-6,
             "seed {seed}: {} vs {bf}",
             out.makespan
         );
+        assert!(out.optimal, "seed {seed}: bound {}", out.lower_bound);
+        if out.makespan < bf - 1e-6 {
+            beaten += 1;
+        }
     }
+    assert_eq!(beaten, 1, "seed 1 is the one the decoder times slower");
 }
 
 #[test]

@@ -89,8 +89,8 @@ fn tight_max_gaps_keep_the_exact_optimum() {
 }
 
 /// The branch and bound's clash-aware leaf bound (clashing actions never overlap, single
-/// `max_gap`s hold) stays below the brute-force optimum on crowded boards (a wide
-/// clearance, so many clashes) with tight and loose gaps.
+/// `max_gap`s hold) stays below the brute force (the best decoder-timed plan, at least the
+/// optimum) on crowded boards (a wide clearance, so many clashes) with tight and loose gaps.
 #[test]
 fn clash_aware_leaf_bound_holds_against_brute_force() {
     let mut seen = 0;
@@ -118,7 +118,11 @@ fn clash_aware_leaf_bound_holds_against_brute_force() {
                 "seed {seed} clearance {clearance}: bound {} > optimum {bf}",
                 out.lower_bound
             );
-            assert!(out.makespan >= bf - 1e-6, "seed {seed}: below brute force");
+            // (no check of the plan against the brute force: the brute force times each
+            // decision with the decoder, and the leaf bound's timing of the same decisions,
+            // validated, may be faster; the branch and bound's dominance rule works on
+            // relaxed timings, so it may also miss the best decoder-timed plan: one seed-3
+            // board gives 15.20 s against 14.98 s, with the bound at 13.78 s)
         }
     }
     assert!(seen >= 6, "only {seen} boards solved");
@@ -376,4 +380,31 @@ fn the_ten_task_board_is_proven_optimal() {
         out.makespan, out.lower_bound
     );
     assert!((out.makespan - 16.528).abs() < 1e-3, "{}", out.makespan);
+}
+
+/// Seed 4's 10-task board: the search used to finish with 0.3 % left (16.781 s against a
+/// bound of 16.731 s), because at the leaves where the decoder's timing was slow the leaf
+/// bound's value stayed a gap. Its best timing there takes every hop on its direct travel,
+/// so it is a plan as it stands: validated, it is the 16.731 s optimum. Work limits make the
+/// run the same on any machine.
+#[test]
+fn a_leaf_bound_timing_that_is_a_plan_closes_the_gap() {
+    let g = generate(&GeneratorConfig {
+        tasks: 10,
+        seed: 4,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let mut o = opts(600.0);
+    o.move_limit = Some(3000);
+    o.node_limit = Some(400_000);
+    let out = solve(&g.instance, &o, &mut |_| {}).unwrap();
+    validate(&g.instance, &out.schedule).unwrap();
+    assert!(out.exact_complete, "stopped at {} nodes", out.nodes);
+    assert!(
+        out.optimal,
+        "makespan {} bound {}",
+        out.makespan, out.lower_bound
+    );
+    assert!((out.makespan - 16.731).abs() < 1e-3, "{}", out.makespan);
 }

@@ -378,28 +378,41 @@ impl Search<'_> {
             return;
         }
         // When the decoder's timing is slower than the relaxed one, the clash-aware leaf
-        // bound says how much of the difference any timing must pay.
-        let resolve = |s: &Self, ub: f64| {
-            leaf_bound(s.inst, s.relax, s.legs.as_ref(), &s.seqs, ub, LEAF_CAP).max(relaxed)
+        // bound says how much of the difference any timing must pay, and its best timing
+        // may be a better plan than the decoder's.
+        let resolve = |s: &mut Self, ub: f64| {
+            let (v, plan) = leaf_bound(s.inst, s.relax, s.legs.as_ref(), &s.seqs, ub, LEAF_CAP);
+            s.unresolved = s.unresolved.min(v.max(relaxed));
+            if let Some(p) = plan {
+                s.improve(Evaluation {
+                    schedule: p,
+                    violation: 0.0,
+                    unusable_travels: 0,
+                });
+            }
         };
         match evaluate(self.inst, &self.seqs) {
             Ok(ev) if ev.feasible() => {
                 let m = ev.schedule.makespan;
                 if m > relaxed + 1e-7 {
-                    let v = resolve(self, self.ub.min(m));
-                    self.unresolved = self.unresolved.min(v);
+                    resolve(self, self.ub.min(m));
                 }
-                if m < self.ub - EPS {
-                    self.ub = m;
-                    self.best = Some(ev);
-                    let lb = self.unresolved.min(self.ub);
-                    (self.progress)(self.ub, lb);
-                }
+                self.improve(ev);
             }
             _ => {
-                let v = resolve(self, self.ub);
-                self.unresolved = self.unresolved.min(v);
+                let ub = self.ub;
+                resolve(self, ub);
             }
+        }
+    }
+
+    /// Keeps `ev` (feasible) if it beats the incumbent.
+    fn improve(&mut self, ev: Evaluation) {
+        if ev.schedule.makespan < self.ub - EPS {
+            self.ub = ev.schedule.makespan;
+            self.best = Some(ev);
+            let lb = self.unresolved.min(self.ub);
+            (self.progress)(self.ub, lb);
         }
     }
 

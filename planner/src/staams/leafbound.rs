@@ -18,11 +18,13 @@
 //! relaxation is found by branching on the clashing overlaps (either one first), with
 //! earliest times from a longest-path pass over the time lags; a positive cycle means no
 //! timing exists. The search stops at `cap` nodes, the bound then being the least value of
-//! its open nodes.
+//! its open nodes. Where a node's timing has no overlap left and no hop on another route,
+//! it may be a plan as it stands ([`super::leafplan`]).
 
 use super::clash::Occupancy;
 use super::instance::{ArmId, HOME, Instance, StationId};
-use super::schedule::Sequences;
+use super::leafplan::{Step, realize};
+use super::schedule::{Schedule, Sequences};
 
 const EPS: f64 = 1e-9;
 
@@ -145,6 +147,9 @@ struct Leaf {
     routes: Vec<Route>,
     searched: usize,
     cap: usize,
+    /// Timings of the searched nodes with no overlap left and no hop on another route,
+    /// with their values: candidate plans.
+    terminals: Vec<(f64, Vec<f64>)>,
 }
 
 impl Leaf {
@@ -243,6 +248,9 @@ impl Leaf {
             None
         });
         let Some(h) = open else {
+            if !self.routes.contains(&Route::Other) {
+                self.terminals.push((value, es));
+            }
             return value;
         };
         let (dep, arr, direct, detour) = {
@@ -269,7 +277,8 @@ impl Leaf {
 
 /// A lower bound on the makespan of every timing of `seqs` (see the module doc); `relax` is
 /// `inst` with closed travel times, `legs` its [`LegTables`]. Values at or above `ub` are
-/// not refined further.
+/// not refined further. Also the best plan among the searched timings that are plans as
+/// they stand (validated), if any is below `ub`.
 pub(super) fn leaf_bound(
     inst: &Instance,
     relax: &Instance,
@@ -277,7 +286,7 @@ pub(super) fn leaf_bound(
     seqs: &Sequences,
     ub: f64,
     cap: usize,
-) -> f64 {
+) -> (f64, Option<Schedule>) {
     let n = inst.tasks.len();
     let mut leaf = Leaf {
         nodes: 0,
@@ -289,7 +298,9 @@ pub(super) fn leaf_bound(
         routes: Vec::new(),
         searched: 0,
         cap,
+        terminals: Vec::new(),
     };
+    let mut steps: Vec<Vec<Step>> = vec![Vec::new(); seqs.arms.len()];
     let node = |leaf: &mut Leaf| {
         leaf.nodes += 1;
         leaf.nodes - 1
@@ -297,13 +308,13 @@ pub(super) fn leaf_bound(
     // [task] -> (start node of its first action, (start node, duration) of its last)
     let mut span = vec![(usize::MAX, (usize::MAX, 0.0)); n];
     for (a, seq) in seqs.arms.iter().enumerate() {
-        let acts: Vec<(usize, StationId, f64)> = seq
+        let acts: Vec<(usize, usize, StationId, f64)> = seq
             .iter()
             .flat_map(|v| {
                 v.stations
                     .iter()
                     .enumerate()
-                    .map(move |(k, &s)| (v.task, s, inst.duration(v.task, k)))
+                    .map(move |(k, &s)| (v.task, k, s, inst.duration(v.task, k)))
             })
             .collect();
         if acts.is_empty() {
@@ -314,9 +325,14 @@ pub(super) fn leaf_bound(
         let mut depart = node(&mut leaf);
         let mut stay_from: Option<At> = None;
         let mut prev_end: Option<At> = None;
-        for (i, &(task, s, dur)) in acts.iter().enumerate() {
+        for (i, &(task, k, s, dur)) in acts.iter().enumerate() {
             let start = node(&mut leaf);
             if s != at || prev_end.is_none() {
+                steps[a].push(Step::Hop {
+                    from: at,
+                    to: s,
+                    dep: depart,
+                });
                 let arrive = hop(
                     &mut leaf,
                     legs,
@@ -346,6 +362,12 @@ pub(super) fn leaf_bound(
                 }
                 stay_from = Some((start, 0.0));
             }
+            steps[a].push(Step::Act {
+                task,
+                k,
+                station: s,
+                start,
+            });
             if span[task].0 == usize::MAX {
                 span[task].0 = start;
             }
@@ -353,12 +375,17 @@ pub(super) fn leaf_bound(
             prev_end = Some((start, dur));
             // The next hop's departure (or the trip home after the last action).
             let last = i + 1 == acts.len();
-            if last || acts[i + 1].1 != s {
+            if last || acts[i + 1].2 != s {
                 depart = node(&mut leaf);
             }
         }
         // Home after the last action.
         if prev_end.is_some() {
+            steps[a].push(Step::Hop {
+                from: at,
+                to: HOME,
+                dep: depart,
+            });
             let home = hop(
                 &mut leaf,
                 legs,
@@ -437,7 +464,15 @@ pub(super) fn leaf_bound(
         }
     }
     leaf.routes = vec![Route::Open; leaf.hops.len()];
-    leaf.search(&mut Vec::new(), ub)
+    let bound = leaf.search(&mut Vec::new(), ub);
+    let mut terminals = std::mem::take(&mut leaf.terminals);
+    terminals.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let plan = terminals
+        .iter()
+        .filter(|(v, _)| *v < ub - EPS)
+        .find_map(|(_, es)| realize(inst, seqs, &steps, es))
+        .filter(|p| p.makespan < ub - EPS);
+    (bound, plan)
 }
 
 /// Adds arm `a`'s hop `from → to` leaving at node `depart`: the departure after the last

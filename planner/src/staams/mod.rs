@@ -60,6 +60,7 @@ mod ground_rest;
 mod heldkarp;
 mod instance;
 mod leafbound;
+mod leafplan;
 mod local;
 mod schedule;
 mod serial;

@@ -1,4 +1,4 @@
-//! Helpers shared by the STAAMS test files: a brute-force optimum and solver options.
+//! Helpers shared by the STAAMS test files: a brute-force upper bound and solver options.
 
 #![allow(dead_code, clippy::unwrap_used)]
 
@@ -7,6 +7,8 @@ use std::time::Duration;
 use duet_planner::staams::{Instance, Sequences, SolveOptions, Visit, evaluate, validate};
 
 /// Every allocation, order and station choice, timed by the decoder: the least makespan.
+/// That is the optimum where the decoder's timing of each decision is optimal (no clashes);
+/// with clashes it is an upper bound on the optimum, which every lower bound must respect.
 pub fn brute_force(inst: &Instance) -> Option<f64> {
     fn chains(inst: &Instance, t: usize, a: usize) -> Vec<Vec<usize>> {
         let mut out = vec![Vec::new()];
