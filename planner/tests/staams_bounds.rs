@@ -408,3 +408,45 @@ fn a_leaf_bound_timing_that_is_a_plan_closes_the_gap() {
     );
     assert!((out.makespan - 16.731).abs() < 1e-3, "{}", out.makespan);
 }
+
+/// Optimality claims on crowded boards, where the search's dominance rules compare relaxed
+/// timings only (see `staams::exact`): whenever the solver says optimal, no decision timed
+/// by the decoder beats its plan. (It may miss such a plan without claiming: 13 boards
+/// with 80 seeds.)
+#[test]
+fn optimality_claims_on_crowded_boards_hold_against_brute_force() {
+    let (mut claims, mut boards) = (0, 0);
+    for seed in 0..24 {
+        for (clearance, max_gap) in [(0.25, 3.0), (0.4, 10.0), (0.15, 10.0)] {
+            let g = generate(&GeneratorConfig {
+                tasks: 5,
+                seed,
+                ik_solutions: 1,
+                clearance,
+                max_gap,
+                ..GeneratorConfig::default()
+            })
+            .unwrap();
+            let Some(bf) = brute_force(&g.instance) else {
+                continue;
+            };
+            let Ok(out) = solve(&g.instance, &opts(5.0), &mut |_| {}) else {
+                continue;
+            };
+            boards += 1;
+            if out.optimal {
+                claims += 1;
+                assert!(
+                    out.makespan <= bf + 1e-6,
+                    "seed {seed} clearance {clearance}: claimed optimal at {} but {bf} exists",
+                    out.makespan
+                );
+            }
+        }
+    }
+    // (24 seeds here, 11 claims on 65 boards; 80 seeds: 40 claims, none wrong)
+    assert!(
+        claims >= 8 && boards >= 50,
+        "{claims} claims on {boards} boards"
+    );
+}

@@ -12,6 +12,16 @@
 //! slower the leaf's clash-aware bound ([`super::leafbound`]: clashing stays never
 //! overlap, nor a stay and a travel that surely clashes with it; single-task `max_gap`s
 //! hold) stays in the proven bound.
+//!
+//! Two pruning rules compare on relaxed timing only: a state no earlier than one already
+//! visited with the same tasks done, stations and storage slots (`dominated`), and a
+//! storage-free station chain that ends where another ends sooner. Without clashes they
+//! lose nothing. With clashes a pruned prefix could combine with the rest better than the
+//! kept one, so there they are a rule of the search, not a theorem: counting the pruned
+//! nodes' bounds instead proves none of the generated 10-task boards. The claims are
+//! checked against brute force on crowded 5-task boards (`staams_bounds.rs`; measured on
+//! 80 seeds at three clearances: 40 claims, none wrong; the search missed a better plan on
+//! 13 boards, without claiming).
 
 use std::cell::RefCell;
 use std::collections::HashMap;
