@@ -88,6 +88,32 @@ fn tight_max_gaps_keep_the_exact_optimum() {
     assert!(solved >= 2, "only {solved} boards feasible");
 }
 
+/// A 5-task board (one IK solution per location) with the given clearance and `max_gap`,
+/// its brute force (the best decoder-timed plan) and the solver's outcome at 5 s; `None`
+/// when either finds no plan.
+fn crowded_board(
+    seed: u64,
+    clearance: f64,
+    max_gap: f64,
+) -> Option<(
+    duet_planner::staams::Generated,
+    f64,
+    duet_planner::staams::Outcome,
+)> {
+    let g = generate(&GeneratorConfig {
+        tasks: 5,
+        seed,
+        ik_solutions: 1,
+        clearance,
+        max_gap,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let bf = brute_force(&g.instance)?;
+    let out = solve(&g.instance, &opts(5.0), &mut |_| {}).ok()?;
+    Some((g, bf, out))
+}
+
 /// The branch and bound's clash-aware leaf bound (clashing actions never overlap, single
 /// `max_gap`s hold) stays below the brute force (the best decoder-timed plan, at least the
 /// optimum) on crowded boards (a wide clearance, so many clashes) with tight and loose gaps.
@@ -96,19 +122,7 @@ fn clash_aware_leaf_bound_holds_against_brute_force() {
     let mut seen = 0;
     for seed in 0..6 {
         for (clearance, max_gap) in [(0.25, 3.0), (0.4, 10.0)] {
-            let g = generate(&GeneratorConfig {
-                tasks: 5,
-                seed,
-                ik_solutions: 1,
-                clearance,
-                max_gap,
-                ..GeneratorConfig::default()
-            })
-            .unwrap();
-            let Some(bf) = brute_force(&g.instance) else {
-                continue;
-            };
-            let Ok(out) = solve(&g.instance, &opts(5.0), &mut |_| {}) else {
+            let Some((g, bf, out)) = crowded_board(seed, clearance, max_gap) else {
                 continue;
             };
             seen += 1;
@@ -418,19 +432,7 @@ fn optimality_claims_on_crowded_boards_hold_against_brute_force() {
     let (mut claims, mut boards) = (0, 0);
     for seed in 0..24 {
         for (clearance, max_gap) in [(0.25, 3.0), (0.4, 10.0), (0.15, 10.0)] {
-            let g = generate(&GeneratorConfig {
-                tasks: 5,
-                seed,
-                ik_solutions: 1,
-                clearance,
-                max_gap,
-                ..GeneratorConfig::default()
-            })
-            .unwrap();
-            let Some(bf) = brute_force(&g.instance) else {
-                continue;
-            };
-            let Ok(out) = solve(&g.instance, &opts(5.0), &mut |_| {}) else {
+            let Some((_, bf, out)) = crowded_board(seed, clearance, max_gap) else {
                 continue;
             };
             boards += 1;

@@ -150,6 +150,9 @@ struct Leaf {
     /// Timings of the searched nodes with no overlap left and no hop on another route,
     /// with their values: candidate plans.
     terminals: Vec<(f64, Vec<f64>)>,
+    /// Per arm, its hops and actions in the time points above (to build a plan from a
+    /// timing).
+    steps: Vec<Vec<Step>>,
 }
 
 impl Leaf {
@@ -299,8 +302,8 @@ pub(super) fn leaf_bound(
         searched: 0,
         cap,
         terminals: Vec::new(),
+        steps: vec![Vec::new(); seqs.arms.len()],
     };
-    let mut steps: Vec<Vec<Step>> = vec![Vec::new(); seqs.arms.len()];
     let node = |leaf: &mut Leaf| {
         leaf.nodes += 1;
         leaf.nodes - 1
@@ -328,11 +331,6 @@ pub(super) fn leaf_bound(
         for (i, &(task, k, s, dur)) in acts.iter().enumerate() {
             let start = node(&mut leaf);
             if s != at || prev_end.is_none() {
-                steps[a].push(Step::Hop {
-                    from: at,
-                    to: s,
-                    dep: depart,
-                });
                 let arrive = hop(
                     &mut leaf,
                     legs,
@@ -362,7 +360,7 @@ pub(super) fn leaf_bound(
                 }
                 stay_from = Some((start, 0.0));
             }
-            steps[a].push(Step::Act {
+            leaf.steps[a].push(Step::Act {
                 task,
                 k,
                 station: s,
@@ -381,11 +379,6 @@ pub(super) fn leaf_bound(
         }
         // Home after the last action.
         if prev_end.is_some() {
-            steps[a].push(Step::Hop {
-                from: at,
-                to: HOME,
-                dep: depart,
-            });
             let home = hop(
                 &mut leaf,
                 legs,
@@ -470,7 +463,7 @@ pub(super) fn leaf_bound(
     let plan = terminals
         .iter()
         .filter(|(v, _)| *v < ub - EPS)
-        .find_map(|(_, es)| realize(inst, seqs, &steps, es))
+        .find_map(|(_, es)| realize(inst, seqs, &leaf.steps, es))
         .filter(|p| p.makespan < ub - EPS);
     (bound, plan)
 }
@@ -478,7 +471,7 @@ pub(super) fn leaf_bound(
 /// Adds arm `a`'s hop `from → to` leaving at node `depart`: the departure after the last
 /// action (`prev_end`), the stay it ends (from `stay_from`), the arrival node (returned) at
 /// least the closed travel later, and with `legs` its first and last travel and its direct
-/// travel.
+/// travel; and the hop as a step of the arm's plan.
 #[allow(clippy::too_many_arguments)]
 fn hop(
     leaf: &mut Leaf,
@@ -491,6 +484,11 @@ fn hop(
     prev_end: Option<At>,
     stay_from: Option<At>,
 ) -> usize {
+    leaf.steps[a].push(Step::Hop {
+        from,
+        to,
+        dep: depart,
+    });
     if let Some(end) = prev_end {
         leaf.edges.push((end.0, depart, end.1));
         if let Some(start) = stay_from {
