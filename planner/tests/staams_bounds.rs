@@ -372,9 +372,17 @@ fn board_serial_bound_holds_against_brute_force_with_a_calm_storage() {
 /// run the same on any machine.
 #[test]
 fn the_ten_task_board_is_proven_optimal() {
+    let makespan = proven_ten_task_board(1);
+    assert!((makespan - 16.528).abs() < 1e-3, "{makespan}");
+}
+
+/// Solves the generated 10-task board of `seed` under work limits (the same run on any
+/// machine), checks the plan, that the search finished and that it proved its plan
+/// optimal, and returns the makespan.
+fn proven_ten_task_board(seed: u64) -> f64 {
     let g = generate(&GeneratorConfig {
         tasks: 10,
-        seed: 1,
+        seed,
         ..GeneratorConfig::default()
     })
     .unwrap();
@@ -385,15 +393,15 @@ fn the_ten_task_board_is_proven_optimal() {
     validate(&g.instance, &out.schedule).unwrap();
     assert!(
         out.exact_complete,
-        "the branch and bound stopped at {} nodes",
+        "seed {seed}: the branch and bound stopped at {} nodes",
         out.nodes
     );
     assert!(
         out.optimal,
-        "makespan {} bound {}",
+        "seed {seed}: makespan {} bound {}",
         out.makespan, out.lower_bound
     );
-    assert!((out.makespan - 16.528).abs() < 1e-3, "{}", out.makespan);
+    out.makespan
 }
 
 /// Seed 4's 10-task board: the search used to finish with 0.3 % left (16.781 s against a
@@ -403,24 +411,8 @@ fn the_ten_task_board_is_proven_optimal() {
 /// run the same on any machine.
 #[test]
 fn a_leaf_bound_timing_that_is_a_plan_closes_the_gap() {
-    let g = generate(&GeneratorConfig {
-        tasks: 10,
-        seed: 4,
-        ..GeneratorConfig::default()
-    })
-    .unwrap();
-    let mut o = opts(600.0);
-    o.move_limit = Some(3000);
-    o.node_limit = Some(400_000);
-    let out = solve(&g.instance, &o, &mut |_| {}).unwrap();
-    validate(&g.instance, &out.schedule).unwrap();
-    assert!(out.exact_complete, "stopped at {} nodes", out.nodes);
-    assert!(
-        out.optimal,
-        "makespan {} bound {}",
-        out.makespan, out.lower_bound
-    );
-    assert!((out.makespan - 16.731).abs() < 1e-3, "{}", out.makespan);
+    let makespan = proven_ten_task_board(4);
+    assert!((makespan - 16.731).abs() < 1e-3, "{makespan}");
 }
 
 /// Optimality claims on crowded boards, where the search's dominance rules compare relaxed
