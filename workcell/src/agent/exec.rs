@@ -11,12 +11,13 @@ use crate::sample::{end_time, sample};
 
 /// How far ahead each command previews the trajectory, in wall-clock seconds: a control
 /// tick up to this late leaves an interpolating driver on its trajectory (in a 10x
-/// time-lapse that is 2.5 s of the arm's time).
-const PREVIEW_WALL: f64 = 0.25;
+/// time-lapse that is 10 s of the arm's time). A loaded machine starves the control loop
+/// for a few hundred milliseconds at times; 0.25 s was not enough under a parallel build.
+const PREVIEW_WALL: f64 = 1.0;
 /// Spacing of the preview points in the arm's time (the trajectory's own sample spacing
 /// at most), and their largest number.
 const PREVIEW_STEP: f64 = 0.05;
-const PREVIEW_POINTS: usize = 64;
+const PREVIEW_POINTS: usize = 256;
 
 /// Thresholds of the execution monitor.
 #[derive(Debug, Clone, Copy)]
@@ -240,6 +241,46 @@ mod tests {
         Trajectory {
             joint_names: vec!["j1".into()],
             points,
+        }
+    }
+
+    #[test]
+    fn a_control_loop_starved_for_300_ms_in_a_time_lapse_stays_on_the_trajectory() {
+        // CI failure (tests/processes.rs under a parallel build): `tracking error 0.1109 rad
+        // at t=58.768` at a 10x time-lapse. A tick 300 ms late is 3 s of the arm's time,
+        // past a 0.25 s wall-clock preview: the arm extrapolated, then held, and left the
+        // curve. The preview now covers a second of wall-clock time.
+        let rate = 10.0;
+        let (arm, _ctl) = SimArm::new("left", vec!["j1".into()], vec![0.0], vec![2.0]);
+        let mut drivers = BTreeMap::from([("left".to_string(), arm.with_clock_rate(rate))]);
+        let parts = BTreeMap::from([("left".to_string(), curve())]);
+        let start = Instant::now();
+        let mut exec = Execution::new(
+            "p".into(),
+            start,
+            parts,
+            1,
+            rate,
+            BTreeMap::from([("left".to_string(), vec![2.0])]),
+        );
+        let monitor = Monitor {
+            tracking_tolerance: 0.05,
+            stall_timeout: Duration::from_secs(5),
+            settle_timeout: Duration::from_secs(5),
+        };
+        let mut n = 0u32;
+        loop {
+            let mut states = Vec::new();
+            match exec.step(&mut drivers, &monitor, Instant::now(), &mut states) {
+                Step::Done => break,
+                Step::Fault(m) => panic!("{m}"),
+                Step::Waiting | Step::Running => {}
+            }
+            n += 1;
+            // the third tick is 300 ms late: the curve's 0.3..3.3 s pass without a command
+            let ms = if n == 3 { 300 } else { 4 };
+            std::thread::sleep(Duration::from_millis(ms));
+            assert!(start.elapsed() < Duration::from_secs(5), "never finished");
         }
     }
 
