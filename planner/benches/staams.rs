@@ -3,7 +3,10 @@
 //!
 //! - `first_feasible/N`: checks, bounds, constructive plan and its timing (no search);
 //! - `decode/N`: timing one plan (the inner loop of the local search);
-//! - `solve_exact/N`: the full solve of glue-only boards that the branch and bound closes.
+//! - `solve_exact/N`: the full solve of glue-only boards that the branch and bound closes;
+//! - `prove_board/10-S`: the full solve of the default 10-task board of seed `S` (bolts,
+//!   orderings, clashes) to a proof of optimality, under a move limit so every sample runs
+//!   the same search.
 
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
 
@@ -62,6 +65,26 @@ fn benches(c: &mut Criterion) {
                         .expect("solve")
                         .makespan,
                 )
+            })
+        });
+    }
+    for seed in [2, 3] {
+        let g = generate(&GeneratorConfig {
+            tasks: 10,
+            seed,
+            ..GeneratorConfig::default()
+        })
+        .expect("generator");
+        let opts = SolveOptions {
+            time_limit: Duration::from_secs(30),
+            move_limit: Some(300),
+            ..SolveOptions::default()
+        };
+        c.bench_function(&format!("prove_board/10-{seed}"), |b| {
+            b.iter(|| {
+                let out = solve(&g.instance, &opts, &mut |_| {}).expect("solve");
+                assert!(out.optimal, "seed {seed}: not proven");
+                black_box(out.makespan)
             })
         });
     }

@@ -25,6 +25,8 @@
 
 use std::cell::RefCell;
 use std::collections::HashMap;
+
+use foldhash::fast::FixedState;
 use std::time::Instant;
 
 use super::bounds::Bounds;
@@ -77,7 +79,7 @@ struct Search<'a> {
     nodes: u64,
     progress: &'a mut dyn FnMut(f64, f64),
     /// Visited states by (done set, arm stations, used slots): their time vectors.
-    seen: HashMap<StateKey, Vec<Vec<f64>>>,
+    seen: HashMap<StateKey, Vec<Vec<f64>>, FixedState>,
     /// `[t]`: `(f, max_gap)` of every `starts_after_end(f, t, max_gap)` with one task on
     /// each side.
     gaps_into: Vec<Vec<(TaskId, f64)>>,
@@ -122,7 +124,11 @@ struct Child {
     stations: Stations,
     start: f64,
     end: f64,
+    /// The node's bound without the spanning forest ([`Search::bound`]).
     lb: f64,
+    /// What the forest form of the load adds the forest to, and over how many arms.
+    base: f64,
+    arms: usize,
 }
 
 impl Search<'_> {
@@ -196,7 +202,10 @@ impl Search<'_> {
 
     #[allow(clippy::needless_range_loop)]
     /// Bound of the current state; all remaining tasks start at or after `floor`.
-    fn bound(&self, floor: f64, with_forest: bool) -> f64 {
+    /// The node's bound without the spanning forest, and for [`Search::forest_bound`] the
+    /// arms' times and returns home (`base`) and the number of arms that can take a
+    /// remaining task.
+    fn bound(&self, floor: f64) -> (f64, f64, usize) {
         let inst = self.inst;
         let na = inst.arms.len();
         let mut lb: f64 = 0.0;
@@ -228,6 +237,9 @@ impl Search<'_> {
             let mut reach = f64::INFINITY;
             let mut cap = 0;
             let mut only = 0;
+            // Least entry (from an arm's position or another remaining task) + processing.
+            let mut c = f64::INFINITY;
+            let mut c_only = f64::INFINITY;
             for a in 0..na {
                 if !self.cando[t][a] {
                     continue;
@@ -236,32 +248,12 @@ impl Search<'_> {
                 only = a;
                 capable[a] = true;
                 let arm = &self.relax.arms[a];
-                for &(s0, _) in &self.b.from_first[t][a] {
-                    reach = reach.min(self.time[a] + arm.travel(self.station[a], s0));
+                let mut ca = f64::INFINITY;
+                for &(s0, pf) in &self.b.from_first[t][a] {
+                    let go = arm.travel(self.station[a], s0);
+                    reach = reach.min(self.time[a] + go);
+                    ca = ca.min(go + pf);
                 }
-            }
-            let mut h = reach.max(floor);
-            for &p in inst.preds(t) {
-                h = h.max(if self.done[p] {
-                    self.end[p]
-                } else {
-                    head[p] + self.pmin[p]
-                });
-            }
-            head[t] = h;
-            lb = lb.max(h + self.b.tail[t]);
-            // Least entry (from an arm's position or another remaining task) + processing.
-            let mut c = f64::INFINITY;
-            let mut c_only = f64::INFINITY;
-            for a in 0..na {
-                if !self.cando[t][a] {
-                    continue;
-                }
-                let arm = &self.relax.arms[a];
-                let mut ca = self.b.from_first[t][a]
-                    .iter()
-                    .map(|&(s0, pf)| arm.travel(self.station[a], s0) + pf)
-                    .fold(f64::INFINITY, f64::min);
                 // The least entry from another remaining task: the first one not done.
                 for &(e, u) in &self.into[a][t] {
                     if e >= ca {
@@ -275,6 +267,16 @@ impl Search<'_> {
                 c = c.min(ca);
                 c_only = ca;
             }
+            let mut h = reach.max(floor);
+            for &p in inst.preds(t) {
+                h = h.max(if self.done[p] {
+                    self.end[p]
+                } else {
+                    head[p] + self.pmin[p]
+                });
+            }
+            head[t] = h;
+            lb = lb.max(h + self.b.tail[t]);
             load += c;
             if cap == 1 {
                 forced[only] += c_only;
@@ -302,16 +304,21 @@ impl Search<'_> {
             }
             if k > 0 {
                 lb = lb.max(sum / k as f64);
-                // Spanning-forest form: the remaining tasks' entry hops form a forest rooted
-                // at the arms' positions, at least a minimum spanning forest.
-                if with_forest && lb < self.ub - EPS {
-                    drop(sc);
-                    let sum2 = sum - load + self.forest();
-                    lb = lb.max(sum2 / k as f64);
-                }
+                return (lb, sum - load, k);
             }
         }
-        lb
+        (lb, 0.0, 0)
+    }
+
+    /// A child's full bound: [`Search::bound`] with the spanning-forest form of the load
+    /// (the remaining tasks' entry hops form a forest rooted at the arms' positions, at
+    /// least a minimum spanning forest), computed only while the cheaper part stays under
+    /// the incumbent. The child must be applied.
+    fn forest_bound(&self, k: &Child) -> f64 {
+        if k.arms == 0 || k.lb >= self.ub - EPS {
+            return k.lb;
+        }
+        k.lb.max((k.base + self.forest()) / k.arms as f64)
     }
 
     /// Least processing of the remaining tasks plus a minimum spanning forest of their
@@ -529,13 +536,15 @@ impl Search<'_> {
                         start: s,
                         end: e,
                         lb: 0.0,
+                        base: 0.0,
+                        arms: 0,
                     });
                 }
             }
         }
         for k in &mut kids {
             let undo = self.apply(k);
-            k.lb = self.bound(k.start, false);
+            (k.lb, k.base, k.arms) = self.bound(k.start);
             self.revert(k, undo);
         }
         kids.sort_by(|x, y| x.lb.total_cmp(&y.lb).then(x.end.total_cmp(&y.end)));
@@ -550,7 +559,7 @@ impl Search<'_> {
                 return;
             }
             let undo = self.apply(k);
-            if self.bound(k.start, true) < self.ub - EPS {
+            if self.forest_bound(k) < self.ub - EPS {
                 self.dfs(remaining - 1, (k.start, k.arm));
             }
             self.revert(k, undo);
@@ -650,7 +659,7 @@ pub fn branch_and_bound(
         timed_out: false,
         nodes: 0,
         progress,
-        seen: HashMap::new(),
+        seen: HashMap::with_hasher(FixedState::default()),
         gaps_into,
         cando: (0..n)
             .map(|t| (0..na).map(|a| inst.can_do(t, a)).collect())
