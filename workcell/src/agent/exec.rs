@@ -244,12 +244,9 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_control_loop_starved_for_300_ms_in_a_time_lapse_stays_on_the_trajectory() {
-        // CI failure (tests/processes.rs under a parallel build): `tracking error 0.1109 rad
-        // at t=58.768` at a 10x time-lapse. A tick 300 ms late is 3 s of the arm's time,
-        // past a 0.25 s wall-clock preview: the arm extrapolated, then held, and left the
-        // curve. The preview now covers a second of wall-clock time.
+    /// Runs [`curve`] at a 10x time-lapse on a simulated arm (tracking tolerance 0.05 rad),
+    /// sleeping `pause(n)` ms after the `n`-th control tick; panics on a fault.
+    fn run_with_pauses(pause: impl Fn(u32) -> u64) {
         let rate = 10.0;
         let (arm, _ctl) = SimArm::new("left", vec!["j1".into()], vec![0.0], vec![2.0]);
         let mut drivers = BTreeMap::from([("left".to_string(), arm.with_clock_rate(rate))]);
@@ -277,11 +274,19 @@ mod tests {
                 Step::Waiting | Step::Running => {}
             }
             n += 1;
-            // the third tick is 300 ms late: the curve's 0.3..3.3 s pass without a command
-            let ms = if n == 3 { 300 } else { 4 };
-            std::thread::sleep(Duration::from_millis(ms));
+            std::thread::sleep(Duration::from_millis(pause(n)));
             assert!(start.elapsed() < Duration::from_secs(5), "never finished");
         }
+    }
+
+    #[test]
+    fn a_control_loop_starved_for_300_ms_in_a_time_lapse_stays_on_the_trajectory() {
+        // CI failure (tests/processes.rs under a parallel build): `tracking error 0.1109 rad
+        // at t=58.768` at a 10x time-lapse. A tick 300 ms late is 3 s of the arm's time,
+        // past a 0.25 s wall-clock preview: the arm extrapolated, then held, and left the
+        // curve. The preview now covers a second of wall-clock time.
+        // The third tick is 300 ms late: the curve's 0.3..3.3 s pass without a command.
+        run_with_pauses(|n| if n == 3 { 300 } else { 4 });
     }
 
     #[test]
@@ -290,37 +295,7 @@ mod tests {
         // time; an arm that only extrapolated its last set-point drifted off the curve
         // (0.102 rad at t = 43.6 s of showcase 1). The command's preview of the next
         // set-points keeps it on the trajectory.
-        let rate = 10.0;
-        let (arm, _ctl) = SimArm::new("left", vec!["j1".into()], vec![0.0], vec![2.0]);
-        let mut drivers = BTreeMap::from([("left".to_string(), arm.with_clock_rate(rate))]);
-        let parts = BTreeMap::from([("left".to_string(), curve())]);
-        let start = Instant::now();
-        let mut exec = Execution::new(
-            "p".into(),
-            start,
-            parts,
-            1,
-            rate,
-            BTreeMap::from([("left".to_string(), vec![2.0])]),
-        );
-        let monitor = Monitor {
-            tracking_tolerance: 0.05,
-            stall_timeout: Duration::from_secs(5),
-            settle_timeout: Duration::from_secs(5),
-        };
-        let mut n = 0u32;
-        loop {
-            let mut states = Vec::new();
-            match exec.step(&mut drivers, &monitor, Instant::now(), &mut states) {
-                Step::Done => break,
-                Step::Fault(m) => panic!("{m}"),
-                Step::Waiting | Step::Running => {}
-            }
-            n += 1;
-            // every fifth tick is 30 ms late (0.3 s of the arm's time)
-            let ms = if n % 5 == 0 { 30 } else { 4 };
-            std::thread::sleep(Duration::from_millis(ms));
-            assert!(start.elapsed() < Duration::from_secs(5), "never finished");
-        }
+        // Every fifth tick is 30 ms late (0.3 s of the arm's time).
+        run_with_pauses(|n| if n % 5 == 0 { 30 } else { 4 });
     }
 }
