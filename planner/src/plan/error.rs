@@ -39,4 +39,7 @@ pub enum PlanError {
         /// Why.
         reason: String,
     },
+    /// The plan options contradict each other or the solver's model.
+    #[error("plan options: {0}")]
+    Options(String),
 }

@@ -53,7 +53,8 @@ pub struct PlanOptions {
     /// How a travel meets its slot.
     pub fit: FitMode,
     /// Corner blend tolerance of travel paths (rad); the blends stay this close to the
-    /// collision-checked roadmap edges (the collision table's padding covers it).
+    /// collision-checked roadmap edges (the collision table's padding covers it). At most
+    /// [`crate::staams::SPLIT_BLEND_TOLERANCE`], which the travels' timed parts allow for.
     pub corner_tolerance: f64,
     /// Before solving, set every travel time to its scaled path's time-optimal duration on
     /// the fitting grid (cost: one reachability solve per station pair); otherwise only the
@@ -93,6 +94,16 @@ pub fn plan(
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<Plan, PlanError> {
     let t0 = Instant::now();
+    if !(opts.corner_tolerance >= 0.0
+        && opts.corner_tolerance <= crate::staams::SPLIT_BLEND_TOLERANCE)
+    {
+        return Err(PlanError::Options(format!(
+            "corner_tolerance {} rad is outside [0, {}] (the travels' timed parts allow for \
+             blends at most that far from the roadmap)",
+            opts.corner_tolerance,
+            crate::staams::SPLIT_BLEND_TOLERANCE
+        )));
+    }
     let mut g = ground_on_workcell(problem, cell, &opts.roadmap)?;
     let grounded = t0.elapsed();
     let (outcome, raised) = solve_scaled(&mut g, cell, opts, progress, t0)?;

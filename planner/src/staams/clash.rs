@@ -18,10 +18,35 @@ pub enum Occupancy {
     Travel(StationId, StationId),
 }
 
+/// One timed part of a split travel: a run of its path's vertices, with the least time
+/// after departure before the arm can be in it (`lead`) and the least time it still needs
+/// after leaving it (`trail`). So over a travel `[d, e]` the part is occupied within
+/// `[d + lead, e - trail]` only, whatever the timing (within the joint speed limits).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PartTiming {
+    /// Least time from departure until the arm can be in the part (s).
+    pub lead: f64,
+    /// Least time from leaving the part until arrival (s).
+    pub trail: f64,
+}
+
 /// Whether simultaneous occupancies of the two arms collide.
 pub trait ClashOracle: Send + Sync {
     /// True when arm 0 occupying `arm0` and arm 1 occupying `arm1` at the same time collide.
     fn clash(&self, arm0: Occupancy, arm1: Occupancy) -> bool;
+
+    /// The timed parts of arm `arm`'s travel `from -> to`, in path order; empty (the
+    /// default): one part, the whole path for the whole travel.
+    fn travel_parts(&self, _arm: usize, _from: StationId, _to: StationId) -> &[PartTiming] {
+        &[]
+    }
+
+    /// Whether part `k0` of arm 0's occupancy and part `k1` of arm 1's clash (a dwell and
+    /// an unsplit travel have the one part 0). Never true where [`ClashOracle::clash`] of
+    /// the whole occupancies is false.
+    fn clash_part(&self, arm0: Occupancy, _k0: usize, arm1: Occupancy, _k1: usize) -> bool {
+        self.clash(arm0, arm1)
+    }
 }
 
 /// Arms that never collide (also the oracle of single-arm instances).
@@ -78,6 +103,16 @@ pub struct VertexClash {
     travel1: Vec<Bits>,
     /// At-rest refinement, when known.
     rest: Option<Rest>,
+    /// Split travels ([`VertexClash::split_travels`]), per arm and travel.
+    parts: [Vec<TravelSplit>; 2],
+}
+
+/// The parts of one travel: their timings and, per part, the bits a whole travel has
+/// (arm 0: the arm-1 vertices it clashes with; arm 1: its own vertices).
+#[derive(Debug, Clone, Default)]
+struct TravelSplit {
+    timing: Vec<PartTiming>,
+    bits: Vec<Bits>,
 }
 
 /// The at-rest tables of [`VertexClash::with_rest`].
@@ -102,6 +137,43 @@ pub struct RestClash<'a> {
     pub both: &'a dyn Fn(StationId, StationId) -> bool,
 }
 
+/// Per arm-0 vertex, the arm-1 vertices it clashes with.
+fn clash_rows(vertices: [usize; 2], clashing: &impl Fn(usize, usize) -> bool) -> Vec<Bits> {
+    (0..vertices[0])
+        .map(|v0| {
+            let mut b = Bits::new(vertices[1]);
+            for v1 in 0..vertices[1] {
+                if clashing(v0, v1) {
+                    b.set(v1);
+                }
+            }
+            b
+        })
+        .collect()
+}
+
+/// The arm-1 vertices any of the arm-0 vertices `vs` clashes with.
+fn row_union(rows: &[Bits], n1: usize, vs: &[usize]) -> Bits {
+    let mut b = Bits::new(n1);
+    for &v in vs {
+        if let Some(r) = rows.get(v) {
+            b.or(r);
+        }
+    }
+    b
+}
+
+/// The arm-1 vertices `vs` as a set.
+fn own(n1: usize, vs: &[usize]) -> Bits {
+    let mut b = Bits::new(n1);
+    for &v in vs {
+        if v < n1 {
+            b.set(v);
+        }
+    }
+    b
+}
+
 impl VertexClash {
     /// Builds the oracle.
     ///
@@ -115,36 +187,10 @@ impl VertexClash {
         path: impl Fn(usize, StationId, StationId) -> Vec<usize>,
         clashing: impl Fn(usize, usize) -> bool,
     ) -> Self {
-        let rows: Vec<Bits> = (0..vertices[0])
-            .map(|v0| {
-                let mut b = Bits::new(vertices[1]);
-                for v1 in 0..vertices[1] {
-                    if clashing(v0, v1) {
-                        b.set(v1);
-                    }
-                }
-                b
-            })
-            .collect();
+        let rows = clash_rows(vertices, &clashing);
         let (n0, n1) = (station_vertex[0].len(), station_vertex[1].len());
-        let row_union = |vs: &[usize]| {
-            let mut b = Bits::new(vertices[1]);
-            for &v in vs {
-                if let Some(r) = rows.get(v) {
-                    b.or(r);
-                }
-            }
-            b
-        };
-        let own = |vs: &[usize]| {
-            let mut b = Bits::new(vertices[1]);
-            for &v in vs {
-                if v < vertices[1] {
-                    b.set(v);
-                }
-            }
-            b
-        };
+        let row_union = |vs: &[usize]| row_union(&rows, vertices[1], vs);
+        let own = |vs: &[usize]| own(vertices[1], vs);
         let dwell0 = station_vertex[0].iter().map(|&v| row_union(&[v])).collect();
         let dwell1 = station_vertex[1].iter().map(|&v| own(&[v])).collect();
         let mut travel0 = Vec::with_capacity(n0 * n0);
@@ -167,7 +213,70 @@ impl VertexClash {
             dwell1,
             travel1,
             rest: None,
+            parts: [Vec::new(), Vec::new()],
         }
+    }
+
+    /// Splits every travel into at most `parts` timed parts along its roadmap path:
+    /// consecutive runs of the path's vertices (neighbours share their boundary vertex).
+    /// `edge_time(a, v, w)` must be a sound lower bound on the time arm `a` takes between
+    /// being at (or near, within the blend tolerance) vertex `v` and at vertex `w` of a
+    /// path; `path` and `clashing` as for [`VertexClash::new`].
+    pub fn split_travels(
+        mut self,
+        vertices: [usize; 2],
+        path: impl Fn(usize, StationId, StationId) -> Vec<usize>,
+        clashing: impl Fn(usize, usize) -> bool,
+        edge_time: impl Fn(usize, usize, usize) -> f64,
+        parts: usize,
+    ) -> Self {
+        let rows = clash_rows(vertices, &clashing);
+        for a in 0..2 {
+            let n = if a == 0 { self.n0 } else { self.n1 };
+            let mut out = vec![TravelSplit::default(); n * n];
+            for f in 0..n {
+                for t in (0..n).filter(|&t| t != f) {
+                    let vs = path(a, f, t);
+                    let m = vs.len().saturating_sub(1);
+                    let k = parts.min(m);
+                    if k < 2 {
+                        continue;
+                    }
+                    let mut prefix = vec![0.0; m + 1];
+                    for (i, w) in vs.windows(2).enumerate() {
+                        prefix[i + 1] = prefix[i] + edge_time(a, w[0], w[1]).max(0.0);
+                    }
+                    let split = &mut out[f * n + t];
+                    for j in 0..k {
+                        let (lo, hi) = (j * m / k, (j + 1) * m / k);
+                        split.timing.push(PartTiming {
+                            lead: prefix[lo],
+                            trail: prefix[m] - prefix[hi],
+                        });
+                        let run = &vs[lo..=hi];
+                        split.bits.push(if a == 0 {
+                            row_union(&rows, vertices[1], run)
+                        } else {
+                            own(vertices[1], run)
+                        });
+                    }
+                }
+            }
+            self.parts[a] = out;
+        }
+        self
+    }
+
+    /// The bits of part `k` of a split travel of arm `a`.
+    fn part_bits(&self, a: usize, o: Occupancy, k: usize) -> Option<&Bits> {
+        let Occupancy::Travel(f, t) = o else {
+            return None;
+        };
+        let n = if a == 0 { self.n0 } else { self.n1 };
+        self.parts[a]
+            .get(f * n + t)
+            .filter(|_| f < n && t < n)
+            .and_then(|s| s.bits.get(k))
     }
 
     /// [`VertexClash::new`] refined by at-rest predicates (evaluated for every station
@@ -238,6 +347,40 @@ impl ClashOracle for VertexClash {
         match (a, b) {
             (Some(a), Some(b)) => a.meets(b),
             // Unknown stations: be conservative.
+            _ => true,
+        }
+    }
+
+    fn travel_parts(&self, arm: usize, from: StationId, to: StationId) -> &[PartTiming] {
+        let n = if arm == 0 { self.n0 } else { self.n1 };
+        if arm > 1 || from >= n || to >= n {
+            return &[];
+        }
+        self.parts[arm]
+            .get(from * n + to)
+            .map_or(&[], |s| s.timing.as_slice())
+    }
+
+    fn clash_part(&self, arm0: Occupancy, k0: usize, arm1: Occupancy, k1: usize) -> bool {
+        let (p0, p1) = (self.part_bits(0, arm0, k0), self.part_bits(1, arm1, k1));
+        if p0.is_none() && p1.is_none() {
+            return self.clash(arm0, arm1);
+        }
+        // Both answers are sound (the whole one may use the at-rest refinement), so both
+        // must say clash.
+        if !self.clash(arm0, arm1) {
+            return false;
+        }
+        let a = p0.or(match arm0 {
+            Occupancy::Dwell(s) => self.dwell0.get(s),
+            Occupancy::Travel(f, t) => self.travel0.get(f * self.n0 + t),
+        });
+        let b = p1.or(match arm1 {
+            Occupancy::Dwell(s) => self.dwell1.get(s),
+            Occupancy::Travel(f, t) => self.travel1.get(f * self.n1 + t),
+        });
+        match (a, b) {
+            (Some(a), Some(b)) => a.meets(b),
             _ => true,
         }
     }

@@ -93,12 +93,33 @@ pub(super) fn earliest_departure(
     let first = other.segs.partition_point(|s| s.end <= lo);
     let mut dlb = lo;
     let mut forbidden: Vec<(f64, f64)> = Vec::new();
+    let (go, stay) = (Occupancy::Travel(p, q), Occupancy::Dwell(q));
+    let y_arm = 1 - x;
     for y in &other.segs[first..] {
-        if occ_clash(inst, x, Occupancy::Dwell(q), y.occupancy) {
-            dlb = dlb.max(y.end - t);
+        // Whole occupancies first; where they clash, the parts that do say when.
+        let at_q = occ_clash(inst, x, stay, y.occupancy);
+        let on_way = t > 0.0 && occ_clash(inst, x, go, y.occupancy);
+        if !(at_q || on_way) {
+            continue;
         }
-        if t > 0.0 && occ_clash(inst, x, Occupancy::Travel(p, q), y.occupancy) {
-            forbidden.push((y.start - t, y.end));
+        let theirs = inst.windows(y_arm, y.occupancy, y.start, y.end);
+        if at_q {
+            // dwelling at q from d + t on
+            for &(j, _, e) in &theirs {
+                if inst.clashes_part(x, stay, 0, y.occupancy, j) {
+                    dlb = dlb.max(e - t);
+                }
+            }
+        }
+        if on_way {
+            // part k, over [d + a, d + b], must miss part j over [s, e]
+            for &(k, a, b) in &inst.windows(x, go, 0.0, t) {
+                for &(j, s, e) in &theirs {
+                    if inst.clashes_part(x, go, k, y.occupancy, j) {
+                        forbidden.push((s - b, e - a));
+                    }
+                }
+            }
         }
     }
     if !dlb.is_finite() {

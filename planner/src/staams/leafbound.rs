@@ -80,10 +80,10 @@ impl LegTables {
                     let dwell = Occupancy::Dwell(r);
                     t.out[a][p * nb + r] = (0..na)
                         .filter(|&x| x != p)
-                        .all(|x| inst.clashes(a, Occupancy::Travel(p, x), dwell));
+                        .all(|x| inst.clashes_surely(a, Occupancy::Travel(p, x), dwell));
                     t.into[a][p * nb + r] = (0..na)
                         .filter(|&x| x != p)
-                        .all(|x| inst.clashes(a, Occupancy::Travel(x, p), dwell));
+                        .all(|x| inst.clashes_surely(a, Occupancy::Travel(x, p), dwell));
                 }
             }
         }
@@ -418,7 +418,7 @@ pub(super) fn leaf_bound(
         let clash = |x: &Iv, y: &Iv| -> bool {
             match (x.what, y.what) {
                 (Piece::Stay(p), Piece::Stay(r)) => {
-                    inst.clashes(x.arm, Occupancy::Dwell(p), Occupancy::Dwell(r))
+                    inst.clashes_surely(x.arm, Occupancy::Dwell(p), Occupancy::Dwell(r))
                 }
                 (Piece::Stay(r), Piece::Out(p)) | (Piece::Out(p), Piece::Stay(r)) => {
                     let (mover, other) = if matches!(x.what, Piece::Out(_)) {
@@ -437,13 +437,13 @@ pub(super) fn leaf_bound(
                     legs.is_some_and(|l| r != HOME && l.into[mover][p * l.n[other] + r])
                 }
                 (Piece::Travel(f, t), Piece::Stay(r)) if r != HOME => {
-                    inst.clashes(x.arm, Occupancy::Travel(f, t), Occupancy::Dwell(r))
+                    inst.clashes_surely(x.arm, Occupancy::Travel(f, t), Occupancy::Dwell(r))
                 }
                 (Piece::Stay(r), Piece::Travel(f, t)) if r != HOME => {
-                    inst.clashes(x.arm, Occupancy::Dwell(r), Occupancy::Travel(f, t))
+                    inst.clashes_surely(x.arm, Occupancy::Dwell(r), Occupancy::Travel(f, t))
                 }
                 (Piece::Travel(f, t), Piece::Travel(g, u)) => {
-                    inst.clashes(x.arm, Occupancy::Travel(f, t), Occupancy::Travel(g, u))
+                    inst.clashes_surely(x.arm, Occupancy::Travel(f, t), Occupancy::Travel(g, u))
                 }
                 _ => false,
             }

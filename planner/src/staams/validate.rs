@@ -4,7 +4,7 @@
 use super::clash::Occupancy;
 use super::error::StaamsError;
 use super::instance::{HOME, Instance};
-use super::schedule::Schedule;
+use super::schedule::{Schedule, Segment};
 
 const TOL: f64 = 1e-6;
 
@@ -212,7 +212,7 @@ pub fn validate(inst: &Instance, s: &Schedule) -> Result<(), StaamsError> {
             while j < t1.len() && t1[j].start < g.end - TOL {
                 let h = &t1[j];
                 let overlap = g.end.min(h.end) - g.start.max(h.start);
-                if overlap > TOL && inst.clashes(0, g.occupancy, h.occupancy) {
+                if overlap > TOL && clash_in_parts(inst, g, h) {
                     errs.push(format!(
                         "arms clash during [{:.3}, {:.3}]: {:?} vs {:?}",
                         g.start.max(h.start),
@@ -230,4 +230,21 @@ pub fn validate(inst: &Instance, s: &Schedule) -> Result<(), StaamsError> {
     } else {
         Err(StaamsError::Invalid(errs.join("; ")))
     }
+}
+
+/// Whether arm 0's segment `g` and arm 1's `h` clash while both are there: some part of
+/// one clashes with a part of the other that overlaps it in time ([`Instance::windows`]).
+fn clash_in_parts(inst: &Instance, g: &Segment, h: &Segment) -> bool {
+    if !inst.clashes(0, g.occupancy, h.occupancy) {
+        return false;
+    }
+    let theirs = inst.windows(1, h.occupancy, h.start, h.end);
+    inst.windows(0, g.occupancy, g.start, g.end)
+        .iter()
+        .any(|&(k, s0, e0)| {
+            theirs.iter().any(|&(j, s1, e1)| {
+                e0.min(e1) - s0.max(s1) > TOL
+                    && inst.clashes_part(0, g.occupancy, k, h.occupancy, j)
+            })
+        })
 }

@@ -100,7 +100,7 @@ pub(super) fn overlap(inst: &Instance, region: &[Vec<bool>; 2]) -> Option<Overla
         if state[k] == 0 {
             let free = inside(&region[0], n[0], i)
                 && inside(&region[1], n[1], j)
-                && !inst.clashes(0, occ(n[0], i), occ(n[1], j));
+                && !inst.clashes_surely(0, occ(n[0], i), occ(n[1], j));
             state[k] = if free { 2 } else { 1 };
             if free {
                 queue.push_back((i, j));
