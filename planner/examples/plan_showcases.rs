@@ -3,7 +3,8 @@
 //! the independent validator), with the paper's Fig. 6 baselines timed on the same certified
 //! travel times (`duet plan --compare`).
 //!
-//! `cargo run --release -p duet-planner --example plan_showcases [SECONDS]`
+//! `cargo run --release -p duet-planner --example plan_showcases [SECONDS] [whole]`
+//! (`whole`: travels block their whole path, `duet plan --whole-travels`)
 
 use std::time::{Duration, Instant};
 
@@ -25,6 +26,7 @@ fn reduction(x: Option<f64>, demo: Option<f64>) -> String {
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let limit: f64 = std::env::args().nth(1).map_or(Ok(2.0), |s| s.parse())?;
+    let whole = std::env::args().nth(2).is_some_and(|s| s == "whole");
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
     println!(
         "| cell | showcase | STAAMS (s) | demonstrated | single arm | single arm demonstrated | STAAMS vs demonstrated | single arm vs demonstrated | lower bound | gap | solve time (s) | valid |"
@@ -39,6 +41,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     time_limit: Duration::from_secs_f64(limit),
                     ..SolveOptions::default()
                 },
+                split_travels: !whole,
                 ..PlanOptions::default()
             };
             let t0 = Instant::now();

@@ -182,3 +182,28 @@ fn a_job_budget_with_work_limits_gives_the_same_plan_whatever_the_clock() {
     assert_eq!(quick.lower_bound, slow.lower_bound);
     assert_eq!(quick.schedule, slow.schedule);
 }
+
+/// Showcase 3 at the bench: the arms take turns on the board, and an approach from a
+/// storage blocked the board from its first second while only its last part comes near
+/// the other arm. Timed parts of the travels (the default) give a shorter plan than whole
+/// travels under the same work limits; both pass the independent validator, which checks
+/// the arms' distance along the sampled trajectories.
+#[test]
+fn timed_travel_parts_shorten_turn_taking_on_the_board() {
+    let problem = compile(&showcase(3)).unwrap();
+    let c = cell("bench");
+    let run = |split: bool| {
+        let mut o = opts(60.0);
+        o.solve.move_limit = Some(1500);
+        o.solve.node_limit = Some(500);
+        o.split_travels = split;
+        let p = plan(&problem, &c, &o, &mut |_| {}).unwrap();
+        validate_plan(&p, &problem, &c).unwrap();
+        p.makespan
+    };
+    let (parts, whole) = (run(true), run(false));
+    assert!(
+        parts < 0.95 * whole,
+        "parts {parts:.2} s, whole {whole:.2} s"
+    );
+}

@@ -4,13 +4,13 @@
 use std::sync::Arc;
 
 use duet_planner::staams::{
-    ActionSpec, ClashOracle, Instance, InstanceBuilder, Occupancy, Sequences, Stations,
+    ActionSpec, ClashOracle, Instance, InstanceBuilder, Occupancy, PartTiming, Sequences, Stations,
     VertexClash, Visit, evaluate, validate,
 };
 
-/// Arm 0's roadmap is a line of five vertices, home (0) to the board (4), one second of
-/// joint motion per edge at the speed limits; arm 1 has home (0) and the board (1). Arm 0
-/// near the board (vertices 3 and 4) clashes with arm 1 at it.
+/// Arm 0's roadmap is a line of five vertices, home (0) to the board (4); arm 1 has home
+/// (0) and the board (1). Arm 0 near the board (vertices 3 and 4) clashes with arm 1 at
+/// it. Split, arm 0's travels have four parts, one edge in each quarter of the travel.
 fn oracle(split: bool) -> VertexClash {
     let path = |a: usize, f: usize, t: usize| -> Vec<usize> {
         let (f, t) = if a == 0 { (f * 4, t * 4) } else { (f, t) };
@@ -21,12 +21,23 @@ fn oracle(split: bool) -> VertexClash {
         }
     };
     let clashing = |v0: usize, v1: usize| v0 >= 3 && v1 == 1;
-    let vc = VertexClash::new([5, 2], [&[0, 4], &[0, 1]], path, clashing);
+    let mut vc = VertexClash::new([5, 2], [&[0, 4], &[0, 1]], path, clashing);
     if split {
-        vc.split_travels([5, 2], path, clashing, |_, _, _| 1.0, 4)
-    } else {
-        vc
+        for (f, t) in [(0, 1), (1, 0)] {
+            let vs = path(0, f, t);
+            let parts: Vec<(PartTiming, Vec<usize>)> = (0..4)
+                .map(|j| {
+                    let timing = PartTiming {
+                        from: j as f64 / 4.0,
+                        to: (j + 1) as f64 / 4.0,
+                    };
+                    (timing, vs[j..=j + 1].to_vec())
+                })
+                .collect();
+            vc.split_travel(0, f, t, &parts);
+        }
     }
+    vc
 }
 
 /// Each arm glues the board once (2 s): the right arm's travels take 1 s, the left arm's
@@ -67,9 +78,9 @@ fn board(split: bool) -> (Instance, Sequences) {
 #[test]
 fn a_split_travel_leaves_while_the_other_arm_is_still_at_the_board() {
     // The right arm is near the board during [0, 4] (in, glue, out). The left arm's last
-    // two parts (vertices 2-3 and 3-4) can be occupied from 2 s and 3 s after departure
-    // on, so it may leave at 2 s and arrive at 7 s; the whole path clashing made it wait
-    // until 4 s and arrive at 9 s.
+    // two parts (vertices 2-3 and 3-4) are occupied from 2.5 s and 3.75 s after departure
+    // on, so it may leave at 1.5 s and arrive at 6.5 s; the whole path clashing made it
+    // wait until 4 s and arrive at 9 s.
     let start = |split| {
         let (inst, seqs) = board(split);
         let ev = evaluate(&inst, &seqs).expect("timed");
@@ -82,21 +93,21 @@ fn a_split_travel_leaves_while_the_other_arm_is_still_at_the_board() {
             .expect("left glue")
     };
     assert!((start(false) - 9.0).abs() < 1e-9, "{}", start(false));
-    assert!((start(true) - 7.0).abs() < 1e-9, "{}", start(true));
+    assert!((start(true) - 6.5).abs() < 1e-9, "{}", start(true));
 }
 
 #[test]
-fn parts_are_timed_by_the_least_time_to_reach_and_to_finish() {
+fn parts_are_shares_of_the_travel() {
     let (inst, _) = board(true);
     let w = inst.windows(0, Occupancy::Travel(0, 1), 10.0, 15.0);
     let got: Vec<(usize, f64, f64)> = w.to_vec();
     assert_eq!(
         got,
         vec![
-            (0, 10.0, 12.0),
-            (1, 11.0, 13.0),
-            (2, 12.0, 14.0),
-            (3, 13.0, 15.0)
+            (0, 10.0, 11.25),
+            (1, 11.25, 12.5),
+            (2, 12.5, 13.75),
+            (3, 13.75, 15.0)
         ]
     );
     // a dwell and an unsplit travel are one part over their interval
@@ -115,8 +126,8 @@ fn parts_are_timed_by_the_least_time_to_reach_and_to_finish() {
 
 #[test]
 fn the_schedule_validator_refuses_a_part_that_overlaps_a_clash() {
-    // the split timing, with the left arm leaving 1.5 s early: its part over vertices 2-3
-    // (from 2 s after departure on) meets the right arm leaving the board (3-4 s)
+    // the split timing, with the left arm leaving 1.5 s early (at 0 s): its part over
+    // vertices 2-3 (2.5-3.75 s) meets the right arm at the board (1-3 s) and leaving it
     let (inst, seqs) = board(true);
     let mut s = evaluate(&inst, &seqs).expect("timed").schedule;
     for seg in &mut s.timelines[0] {

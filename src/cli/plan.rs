@@ -50,6 +50,10 @@ pub struct PlanArgs {
     /// Stop the branch and bound after N nodes (see `--moves`).
     #[arg(long, value_name = "N")]
     pub nodes: Option<u64>,
+    /// A travel blocks its whole path for its whole duration (the conservative model,
+    /// with the stronger serial lower bound), instead of timed parts along its path.
+    #[arg(long)]
+    pub whole_travels: bool,
 }
 
 fn load_problem(path: &PathBuf) -> Result<Problem, CliError> {
@@ -90,6 +94,7 @@ pub fn run(args: PlanArgs) -> CliResult {
     let cell = Workcell::load(&args.workcell).map_err(CliError::input)?;
     let mut opts = PlanOptions::default();
     opts.solve.time_limit = Duration::from_secs_f64(args.time_limit);
+    opts.split_travels = !args.whole_travels;
     opts.solve.move_limit = args.moves;
     opts.solve.node_limit = args.nodes;
     let mut last = std::time::Instant::now();

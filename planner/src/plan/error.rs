@@ -39,7 +39,4 @@ pub enum PlanError {
         /// Why.
         reason: String,
     },
-    /// The plan options contradict each other or the solver's model.
-    #[error("plan options: {0}")]
-    Options(String),
 }

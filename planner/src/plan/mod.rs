@@ -20,6 +20,7 @@
 
 mod error;
 pub mod gantt;
+mod parts;
 mod service;
 mod trajectory;
 mod validate;
@@ -53,8 +54,7 @@ pub struct PlanOptions {
     /// How a travel meets its slot.
     pub fit: FitMode,
     /// Corner blend tolerance of travel paths (rad); the blends stay this close to the
-    /// collision-checked roadmap edges (the collision table's padding covers it). At most
-    /// [`crate::staams::SPLIT_BLEND_TOLERANCE`], which the travels' timed parts allow for.
+    /// collision-checked roadmap edges (the collision table's padding covers it).
     pub corner_tolerance: f64,
     /// Before solving, set every travel time to its scaled path's time-optimal duration on
     /// the fitting grid (cost: one reachability solve per station pair); otherwise only the
@@ -66,11 +66,18 @@ pub struct PlanOptions {
     /// smoothest-fit cone program: the certified travel times make most slots this tight,
     /// and the cone program costs ~20× more. 0 always fits.
     pub stretch_fit: f64,
+    /// Split each travel into timed parts along its time-scaling (`plan/parts.rs`), so the
+    /// other arm may come near a path's start once the arm is past it: faster plans where
+    /// the arms take turns on a workpiece, but weaker lower bounds (the serial bound
+    /// reasons about whole travels). `false`: a travel blocks its whole path for its whole
+    /// duration. Takes effect in [`raise_travel_times`] (so with `scale_all_travels`).
+    pub split_travels: bool,
 }
 
 impl Default for PlanOptions {
     /// 10 s solve, default roadmaps, 0.05 s samples, 60 grid intervals, 20 rounds, exact fit,
-    /// 0.01 rad corner blends, all travels scaled up front, slots within 1 % stretched.
+    /// 0.01 rad corner blends, all travels scaled up front, slots within 1 % stretched,
+    /// travels split into timed parts.
     fn default() -> Self {
         PlanOptions {
             solve: SolveOptions::default(),
@@ -82,6 +89,7 @@ impl Default for PlanOptions {
             corner_tolerance: 0.01,
             scale_all_travels: true,
             stretch_fit: 0.01,
+            split_travels: true,
         }
     }
 }
@@ -94,16 +102,6 @@ pub fn plan(
     progress: &mut dyn FnMut(&Progress),
 ) -> Result<Plan, PlanError> {
     let t0 = Instant::now();
-    if !(opts.corner_tolerance >= 0.0
-        && opts.corner_tolerance <= crate::staams::SPLIT_BLEND_TOLERANCE)
-    {
-        return Err(PlanError::Options(format!(
-            "corner_tolerance {} rad is outside [0, {}] (the travels' timed parts allow for \
-             blends at most that far from the roadmap)",
-            opts.corner_tolerance,
-            crate::staams::SPLIT_BLEND_TOLERANCE
-        )));
-    }
     let mut g = ground_on_workcell(problem, cell, &opts.roadmap)?;
     let grounded = t0.elapsed();
     let (outcome, raised) = solve_scaled(&mut g, cell, opts, progress, t0)?;
@@ -137,7 +135,7 @@ pub fn plan(
 pub fn raise_travel_times(g: &mut CellGrounding, cell: &Workcell, opts: &PlanOptions) -> usize {
     let limits: Vec<_> = cell.arms().iter().map(arm_limits).collect();
     // every station pair of an arm is independent: one thread per arm
-    let needs: Vec<Vec<(usize, usize, f64)>> = {
+    let needs: Vec<Vec<ArmNeed>> = {
         let g = &*g;
         std::thread::scope(|scope| {
             let handles: Vec<_> = limits
@@ -153,24 +151,41 @@ pub fn raise_travel_times(g: &mut CellGrounding, cell: &Workcell, opts: &PlanOpt
         })
     };
     let mut raised = 0;
+    let mut oracle = g.vertex_clash.clone().filter(|_| opts.split_travels);
     for (a, arm_needs) in needs.into_iter().enumerate() {
-        for (f, t, need) in arm_needs {
+        for (f, t, need, split) in arm_needs {
             if need * 1.001 != g.instance.arms[a].travel(f, t) {
                 g.instance.arms[a].set_travel(f, t, need * 1.001);
                 raised += 1;
             }
+            if let Some(vc) = &mut oracle {
+                vc.split_travel(a, f, t, &split);
+            }
         }
+    }
+    if let Some(vc) = oracle {
+        g.instance = g.instance.with_clash(std::sync::Arc::new(vc));
     }
     raised
 }
 
-/// The certified travel time of every station pair `(from, to)` of arm `a`.
+/// A station pair's certified travel time and its timed parts.
+type ArmNeed = (
+    usize,
+    usize,
+    f64,
+    Vec<(crate::staams::PartTiming, Vec<usize>)>,
+);
+
+/// The certified travel time of every station pair `(from, to)` of arm `a`, and the
+/// travel's timed parts along its time-scaling ([`parts::of`]; none when it has no
+/// scaling).
 fn arm_needs(
     g: &CellGrounding,
     a: usize,
     lim: &crate::timescale::Limits,
     opts: &PlanOptions,
-) -> Vec<(usize, usize, f64)> {
+) -> Vec<ArmNeed> {
     let n = g.instance.arms[a].stations.len();
     let mut out = Vec::new();
     for f in 0..n {
@@ -178,8 +193,12 @@ fn arm_needs(
             if f == t {
                 continue;
             }
-            if let Ok(p) = JointPath::new(travel_path(g, a, f, t), opts.corner_tolerance) {
-                out.push((f, t, needed(&p, lim, opts)));
+            let (ids, waypoints) = trajectory::travel_path_ids(g, a, f, t);
+            if let Ok(p) = JointPath::new(waypoints, opts.corner_tolerance) {
+                match scaled_travel(&p, lim, opts) {
+                    Some(sc) => out.push((f, t, sc.duration(), parts::of(&sc, &p, &ids))),
+                    None => out.push((f, t, UNSCALABLE_TRAVEL, Vec::new())),
+                }
             }
         }
     }
@@ -196,16 +215,24 @@ pub const UNSCALABLE_TRAVEL: f64 = crate::staams::UNUSABLE_TRAVEL;
 /// shorter than the fit's optimum); when that fails, the optimum on a 4× finer grid;
 /// [`UNSCALABLE_TRAVEL`] when neither works.
 fn needed(path: &JointPath, limits: &crate::timescale::Limits, opts: &PlanOptions) -> f64 {
+    scaled_travel(path, limits, opts).map_or(UNSCALABLE_TRAVEL, |s| s.duration())
+}
+
+/// The time-scaling behind [`needed`]; a split travel's trajectory is this scaling slowed
+/// uniformly to its slot, so its parts' timings hold.
+pub(crate) fn scaled_travel(
+    path: &JointPath,
+    limits: &crate::timescale::Limits,
+    opts: &PlanOptions,
+) -> Option<crate::timescale::Scaling> {
     [opts.grid_points, opts.grid_points * 4]
         .into_iter()
         .find_map(|grid_points| {
             let o = crate::timescale::Options { grid_points };
             crate::timescale::time_optimal_reachability(path, limits, &o)
                 .ok()
-                .map(|s| s.duration())
-                .filter(|d| d.is_finite())
+                .filter(|s| s.duration().is_finite())
         })
-        .unwrap_or(UNSCALABLE_TRAVEL)
 }
 
 /// Solves, raising travel times a scaled path cannot meet and re-solving; returns the

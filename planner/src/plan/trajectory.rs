@@ -9,7 +9,7 @@ use duet_robots::{Arm, Workcell};
 use super::{PlanError, PlanOptions};
 use crate::staams::{CellGrounding, Occupancy, Schedule, StationId};
 use crate::timescale::{
-    JointPath, Limits, Options, fit_to_duration, time_optimal, time_optimal_reachability,
+    JointPath, Limits, Options, Scaling, fit_to_duration, time_optimal, time_optimal_reachability,
 };
 
 /// The time-scaling limits of an arm: its URDF velocity and acceleration limits, joint names
@@ -26,12 +26,23 @@ pub fn arm_limits(arm: &Arm) -> Limits {
 /// The configurations of the roadmap path of arm `a` from station `from` to station `to`
 /// (the same Dijkstra path the travel time and the clash table use).
 pub fn travel_path(g: &CellGrounding, a: usize, from: StationId, to: StationId) -> Vec<Vec<f64>> {
+    travel_path_ids(g, a, from, to).1
+}
+
+/// [`travel_path`] with the roadmap vertex of each configuration.
+pub(crate) fn travel_path_ids(
+    g: &CellGrounding,
+    a: usize,
+    from: StationId,
+    to: StationId,
+) -> (Vec<usize>, Vec<Vec<f64>>) {
     let rm = &g.roadmaps.roadmaps[a];
     let (u, v) = (g.station_vertex[a][from], g.station_vertex[a][to]);
     let ids = match rm.shortest_path(u, v) {
         Some(p) => p.vertices,
         None => vec![u, v],
     };
+    let mut kept = Vec::new();
     let mut out: Vec<Vec<f64>> = Vec::new();
     for i in ids {
         let q = &rm.vertices[i];
@@ -41,9 +52,33 @@ pub fn travel_path(g: &CellGrounding, a: usize, from: StationId, to: StationId) 
             .is_none_or(|l| l.iter().zip(q).any(|(a, b)| (a - b).abs() > 1e-9))
         {
             out.push(q.clone());
+            kept.push(i);
         }
     }
-    out
+    (kept, out)
+}
+
+/// The trajectory of an unsplit travel in its slot: the time-optimal scaling slowed
+/// uniformly when the slot is at most [`PlanOptions::stretch_fit`] longer (or the fit is
+/// not exact), else the smoothest fit (clarabel can stall on long blended paths: the
+/// caller falls back to the reachability solver's scaling, then holds still).
+fn fit_travel(
+    path: &JointPath,
+    limits: &Limits,
+    slot: f64,
+    opts: &PlanOptions,
+    options: &Options,
+) -> Result<Scaling, crate::timescale::TimescaleError> {
+    let optimal = time_optimal(path, limits, options)?;
+    if slot <= optimal.duration() * (1.0 + opts.stretch_fit) {
+        let mut s = optimal;
+        if opts.fit == crate::timescale::FitMode::Exact {
+            s.stretch_to(slot);
+        }
+        Ok(s)
+    } else {
+        fit_to_duration(path, limits, slot, opts.fit, options)
+    }
 }
 
 fn push(points: &mut Vec<TrajectoryPoint>, p: TrajectoryPoint) {
@@ -144,20 +179,25 @@ fn arm_trajectory(
                 let path =
                     JointPath::new(travel_path(g, a, f, t), opts.corner_tolerance).map_err(err)?;
                 let slot = seg.end - seg.start;
-                // clarabel can stall on long blended paths: fall back to the
-                // reachability solver's time-optimal scaling, then hold still.
-                let optimal = time_optimal(&path, &limits, &options).map_err(err)?;
-                let fitted = if slot <= optimal.duration() * (1.0 + opts.stretch_fit) {
-                    let mut s = optimal;
-                    if opts.fit == crate::timescale::FitMode::Exact {
-                        s.stretch_to(slot);
-                    }
-                    Ok(s)
+                let split = !g.instance.clash_oracle().travel_parts(a, f, t).is_empty();
+                // a split travel's parts are timed on this scaling, slowed uniformly
+                let fitted = if split {
+                    super::scaled_travel(&path, &limits, opts)
+                        .map(|mut s| {
+                            s.stretch_to(slot);
+                            s
+                        })
+                        .ok_or(crate::timescale::TimescaleError::AllotmentTooShort {
+                            allotted: slot,
+                            optimal: f64::INFINITY,
+                            short_by: f64::INFINITY,
+                        })
                 } else {
-                    fit_to_duration(&path, &limits, slot, opts.fit, &options)
+                    fit_travel(&path, &limits, slot, opts, &options)
                 };
                 let scaled = match fitted {
                     Ok(s) => s,
+                    Err(e) if split => return Err(err(e)),
                     Err(_) => time_optimal_reachability(&path, &limits, &options).map_err(err)?,
                 };
                 if scaled.duration() > slot + 1e-6 {

@@ -18,16 +18,16 @@ pub enum Occupancy {
     Travel(StationId, StationId),
 }
 
-/// One timed part of a split travel: a run of its path's vertices, with the least time
-/// after departure before the arm can be in it (`lead`) and the least time it still needs
-/// after leaving it (`trail`). So over a travel `[d, e]` the part is occupied within
-/// `[d + lead, e - trail]` only, whatever the timing (within the joint speed limits).
+/// One timed part of a split travel: a run of its path's vertices and the share of the
+/// travel's duration within which the arm is on them. Over a travel `[d, e]` the part is
+/// occupied within `[d + from·(e − d), d + to·(e − d)]` only: the trajectory is one
+/// time-scaling slowed uniformly to its slot, so the shares hold for any slot.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PartTiming {
-    /// Least time from departure until the arm can be in the part (s).
-    pub lead: f64,
-    /// Least time from leaving the part until arrival (s).
-    pub trail: f64,
+    /// Share of the duration at which the part may first be occupied, in `[0, 1]`.
+    pub from: f64,
+    /// Share of the duration after which it is left for good, in `[from, 1]`.
+    pub to: f64,
 }
 
 /// Whether simultaneous occupancies of the two arms collide.
@@ -103,8 +103,12 @@ pub struct VertexClash {
     travel1: Vec<Bits>,
     /// At-rest refinement, when known.
     rest: Option<Rest>,
-    /// Split travels ([`VertexClash::split_travels`]), per arm and travel.
+    /// Split travels ([`VertexClash::split_travel`]), per arm and travel.
     parts: [Vec<TravelSplit>; 2],
+    /// Per arm-0 vertex, the arm-1 vertices it clashes with (for splits).
+    rows: Vec<Bits>,
+    /// Arm 1's vertex count.
+    vertices1: usize,
 }
 
 /// The parts of one travel: their timings and, per part, the bits a whole travel has
@@ -214,57 +218,43 @@ impl VertexClash {
             travel1,
             rest: None,
             parts: [Vec::new(), Vec::new()],
+            rows,
+            vertices1: vertices[1],
         }
     }
 
-    /// Splits every travel into at most `parts` timed parts along its roadmap path:
-    /// consecutive runs of the path's vertices (neighbours share their boundary vertex).
-    /// `edge_time(a, v, w)` must be a sound lower bound on the time arm `a` takes between
-    /// being at (or near, within the blend tolerance) vertex `v` and at vertex `w` of a
-    /// path; `path` and `clashing` as for [`VertexClash::new`].
-    pub fn split_travels(
-        mut self,
-        vertices: [usize; 2],
-        path: impl Fn(usize, StationId, StationId) -> Vec<usize>,
-        clashing: impl Fn(usize, usize) -> bool,
-        edge_time: impl Fn(usize, usize, usize) -> f64,
-        parts: usize,
-    ) -> Self {
-        let rows = clash_rows(vertices, &clashing);
-        for a in 0..2 {
-            let n = if a == 0 { self.n0 } else { self.n1 };
-            let mut out = vec![TravelSplit::default(); n * n];
-            for f in 0..n {
-                for t in (0..n).filter(|&t| t != f) {
-                    let vs = path(a, f, t);
-                    let m = vs.len().saturating_sub(1);
-                    let k = parts.min(m);
-                    if k < 2 {
-                        continue;
-                    }
-                    let mut prefix = vec![0.0; m + 1];
-                    for (i, w) in vs.windows(2).enumerate() {
-                        prefix[i + 1] = prefix[i] + edge_time(a, w[0], w[1]).max(0.0);
-                    }
-                    let split = &mut out[f * n + t];
-                    for j in 0..k {
-                        let (lo, hi) = (j * m / k, (j + 1) * m / k);
-                        split.timing.push(PartTiming {
-                            lead: prefix[lo],
-                            trail: prefix[m] - prefix[hi],
-                        });
-                        let run = &vs[lo..=hi];
-                        split.bits.push(if a == 0 {
-                            row_union(&rows, vertices[1], run)
-                        } else {
-                            own(vertices[1], run)
-                        });
-                    }
-                }
-            }
-            self.parts[a] = out;
+    /// Splits arm `a`'s travel `from -> to` into timed parts: per part its timing and the
+    /// roadmap vertices it runs along (together they must cover the travel's path and
+    /// duration). A split with fewer than two parts leaves the travel whole.
+    pub fn split_travel(
+        &mut self,
+        a: usize,
+        from: StationId,
+        to: StationId,
+        parts: &[(PartTiming, Vec<usize>)],
+    ) {
+        let n = if a == 0 { self.n0 } else { self.n1 };
+        if a > 1 || from >= n || to >= n || parts.len() < 2 {
+            return;
         }
-        self
+        if self.parts[a].len() != n * n {
+            self.parts[a] = vec![TravelSplit::default(); n * n];
+        }
+        let n1 = self.vertices1;
+        let split = TravelSplit {
+            timing: parts.iter().map(|p| p.0).collect(),
+            bits: parts
+                .iter()
+                .map(|(_, vs)| {
+                    if a == 0 {
+                        row_union(&self.rows, n1, vs)
+                    } else {
+                        own(n1, vs)
+                    }
+                })
+                .collect(),
+        };
+        self.parts[a][from * n + to] = split;
     }
 
     /// The bits of part `k` of a split travel of arm `a`.

@@ -2,11 +2,9 @@
 //! solutions as stations (the roadmap's target vertices connected to home), travel times
 //! from roadmap shortest paths, and the conservative [`VertexClash`] rule from the roadmaps'
 //! collision table (a path clashes with a dwell or a path when any pair of their vertices
-//! does). Each travel is split into [`TRAVEL_PARTS`] timed parts along its path, so the
-//! schedule may let the other arm near the start of a path while the arm is still at its
-//! end; the parts' times come from the joint speed limits alone, so they hold for any
-//! time-scaling of the path. A tool's `capabilities` decide which arm may do which action
-//! type.
+//! does). The oracle is kept in the grounding, so the plan can split travels into timed
+//! parts once their time-scalings are known (`plan::split_travels`). A tool's
+//! `capabilities` decide which arm may do which action type.
 
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -21,14 +19,6 @@ use super::ground::StationLayout;
 use super::ground_rest::RestOracle;
 use super::instance::Instance;
 
-/// Timed parts per travel (runs of its path's vertices).
-pub const TRAVEL_PARTS: usize = 4;
-
-/// Largest corner-blend tolerance (rad) the parts' times allow for: a blended path stays
-/// this close to each waypoint, so between two vertices each joint moves at least its
-/// distance less twice this. The plan's `corner_tolerance` must not exceed it.
-pub const SPLIT_BLEND_TOLERANCE: f64 = 0.05;
-
 /// A problem grounded on a workcell.
 #[derive(Debug, Clone)]
 pub struct CellGrounding {
@@ -42,6 +32,9 @@ pub struct CellGrounding {
     pub roadmaps: Roadmaps,
     /// `world_from_tcp` of every used location.
     pub world_from_location: BTreeMap<String, Pose>,
+    /// The instance's clash oracle when the cell has a collision table, kept so travels
+    /// can be split into timed parts once their time-scalings are known.
+    pub vertex_clash: Option<VertexClash>,
 }
 
 fn path_to(preds: &[Option<usize>], from: usize, to: usize) -> Vec<usize> {
@@ -174,6 +167,7 @@ pub fn ground_on_workcell(
         times.push(ta);
         preds.push(pa);
     }
+    let mut vertex_clash = None;
     let clash: Arc<dyn ClashOracle> = match (&roadmaps.table, station_vertex.len()) {
         (Some(table), 2) => {
             let sv = &station_vertex;
@@ -186,49 +180,19 @@ pub fn ground_on_workcell(
             let both = |s0: usize, s1: usize| {
                 cell.arms_collide(0, &r0.vertices[sv[0][s0]], 1, &r1.vertices[sv[1][s1]])
             };
-            let vmax: Vec<Vec<f64>> = cell
-                .arms()
-                .iter()
-                .map(|arm| arm.limits().iter().map(|j| j.velocity).collect())
-                .collect();
-            let rms = [r0, r1];
-            // least time between two vertices of a path: each joint at its speed limit over
-            // its distance less the blends' corner cutting
-            let edge_time = |a: usize, v: usize, w: usize| {
-                let (p, q) = (&rms[a].vertices[v], &rms[a].vertices[w]);
-                p.iter()
-                    .zip(q)
-                    .zip(&vmax[a])
-                    .map(|((x, y), &vm)| {
-                        if vm > 0.0 {
-                            ((x - y).abs() - 2.0 * SPLIT_BLEND_TOLERANCE).max(0.0) / vm
-                        } else {
-                            0.0
-                        }
-                    })
-                    .fold(0.0, f64::max)
-            };
-            let vertices = [r0.vertices.len(), r1.vertices.len()];
-            Arc::new(
-                VertexClash::with_rest(
-                    vertices,
-                    [&station_vertex[0], &station_vertex[1]],
-                    path,
-                    |u, v| table.clash(u, v),
-                    RestClash {
-                        dwell_travel: &dwell_travel,
-                        travel_dwell: &travel_dwell,
-                        both: &both,
-                    },
-                )
-                .split_travels(
-                    vertices,
-                    path,
-                    |u, v| table.clash(u, v),
-                    edge_time,
-                    TRAVEL_PARTS,
-                ),
-            )
+            let vc = VertexClash::with_rest(
+                [r0.vertices.len(), r1.vertices.len()],
+                [&station_vertex[0], &station_vertex[1]],
+                path,
+                |u, v| table.clash(u, v),
+                RestClash {
+                    dwell_travel: &dwell_travel,
+                    travel_dwell: &travel_dwell,
+                    both: &both,
+                },
+            );
+            vertex_clash = Some(vc.clone());
+            Arc::new(vc)
         }
         _ => Arc::new(NoClash),
     };
@@ -246,5 +210,6 @@ pub fn ground_on_workcell(
         station_vertex,
         roadmaps,
         world_from_location,
+        vertex_clash,
     })
 }

@@ -279,8 +279,7 @@ impl Instance {
 
     /// The parts of arm `arm` occupying `o` over `[start, end]`, each as `(part, from,
     /// to)`: the time the part may be occupied. A dwell or an unsplit travel is one part
-    /// over the whole interval; a split travel's parts overlap in time, and together they
-    /// cover it.
+    /// over the whole interval; a split travel's parts together cover it.
     pub fn windows(&self, arm: ArmId, o: super::clash::Occupancy, start: f64, end: f64) -> Windows {
         let parts = match o {
             super::clash::Occupancy::Travel(f, t) => self.clash.travel_parts(arm, f, t),
@@ -293,8 +292,8 @@ impl Instance {
             .iter()
             .enumerate()
             .map(|(k, p)| {
-                let from = (start + p.lead).min(end);
-                (k, from, (end - p.trail).max(from))
+                let d = end - start;
+                (k, start + p.from * d, start + p.to * d)
             })
             .collect()
     }

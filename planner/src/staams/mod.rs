@@ -82,7 +82,7 @@ pub use gantt::gantt_svg;
 pub use generate::{Generated, GeneratorConfig, generate};
 pub use greedy::{Rule, construct};
 pub use ground::{StationLayout, to_plan};
-pub use ground_cell::{CellGrounding, SPLIT_BLEND_TOLERANCE, TRAVEL_PARTS, ground_on_workcell};
+pub use ground_cell::{CellGrounding, ground_on_workcell};
 pub use instance::{
     ActionSpec, Arm, ArmId, HOME, Instance, InstanceBuilder, Location, LocationId, Precedence,
     Station, StationId, Task, TaskId, UNUSABLE_TRAVEL, default_duration,

@@ -106,6 +106,10 @@ pub struct JointPath {
     stops: Vec<f64>,
     length: f64,
     tolerance: f64,
+    /// Per corner point, its index among the waypoints given.
+    kept: Vec<usize>,
+    /// Per span, the first and last corner point of the segments it runs along.
+    along: Vec<(usize, usize)>,
 }
 
 fn sub(a: &[f64], b: &[f64]) -> Vec<f64> {
@@ -148,7 +152,7 @@ impl JointPath {
                 return Err(TimescaleError::NonFiniteWaypoint { index, joint });
             }
         }
-        let pts = simplify(&waypoints);
+        let (pts, kept) = simplify(&waypoints);
         let mut path = Self {
             dof,
             start: pts[0].clone(),
@@ -156,6 +160,8 @@ impl JointPath {
             stops: Vec::new(),
             length: 0.0,
             tolerance,
+            kept,
+            along: Vec::new(),
         };
         path.build(&pts);
         Ok(path)
@@ -211,6 +217,7 @@ impl JointPath {
                         dir: y1.clone(),
                     },
                 });
+                self.along.push((i - 1, i));
                 s += len;
             }
             match blend {
@@ -231,6 +238,7 @@ impl JointPath {
                             r,
                         },
                     });
+                    self.along.push((i - 1, i + 1));
                     s += r * alpha;
                     cursor = axpy(corner, l, &y2);
                 }
@@ -243,6 +251,21 @@ impl JointPath {
             }
         }
         self.length = s;
+    }
+
+    /// The first and last index (into the waypoints given to [`JointPath::new`]) of the
+    /// waypoints whose polyline segments the arc-length interval `[s0, s1]` runs along:
+    /// there the path stays within the corner tolerance of those segments.
+    pub fn waypoints_along(&self, s0: f64, s1: f64) -> (usize, usize) {
+        let last = self.kept.last().copied().unwrap_or(0);
+        let mut out: Option<(usize, usize)> = None;
+        for (span, &(a, b)) in self.spans.iter().zip(&self.along) {
+            if span.s0 <= s1 && span.s0 + span.len >= s0 {
+                let (ka, kb) = (self.kept[a], self.kept[b.min(self.kept.len() - 1)]);
+                out = Some(out.map_or((ka, kb), |(x, y)| (x.min(ka), y.max(kb))));
+            }
+        }
+        out.unwrap_or((0, last))
     }
 
     /// Number of joints.
@@ -325,14 +348,19 @@ impl JointPath {
 }
 
 /// Drops repeated waypoints and waypoints on a straight line between their neighbours.
-fn simplify(waypoints: &[Vec<f64>]) -> Vec<Vec<f64>> {
+/// The corner points of the path through `waypoints`, with the index of each in
+/// `waypoints`: near-duplicates merged, nearly straight corners dropped.
+fn simplify(waypoints: &[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<usize>) {
     let mut pts: Vec<Vec<f64>> = Vec::with_capacity(waypoints.len());
-    for w in waypoints {
+    let mut idx: Vec<usize> = Vec::with_capacity(waypoints.len());
+    for (i, w) in waypoints.iter().enumerate() {
         if pts.last().is_none_or(|p| norm(&sub(w, p)) > MERGE_DISTANCE) {
             pts.push(w.clone());
+            idx.push(i);
         }
     }
     let mut out: Vec<Vec<f64>> = Vec::with_capacity(pts.len());
+    let mut kept: Vec<usize> = Vec::with_capacity(pts.len());
     for (i, p) in pts.iter().enumerate() {
         if i > 0 && i + 1 < pts.len() {
             let (Some(prev), next) = (out.last(), &pts[i + 1]) else {
@@ -350,8 +378,13 @@ fn simplify(waypoints: &[Vec<f64>]) -> Vec<Vec<f64>> {
             }
         }
         out.push(p.clone());
+        kept.push(idx[i]);
     }
-    out
+    // the last corner point stands for the waypoints merged into it
+    if let Some(k) = kept.last_mut() {
+        *k = waypoints.len() - 1;
+    }
+    (out, kept)
 }
 
 #[cfg(test)]

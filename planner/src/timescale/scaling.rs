@@ -181,6 +181,24 @@ impl Scaling {
         1f64.max(rho_v.sqrt()).max(rho_a.sqrt())
     }
 
+    /// Where along the path (arc length) the motion is at time `t` (clamped to
+    /// `[0, duration]`).
+    pub fn arc_at(&self, t: f64) -> f64 {
+        if self.s.is_empty() {
+            return 0.0;
+        }
+        let tau = (t / self.stretch).clamp(0.0, self.tau[self.tau.len() - 1]);
+        let last = self.s.len() - 2;
+        let k = self
+            .tau
+            .partition_point(|&x| x <= tau)
+            .saturating_sub(1)
+            .min(last);
+        let local = tau - self.tau[k];
+        let (s0, s1) = (self.s[k], self.s[k + 1]);
+        (s0 + self.b[k].sqrt() * local + 0.5 * self.ak(k) * local * local).clamp(s0, s1)
+    }
+
     /// The state `(q, q̇, q̈)` at time `t` (clamped to `[0, duration]`).
     pub fn state(&self, t: f64) -> TrajectoryPoint {
         if self.s.is_empty() {
