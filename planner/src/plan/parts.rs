@@ -85,7 +85,10 @@ mod tests {
                     && run.contains(&ids[i0])
                     && run.contains(&ids[i1])
             });
-            assert!(covered, "t = {t:.4} s (arc {s:.4}, waypoints {i0}..{i1}): {parts:?}");
+            assert!(
+                covered,
+                "t = {t:.4} s (arc {s:.4}, waypoints {i0}..{i1}): {parts:?}"
+            );
         }
     }
 

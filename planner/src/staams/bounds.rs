@@ -41,7 +41,7 @@ pub struct Bounds {
     pub io: Vec<Vec<f64>>,
     /// The static lower bound.
     pub lower_bound: f64,
-    /// The serial bound of the case where both arms work ([`super::serial`]), when the
+    /// The serial bound of the case where both arms work ((`staams/serial`)), when the
     /// arms' clashes leave little room to work at once.
     pub serial: Option<f64>,
     /// The least bound of the cases where one arm does everything (infinite if none can).

@@ -62,6 +62,7 @@ mod instance;
 mod leafbound;
 mod leafplan;
 mod local;
+mod occupancy;
 mod schedule;
 mod serial;
 mod solve;
@@ -87,6 +88,7 @@ pub use instance::{
     ActionSpec, Arm, ArmId, HOME, Instance, InstanceBuilder, Location, LocationId, Precedence,
     Station, StationId, Task, TaskId, UNUSABLE_TRAVEL, default_duration,
 };
+pub use occupancy::Windows;
 pub use schedule::{Entry, Schedule, Segment, Sequences, Stations, Visit};
 pub use solve::{Method, Outcome, Progress, SolveOptions, solve};
 pub use validate::validate;

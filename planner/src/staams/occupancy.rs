@@ -1,0 +1,78 @@
+//! Clash queries of an [`Instance`]: whole occupancies, and the timed parts of split
+//! travels ([`super::clash::PartTiming`]) with when each may be occupied.
+
+use super::clash::Occupancy;
+use super::instance::{ArmId, Instance};
+
+/// The timed parts of an occupancy ([`Instance::windows`]): `(part, from, to)`.
+pub type Windows = smallvec::SmallVec<[(usize, f64, f64); 4]>;
+
+impl Instance {
+    /// Whether the two arms' simultaneous occupancies clash (`a` is arm `arm_a`'s).
+    pub fn clashes(&self, arm_a: ArmId, a: Occupancy, b: Occupancy) -> bool {
+        if self.arms.len() < 2 {
+            return false;
+        }
+        if arm_a == 0 {
+            self.clash.clash(a, b)
+        } else {
+            self.clash.clash(b, a)
+        }
+    }
+
+    /// Whether part `ka` of arm `arm_a`'s occupancy `a` and part `kb` of the other arm's
+    /// `b` clash (see [`Instance::windows`] for the parts).
+    pub fn clashes_part(
+        &self,
+        arm_a: ArmId,
+        a: Occupancy,
+        ka: usize,
+        b: Occupancy,
+        kb: usize,
+    ) -> bool {
+        if self.arms.len() < 2 {
+            return false;
+        }
+        if arm_a == 0 {
+            self.clash.clash_part(a, ka, b, kb)
+        } else {
+            self.clash.clash_part(b, kb, a, ka)
+        }
+    }
+
+    /// The parts of arm `arm` occupying `o` over `[start, end]`, each as `(part, from,
+    /// to)`: the time the part may be occupied. A dwell or an unsplit travel is one part
+    /// over the whole interval; a split travel's parts together cover it.
+    pub fn windows(&self, arm: ArmId, o: Occupancy, start: f64, end: f64) -> Windows {
+        let parts = match o {
+            Occupancy::Travel(f, t) => self.clash.travel_parts(arm, f, t),
+            Occupancy::Dwell(_) => &[],
+        };
+        if parts.is_empty() {
+            return smallvec::smallvec![(0, start, end)];
+        }
+        parts
+            .iter()
+            .enumerate()
+            .map(|(k, p)| {
+                let d = end - start;
+                (k, start + p.from * d, start + p.to * d)
+            })
+            .collect()
+    }
+
+    /// Whether the two occupancies can never overlap in time: every part of one clashes
+    /// with every part of the other. The bounds use this; the decoder may overlap a split
+    /// travel with an occupancy that only some of its parts clash with.
+    pub fn clashes_surely(&self, arm_a: ArmId, a: Occupancy, b: Occupancy) -> bool {
+        if !self.clashes(arm_a, a, b) {
+            return false;
+        }
+        let count = |arm: ArmId, o| match o {
+            Occupancy::Travel(f, t) => self.clash.travel_parts(arm, f, t).len().max(1),
+            Occupancy::Dwell(_) => 1,
+        };
+        let (na, nb) = (count(arm_a, a), count(1 - arm_a, b));
+        (0..na).all(|ka| (0..nb).all(|kb| self.clashes_part(arm_a, a, ka, b, kb)))
+    }
+}
