@@ -2,7 +2,9 @@
 //! solutions as stations (the roadmap's target vertices connected to home), travel times
 //! from roadmap shortest paths, and the conservative [`VertexClash`] rule from the roadmaps'
 //! collision table (a path clashes with a dwell or a path when any pair of their vertices
-//! does). A tool's `capabilities` decide which arm may do which action type.
+//! does). The oracle is kept in the grounding, so the plan can split travels into timed
+//! parts once their time-scalings are known (`plan::split_travels`). A tool's
+//! `capabilities` decide which arm may do which action type.
 
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -30,6 +32,9 @@ pub struct CellGrounding {
     pub roadmaps: Roadmaps,
     /// `world_from_tcp` of every used location.
     pub world_from_location: BTreeMap<String, Pose>,
+    /// The instance's clash oracle when the cell has a collision table, kept so travels
+    /// can be split into timed parts once their time-scalings are known.
+    pub vertex_clash: Option<VertexClash>,
 }
 
 fn path_to(preds: &[Option<usize>], from: usize, to: usize) -> Vec<usize> {
@@ -162,6 +167,7 @@ pub fn ground_on_workcell(
         times.push(ta);
         preds.push(pa);
     }
+    let mut vertex_clash = None;
     let clash: Arc<dyn ClashOracle> = match (&roadmaps.table, station_vertex.len()) {
         (Some(table), 2) => {
             let sv = &station_vertex;
@@ -174,7 +180,7 @@ pub fn ground_on_workcell(
             let both = |s0: usize, s1: usize| {
                 cell.arms_collide(0, &r0.vertices[sv[0][s0]], 1, &r1.vertices[sv[1][s1]])
             };
-            Arc::new(VertexClash::with_rest(
+            let vc = VertexClash::with_rest(
                 [r0.vertices.len(), r1.vertices.len()],
                 [&station_vertex[0], &station_vertex[1]],
                 path,
@@ -184,7 +190,9 @@ pub fn ground_on_workcell(
                     travel_dwell: &travel_dwell,
                     both: &both,
                 },
-            ))
+            );
+            vertex_clash = Some(vc.clone());
+            Arc::new(vc)
         }
         _ => Arc::new(NoClash),
     };
@@ -202,5 +210,6 @@ pub fn ground_on_workcell(
         station_vertex,
         roadmaps,
         world_from_location,
+        vertex_clash,
     })
 }

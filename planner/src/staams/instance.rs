@@ -187,7 +187,7 @@ pub struct Instance {
     /// reach" (e.g. IK solutions exist but no path from home was found); used by
     /// [`super::check`]'s explanations.
     pub unreachable: BTreeMap<(ArmId, LocationId), String>,
-    clash: Arc<dyn ClashOracle>,
+    pub(super) clash: Arc<dyn ClashOracle>,
     /// `[task][arm][action]` → candidate stations (empty when the arm cannot do it).
     options: Vec<Vec<Vec<Vec<StationId>>>>,
     /// `[task]` → tasks that must end before it starts.
@@ -235,23 +235,6 @@ impl Instance {
     /// The clash oracle.
     pub fn clash_oracle(&self) -> &dyn ClashOracle {
         self.clash.as_ref()
-    }
-
-    /// Whether the two arms' simultaneous occupancies clash (`a` is arm `arm_a`'s).
-    pub fn clashes(
-        &self,
-        arm_a: ArmId,
-        a: super::clash::Occupancy,
-        b: super::clash::Occupancy,
-    ) -> bool {
-        if self.arms.len() < 2 {
-            return false;
-        }
-        if arm_a == 0 {
-            self.clash.clash(a, b)
-        } else {
-            self.clash.clash(b, a)
-        }
     }
 
     /// Duration planned for an action (its minimum).
