@@ -181,14 +181,11 @@ impl Scaling {
         1f64.max(rho_v.sqrt()).max(rho_a.sqrt())
     }
 
-    /// Where along the path (arc length) the motion is at time `t` (clamped to
-    /// `[0, duration]`).
-    pub fn arc_at(&self, t: f64) -> f64 {
-        if self.s.is_empty() {
-            return 0.0;
-        }
+    /// The grid interval `k` the motion is in at time `t` (clamped to `[0, duration]`) and
+    /// its arc length there; `None` for a zero-length path.
+    fn locate(&self, t: f64) -> Option<(usize, f64)> {
+        let last = self.s.len().checked_sub(2)?;
         let tau = (t / self.stretch).clamp(0.0, self.tau[self.tau.len() - 1]);
-        let last = self.s.len() - 2;
         let k = self
             .tau
             .partition_point(|&x| x <= tau)
@@ -196,12 +193,19 @@ impl Scaling {
             .min(last);
         let local = tau - self.tau[k];
         let (s0, s1) = (self.s[k], self.s[k + 1]);
-        (s0 + self.b[k].sqrt() * local + 0.5 * self.ak(k) * local * local).clamp(s0, s1)
+        let s = (s0 + self.b[k].sqrt() * local + 0.5 * self.ak(k) * local * local).clamp(s0, s1);
+        Some((k, s))
+    }
+
+    /// Where along the path (arc length) the motion is at time `t` (clamped to
+    /// `[0, duration]`).
+    pub fn arc_at(&self, t: f64) -> f64 {
+        self.locate(t).map_or(0.0, |(_, s)| s)
     }
 
     /// The state `(q, q̇, q̈)` at time `t` (clamped to `[0, duration]`).
     pub fn state(&self, t: f64) -> TrajectoryPoint {
-        if self.s.is_empty() {
+        let Some((k, s)) = self.locate(t) else {
             let dof = self.path.dof();
             return TrajectoryPoint {
                 t,
@@ -209,19 +213,10 @@ impl Scaling {
                 qd: vec![0.0; dof],
                 qdd: vec![0.0; dof],
             };
-        }
+        };
         let lam = self.stretch;
-        let tau = (t / lam).clamp(0.0, self.tau[self.tau.len() - 1]);
-        let last = self.s.len() - 2;
-        let k = self
-            .tau
-            .partition_point(|&x| x <= tau)
-            .saturating_sub(1)
-            .min(last);
         let a = self.ak(k);
-        let local = tau - self.tau[k];
-        let (s0, s1) = (self.s[k], self.s[k + 1]);
-        let s = (s0 + self.b[k].sqrt() * local + 0.5 * a * local * local).clamp(s0, s1);
+        let s0 = self.s[k];
         let bs = (self.b[k] + 2.0 * a * (s - s0)).max(0.0);
         let sd = bs.sqrt();
         let p = self.path.eval_in(self.span[k], s);
