@@ -68,9 +68,10 @@ pub struct PlanOptions {
     pub stretch_fit: f64,
     /// Split each travel into timed parts along its time-scaling (`plan/parts.rs`), so the
     /// other arm may come near a path's start once the arm is past it: faster plans where
-    /// the arms take turns on a workpiece, but weaker lower bounds (the serial bound
-    /// reasons about whole travels). `false`: a travel blocks its whole path for its whole
-    /// duration. Takes effect in [`raise_travel_times`] (so with `scale_all_travels`).
+    /// the arms take turns on a workpiece, but weaker lower bounds (a bound may only
+    /// assume that two occupancies never overlap when every part of one clashes with every
+    /// part of the other). `false`: a travel blocks its whole path for its whole duration.
+    /// Takes effect in [`raise_travel_times`] (so with `scale_all_travels`).
     pub split_travels: bool,
 }
 
