@@ -187,10 +187,10 @@ fn arm_trajectory(
                             s.stretch_to(slot);
                             s
                         })
-                        .ok_or(crate::timescale::TimescaleError::AllotmentTooShort {
-                            allotted: slot,
-                            optimal: f64::INFINITY,
-                            short_by: f64::INFINITY,
+                        .ok_or_else(|| crate::timescale::TimescaleError::Infeasible {
+                            reason: "no reachability scaling on either fitting grid (the \
+                                     one its parts were timed on)"
+                                .into(),
                         })
                 } else {
                     fit_travel(&path, &limits, slot, opts, &options)
