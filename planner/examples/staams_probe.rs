@@ -1,6 +1,9 @@
 //! Development probe: solve one generated board and print the solver's statistics.
 //!
 //! `cargo run --release -p duet-planner --example staams_probe -- N SEED SECONDS CLEARANCE BOLT_SHARE IK MAX_GAP [MOVES|-] [EXACT_UP_TO]`
+//!
+//! `STAAMS_SEED=K` sets the local search's seed; `STAAMS_NOCLASH=1` solves the same board
+//! without arm-vs-arm clashes (what they cost).
 
 use std::time::Duration;
 
@@ -17,7 +20,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let max_gap: f64 = a.get(6).map_or(Ok(10.0), |s| s.parse())?;
     let moves: Option<u64> = a.get(7).and_then(|s| s.parse().ok());
     let exact_up_to: usize = a.get(8).map_or(Ok(24), |s| s.parse())?;
-    let g = generate(&GeneratorConfig {
+    let mut g = generate(&GeneratorConfig {
         tasks: n,
         seed,
         clearance,
@@ -26,10 +29,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         max_gap,
         ..GeneratorConfig::default()
     })?;
+    // STAAMS_NOCLASH=1: the same board without arm-vs-arm clashes (what they cost).
+    if std::env::var_os("STAAMS_NOCLASH").is_some() {
+        g.instance = g
+            .instance
+            .with_clash(std::sync::Arc::new(duet_planner::staams::NoClash));
+    }
     let opts = SolveOptions {
         time_limit: Duration::from_secs_f64(secs),
         move_limit: moves,
         exact_up_to,
+        seed: std::env::var("STAAMS_SEED")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(0),
         ..SolveOptions::default()
     };
     let out = solve(&g.instance, &opts, &mut |p| {

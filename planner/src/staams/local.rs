@@ -202,6 +202,31 @@ fn neighbour(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) -> Option<Seq
     Some(n)
 }
 
+/// The longest arm's busy time in `s` (durations plus travels, home to home) on the
+/// metric closure `closed` of the instance: a lower bound on the makespan the decoder can
+/// give `s`, since its timelines only add waits and detours home to these travels.
+fn load_floor(closed: &Instance, s: &Sequences) -> f64 {
+    let mut worst: f64 = 0.0;
+    for (a, seq) in s.arms.iter().enumerate() {
+        let Some(arm) = closed.arms.get(a) else {
+            continue;
+        };
+        let mut at = HOME;
+        let mut load = 0.0;
+        for v in seq {
+            for (k, &q) in v.stations.iter().enumerate() {
+                load += arm.travel(at, q) + closed.duration(v.task, k);
+                at = q;
+            }
+        }
+        if at != HOME {
+            load += arm.travel(at, HOME);
+        }
+        worst = worst.max(load);
+    }
+    worst
+}
+
 /// Improves `start` until `deadline`; calls `on_best` on every new best feasible plan.
 pub fn improve(
     inst: &Instance,
@@ -213,11 +238,16 @@ pub fn improve(
     on_best: &mut dyn FnMut(&Evaluation),
 ) -> (Evaluation, u64) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let closed = inst.metric_closure();
     let mut best = start.clone();
     let mut cur = start;
     let mut cur_cost = cur.cost();
     let scale = best.schedule.makespan.max(1.0);
-    let t0 = 0.002 * scale;
+    // The temperature is on the scale of what one move changes: a share of the makespan on
+    // small instances, one hop (the makespan over the tasks) beyond 50 tasks, where the
+    // makespan's share would let the search wander (200 tasks: 283.9 s against 285.6 s
+    // after 10 s, mean of six runs).
+    let t0 = scale * 0.002_f64.min(0.1 / inst.tasks.len().max(1) as f64);
     let begin = Instant::now();
     let span = deadline
         .saturating_duration_since(begin)
@@ -245,6 +275,11 @@ pub fn improve(
             continue;
         };
         let limit = cur_cost + 6.0 * temp;
+        // Neighbours longer on travel alone need no timing (a fifth to a third of them on
+        // 200-task boards).
+        if load_floor(&closed, &n) > limit {
+            continue;
+        }
         let Ok(ev) = evaluate_within(inst, &n, limit) else {
             continue;
         };
