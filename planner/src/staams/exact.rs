@@ -89,6 +89,13 @@ struct Search<'a> {
     into: Vec<Vec<Vec<(f64, TaskId)>>>,
     /// Which travels surely clash with which dwells (for the leaf bound).
     legs: Option<LegTables>,
+    /// `[t][a]`: every station chain of `t` on arm `a` (in the order of the actions'
+    /// station lists) with the storage locations it uses; a chain using a location twice is
+    /// left out. A node keeps those whose storage is still free.
+    all_chains: Vec<Vec<Vec<(Stations, Stations)>>>,
+    /// `[a][st * n + t]`: from arm `a`'s station `st` (closed travel), the least travel to a
+    /// first station of `t` and the least such travel plus `t`'s processing from there.
+    go: Vec<Vec<(f64, f64)>>,
     /// Reused buffers of [`Search::bound`], [`Search::forest`] and [`Search::dominated`].
     scratch: RefCell<Scratch>,
 }
@@ -132,27 +139,12 @@ struct Child {
 }
 
 impl Search<'_> {
-    fn chains(&self, t: TaskId, a: ArmId) -> Vec<Stations> {
-        let mut out: Vec<Stations> = vec![Stations::new()];
-        for k in 0..self.inst.tasks[t].actions.len() {
-            let mut next = Vec::new();
-            for c in &out {
-                for &s in self.inst.stations(t, a, k) {
-                    if let Some(l) = self.inst.location_of(a, s)
-                        && self.inst.locations[l].storage.is_some()
-                        && (self.used[l]
-                            || c.iter().any(|&x| self.inst.location_of(a, x) == Some(l)))
-                    {
-                        continue;
-                    }
-                    let mut c2 = c.clone();
-                    c2.push(s);
-                    next.push(c2);
-                }
-            }
-            out = next;
-        }
-        out
+    /// The station chains of `t` on arm `a` whose storage slots are still free.
+    fn chains(&self, t: TaskId, a: ArmId) -> impl Iterator<Item = &Stations> {
+        self.all_chains[t][a]
+            .iter()
+            .filter(|(_, slots)| slots.iter().all(|&l| !self.used[l]))
+            .map(|(c, _)| c)
     }
 
     /// True when `t` (first station `s0`) appended to arm `a` misses a `max_gap` whatever the
@@ -247,13 +239,8 @@ impl Search<'_> {
                 cap += 1;
                 only = a;
                 capable[a] = true;
-                let arm = &self.relax.arms[a];
-                let mut ca = f64::INFINITY;
-                for &(s0, pf) in &self.b.from_first[t][a] {
-                    let go = arm.travel(self.station[a], s0);
-                    reach = reach.min(self.time[a] + go);
-                    ca = ca.min(go + pf);
-                }
+                let (go, mut ca) = self.go[a][self.station[a] * n + t];
+                reach = reach.min(self.time[a] + go);
                 // The least entry from another remaining task: the first one not done.
                 for &(e, u) in &self.into[a][t] {
                     if e >= ca {
@@ -337,16 +324,11 @@ impl Search<'_> {
         let m = 2 * rem.len();
         dist.clear();
         dist.resize(m, f64::INFINITY);
+        let n = inst.tasks.len();
         for (i, &t) in rem.iter().enumerate() {
             dist[2 * i] = (0..inst.arms.len())
-                .filter(|&a| inst.can_do(t, a))
-                .flat_map(|a| {
-                    let arm = &self.relax.arms[a];
-                    let from = self.station[a];
-                    inst.stations(t, a, 0)
-                        .iter()
-                        .map(move |&s0| arm.travel(from, s0))
-                })
+                .filter(|&a| self.cando[t][a])
+                .map(|a| self.go[a][self.station[a] * n + t].0)
                 .fold(f64::INFINITY, f64::min);
         }
         inside.clear();
@@ -509,7 +491,7 @@ impl Search<'_> {
                     if self.misses_gap(t, a, *chain.first().unwrap_or(&HOME)) {
                         continue;
                     }
-                    let (s, e) = self.timing(t, a, &chain);
+                    let (s, e) = self.timing(t, a, chain);
                     if s < last.0 - EPS || (s <= last.0 + EPS && a < last.1) {
                         continue;
                     }
@@ -532,7 +514,7 @@ impl Search<'_> {
                     kids.push(Child {
                         task: t,
                         arm: a,
-                        stations: chain,
+                        stations: chain.clone(),
                         start: s,
                         end: e,
                         lb: 0.0,
@@ -611,6 +593,34 @@ pub struct Budget {
     pub nodes: Option<u64>,
 }
 
+/// Every station chain of task `t` on arm `a` (one station per action, in the order of the
+/// actions' station lists) that uses no storage location twice, with the storage
+/// locations it uses.
+fn station_chains(inst: &Instance, t: TaskId, a: ArmId) -> Vec<(Stations, Stations)> {
+    let mut out: Vec<(Stations, Stations)> = vec![(Stations::new(), Stations::new())];
+    for k in 0..inst.tasks[t].actions.len() {
+        let mut next = Vec::new();
+        for (c, slots) in &out {
+            for &s in inst.stations(t, a, k) {
+                let slot = inst
+                    .location_of(a, s)
+                    .filter(|&l| inst.locations[l].storage.is_some());
+                if let Some(l) = slot
+                    && slots.contains(&l)
+                {
+                    continue;
+                }
+                let (mut c2, mut s2) = (c.clone(), slots.clone());
+                c2.push(s);
+                s2.extend(slot);
+                next.push((c2, s2));
+            }
+        }
+        out = next;
+    }
+    out
+}
+
 /// Runs the branch and bound until it finishes or its budget is spent.
 pub fn branch_and_bound(
     inst: &Instance,
@@ -639,9 +649,32 @@ pub fn branch_and_bound(
             gaps_into[*t].push((*f, g));
         }
     }
+    let all_chains = (0..n)
+        .map(|t| (0..na).map(|a| station_chains(inst, t, a)).collect())
+        .collect();
+    let go = (0..na)
+        .map(|a| {
+            let arm = &closed.arms[a];
+            (0..arm.stations.len())
+                .flat_map(|st| {
+                    (0..n).map(move |t| {
+                        bounds.from_first[t][a].iter().fold(
+                            (f64::INFINITY, f64::INFINITY),
+                            |(g, c), &(s0, pf)| {
+                                let d = arm.travel(st, s0);
+                                (g.min(d), c.min(d + pf))
+                            },
+                        )
+                    })
+                })
+                .collect()
+        })
+        .collect();
     let mut s = Search {
         inst,
         relax: &closed,
+        all_chains,
+        go,
         b: bounds,
         pmin,
         station: vec![HOME; na],
