@@ -307,10 +307,29 @@ fn determinism_with_seeds() {
         exact_up_to: 0,
         move_limit: Some(3000),
         node_limit: None,
+        workers: 2,
     };
     let a = solve(&g.instance, &o, &mut |_| {}).unwrap();
     let b = solve(&g.instance, &o, &mut |_| {}).unwrap();
     assert_eq!(a.schedule, b.schedule);
+    // The second worker's search runs beside the first one's, which is the one-worker
+    // search itself under a move limit: two workers never end worse than one.
+    let one = solve(
+        &g.instance,
+        &SolveOptions {
+            workers: 1,
+            ..o.clone()
+        },
+        &mut |_| {},
+    )
+    .unwrap();
+    assert!(
+        a.makespan <= one.makespan + 1e-9,
+        "{} > {}",
+        a.makespan,
+        one.makespan
+    );
+    assert_eq!(a.moves, 2 * one.moves);
     let g2 = generate(&GeneratorConfig {
         tasks: 40,
         seed: 7,

@@ -3,6 +3,7 @@
 //! full decoder, accepted by simulated annealing, the best kept.
 
 use std::collections::BTreeSet;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use rand::{Rng, SeedableRng};
@@ -227,7 +228,68 @@ fn load_floor(closed: &Instance, s: &Sequences) -> f64 {
     worst
 }
 
-/// Improves `start` until `deadline`; calls `on_best` on every new best feasible plan.
+/// Runs `workers` local searches from `start` at once, with seeds `seed`, `seed + 1`, …,
+/// each with the whole deadline and move limit, and keeps the best (on a tie the lowest
+/// seed's). The first runs on this thread and reports its new best plans to `on_best`; the
+/// others report theirs when they end. All stop once one reaches `stop_at`. Each search is
+/// deterministic under a move limit, so the result is too, on any number of cores.
+#[allow(clippy::too_many_arguments)]
+pub fn improve_all(
+    inst: &Instance,
+    start: Evaluation,
+    deadline: Instant,
+    move_limit: Option<u64>,
+    seed: u64,
+    stop_at: f64,
+    workers: usize,
+    on_best: &mut dyn FnMut(&Evaluation),
+) -> (Evaluation, u64) {
+    let stop = AtomicBool::new(false);
+    let run = |k: usize, on: &mut dyn FnMut(&Evaluation)| {
+        let out = improve(
+            inst,
+            start.clone(),
+            deadline,
+            move_limit,
+            seed.wrapping_add(k as u64),
+            stop_at,
+            Some(&stop),
+            on,
+        );
+        if out.0.feasible() && out.0.schedule.makespan <= stop_at + 1e-9 {
+            stop.store(true, Ordering::Relaxed);
+        }
+        out
+    };
+    let results: Vec<(Evaluation, u64)> = std::thread::scope(|scope| {
+        let others: Vec<_> = (1..workers.max(1))
+            .map(|k| scope.spawn(move || run(k, &mut |_| {})))
+            .collect();
+        let mut all = vec![run(0, on_best)];
+        for h in others {
+            // A worker that panicked leaves its share out; the others' plans stand.
+            if let Ok(r) = h.join() {
+                all.push(r);
+            }
+        }
+        all
+    });
+    let moves = results.iter().map(|r| r.1).sum();
+    let mut best: Option<Evaluation> = None;
+    for (ev, _) in results {
+        if best.as_ref().is_none_or(|b| ev.cost() < b.cost() - 1e-9) {
+            if best.is_some() && ev.feasible() {
+                on_best(&ev);
+            }
+            best = Some(ev);
+        }
+    }
+    (best.unwrap_or(start), moves)
+}
+
+/// Improves `start` until `deadline` (or until `stop` is set); calls `on_best` on every
+/// new best feasible plan.
+#[allow(clippy::too_many_arguments)]
 pub fn improve(
     inst: &Instance,
     start: Evaluation,
@@ -235,6 +297,7 @@ pub fn improve(
     move_limit: Option<u64>,
     seed: u64,
     stop_at: f64,
+    stop: Option<&AtomicBool>,
     on_best: &mut dyn FnMut(&Evaluation),
 ) -> (Evaluation, u64) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -264,6 +327,9 @@ pub fn improve(
             break;
         }
         if best.feasible() && best.schedule.makespan <= stop_at + 1e-9 {
+            break;
+        }
+        if iters % 64 == 0 && stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
             break;
         }
         let frac = match move_limit {

@@ -11,7 +11,7 @@ use super::exact::{Budget, branch_and_bound};
 use super::explain::check;
 use super::greedy::{Rule, construct};
 use super::instance::{ArmId, Instance};
-use super::local::improve;
+use super::local::{improve, improve_all};
 use super::schedule::Schedule;
 
 /// Up to this many tasks the branch and bound usually completes within a second.
@@ -27,7 +27,12 @@ pub struct SolveOptions {
     /// Instances with at most this many tasks get the branch and bound.
     pub exact_up_to: usize,
     /// Stop the local search after this many moves (deterministic runs); `None`: time only.
+    /// With several workers, each makes this many.
     pub move_limit: Option<u64>,
+    /// Local searches run at once on both arms' plan (seeds `seed`, `seed + 1`, …; the best
+    /// is kept). A fixed number, not the machine's cores, so that a solve under work limits
+    /// gives the same plan everywhere.
+    pub workers: usize,
     /// Stop the branch and bound after this many nodes; `None`: time only. With both
     /// limits set the clock is ignored and a solve is reproducible: the same instance and
     /// options give the same plan on any machine, however loaded.
@@ -35,12 +40,13 @@ pub struct SolveOptions {
 }
 
 impl Default for SolveOptions {
-    /// 10 s, seed 0, exact search up to 24 tasks.
+    /// 10 s, seed 0, exact search up to 24 tasks, two local-search workers.
     fn default() -> Self {
         SolveOptions {
             time_limit: Duration::from_secs(10),
             seed: 0,
             exact_up_to: 24,
+            workers: 2,
             move_limit: None,
             node_limit: None,
         }
@@ -285,6 +291,7 @@ pub fn solve(
                     opts.move_limit.map(|m| m / u64::from(share)),
                     opts.seed + round,
                     lb,
+                    None,
                     &mut |_| {},
                 );
                 moves += m;
@@ -307,13 +314,14 @@ pub fn solve(
             }
             report(Some(e.schedule.makespan), lb, progress);
         };
-        let (b, m) = improve(
+        let (b, m) = improve_all(
             inst,
             best.clone(),
             ls_deadline,
             opts.move_limit,
             opts.seed,
             lb,
+            opts.workers,
             &mut on_best,
         );
         moves += m;
