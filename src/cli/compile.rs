@@ -116,7 +116,16 @@ pub fn showcase(args: ShowcaseArgs) -> CliResult {
     Ok(())
 }
 
+/// Writes `path` through a temporary sibling renamed into place, so a failed write leaves
+/// no partial file. Only a new path or a regular file is replaced that way: a device, a pipe
+/// or a symlink (`--out /dev/null`) is written through, as renaming onto it would replace
+/// it (as root, /dev/null itself).
 pub(super) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
+    if std::fs::symlink_metadata(path).is_ok_and(|m| !m.file_type().is_file()) {
+        return std::fs::write(path, bytes).map_err(|e| {
+            CliError::from(anyhow::Error::new(e).context(format!("writing {}", path.display())))
+        });
+    }
     let dir = path
         .parent()
         .filter(|d| !d.as_os_str().is_empty())
@@ -139,6 +148,37 @@ pub(super) fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), CliError
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `--out /dev/null` as root once replaced /dev/null with a regular file (the temporary
+    /// file was renamed onto it), and every later reader of /dev/null read what had been
+    /// written there. Only a regular file (or a new path) is replaced; anything else, here a
+    /// symlink, is written through.
+    #[test]
+    fn only_a_regular_file_is_replaced_by_the_atomic_write() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("target.json");
+        std::fs::write(&target, "old").unwrap();
+        let link = dir.path().join("link.json");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        write_atomically(&link, b"new").unwrap();
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink(),
+            "the symlink was replaced"
+        );
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "new");
+        let plain = dir.path().join("plain.json");
+        write_atomically(&plain, b"one").unwrap();
+        write_atomically(&plain, b"two").unwrap();
+        assert_eq!(std::fs::read_to_string(&plain).unwrap(), "two");
+        assert_eq!(
+            std::fs::read_dir(dir.path()).unwrap().count(),
+            3,
+            "no temporary left"
+        );
+    }
 
     #[test]
     fn committed_showcases_regenerate_byte_for_byte() {

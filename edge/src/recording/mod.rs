@@ -69,11 +69,22 @@ pub(crate) fn io_error(path: &Path, source: std::io::Error) -> RecordingError {
     }
 }
 
-/// Writes `path` through a temporary sibling renamed into place.
+/// Writes `path` through a temporary sibling renamed into place. Only a new path or a
+/// regular file is replaced that way: a device, a pipe or a symlink is written through, as
+/// renaming onto it would replace it (as root, /dev/null itself).
 pub(crate) fn write_atomically(
     path: &Path,
     body: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
 ) -> Result<(), RecordingError> {
+    if std::fs::symlink_metadata(path).is_ok_and(|m| !m.file_type().is_file()) {
+        let direct = (|| {
+            let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
+            body(&mut w)?;
+            w.into_inner().map_err(|e| e.into_error())?;
+            Ok(())
+        })();
+        return direct.map_err(|e| io_error(path, e));
+    }
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -160,5 +171,25 @@ impl Validator {
             });
         }
         Ok(self.recording)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Renaming the temporary onto a symlink (or, as root, onto /dev/null) would replace
+    /// it: only a regular file or a new path is replaced, anything else is written through.
+    #[test]
+    fn a_symlink_is_written_through_not_replaced() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("target.jsonl");
+        std::fs::write(&target, "old").unwrap();
+        let link = dir.path().join("link.jsonl");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        write_atomically(&link, |w| std::io::Write::write_all(w, b"new")).unwrap();
+        let kind = std::fs::symlink_metadata(&link).unwrap().file_type();
+        assert!(kind.is_symlink(), "the symlink was replaced");
+        assert_eq!(std::fs::read_to_string(&target).unwrap(), "new");
     }
 }
