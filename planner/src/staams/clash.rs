@@ -43,7 +43,8 @@ pub trait ClashOracle: Send + Sync {
 
     /// Whether part `k0` of arm 0's occupancy and part `k1` of arm 1's clash (a dwell and
     /// an unsplit travel have the one part 0). Never true where [`ClashOracle::clash`] of
-    /// the whole occupancies is false.
+    /// the whole occupancies is false, and equal to it when both occupancies are one part
+    /// (callers that know the whole answer skip the query then).
     fn clash_part(&self, arm0: Occupancy, _k0: usize, arm1: Occupancy, _k1: usize) -> bool {
         self.clash(arm0, arm1)
     }
@@ -402,7 +403,12 @@ fn shape(base: [f64; 2], points: &[[f64; 2]], o: Occupancy) -> ([Seg; 3], usize)
 
 /// Distance between two 2-D segments (points are degenerate segments).
 pub fn segment_distance(a: ([f64; 2], [f64; 2]), b: ([f64; 2], [f64; 2])) -> f64 {
-    fn point_seg(p: [f64; 2], s: ([f64; 2], [f64; 2])) -> f64 {
+    segment_distance2(a, b).sqrt()
+}
+
+/// The squared [`segment_distance`] (what the clash test compares, without the roots).
+fn segment_distance2(a: ([f64; 2], [f64; 2]), b: ([f64; 2], [f64; 2])) -> f64 {
+    fn point_seg2(p: [f64; 2], s: ([f64; 2], [f64; 2])) -> f64 {
         let d = [s.1[0] - s.0[0], s.1[1] - s.0[1]];
         let len2 = d[0] * d[0] + d[1] * d[1];
         let u = if len2 <= 0.0 {
@@ -411,7 +417,7 @@ pub fn segment_distance(a: ([f64; 2], [f64; 2]), b: ([f64; 2], [f64; 2])) -> f64
             (((p[0] - s.0[0]) * d[0] + (p[1] - s.0[1]) * d[1]) / len2).clamp(0.0, 1.0)
         };
         let q = [s.0[0] + u * d[0], s.0[1] + u * d[1]];
-        ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt()
+        (p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)
     }
     fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
         (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
@@ -424,49 +430,60 @@ pub fn segment_distance(a: ([f64; 2], [f64; 2]), b: ([f64; 2], [f64; 2])) -> f64
     if d1 * d2 < 0.0 && d3 * d4 < 0.0 {
         return 0.0;
     }
-    point_seg(p1, b)
-        .min(point_seg(p2, b))
-        .min(point_seg(q1, a))
-        .min(point_seg(q2, a))
+    point_seg2(p1, b)
+        .min(point_seg2(p2, b))
+        .min(point_seg2(q1, a))
+        .min(point_seg2(q2, a))
+}
+
+/// The bounding box `[x_min, x_max, y_min, y_max]` of segments.
+fn bbox(segs: &[Seg]) -> [f64; 4] {
+    let mut b = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+    for &(p, q) in segs {
+        for v in [p, q] {
+            b = [b[0].min(v[0]), b[1].max(v[0]), b[2].min(v[1]), b[3].max(v[1])];
+        }
+    }
+    b
+}
+
+/// How far apart two boxes are along the farther axis (negative when they overlap): a
+/// lower bound on the distance between anything inside them.
+fn box_gap(a: [f64; 4], b: [f64; 4]) -> f64 {
+    (a[0] - b[1])
+        .max(b[0] - a[1])
+        .max(a[2] - b[3])
+        .max(b[2] - a[3])
 }
 
 impl ClashOracle for PlanarClash {
     fn clash(&self, arm0: Occupancy, arm1: Occupancy) -> bool {
         let (a, na) = shape(self.bases[0], &self.points[0], arm0);
         let (b, nb) = shape(self.bases[1], &self.points[1], arm1);
-        let bbox = |s: &Seg| {
-            let (p, q) = *s;
-            [
-                p[0].min(q[0]),
-                p[0].max(q[0]),
-                p[1].min(q[1]),
-                p[1].max(q[1]),
-            ]
-        };
+        let (a, b) = (&a[..na], &b[..nb]);
         let known = |s: &[Seg]| {
             s.iter()
                 .all(|(p, q)| p.iter().chain(q.iter()).all(|v| v.is_finite()))
         };
         // An unknown station counts as a clash (its NaN point would vanish in the
         // distance's `min`s).
-        if !(known(&a[..na]) && known(&b[..nb])) {
+        if !(known(a) && known(b)) {
             return true;
         }
-        for x in &a[..na] {
-            let bx = bbox(x);
-            for y in &b[..nb] {
-                // Boxes farther apart than the clearance: the segments are too (a cheap
-                // exact filter).
-                let by = bbox(y);
-                let gap = (bx[0] - by[1])
-                    .max(by[0] - bx[1])
-                    .max(bx[2] - by[3])
-                    .max(by[2] - bx[3]);
-                if gap >= self.threshold {
+        // Boxes farther apart than the clearance: the segments in them are too (a cheap
+        // exact filter, first for the whole shapes, then per pair).
+        if box_gap(bbox(a), bbox(b)) >= self.threshold {
+            return false;
+        }
+        let limit2 = self.threshold * self.threshold;
+        for x in a {
+            let bx = bbox(std::slice::from_ref(x));
+            for y in b {
+                if box_gap(bx, bbox(std::slice::from_ref(y))) >= self.threshold {
                     continue;
                 }
-                let d = segment_distance(*x, *y);
-                if d.is_nan() || d < self.threshold {
+                let d2 = segment_distance2(*x, *y);
+                if d2.is_nan() || d2 < limit2 {
                     return true;
                 }
             }

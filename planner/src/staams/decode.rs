@@ -103,19 +103,24 @@ pub(super) fn earliest_departure(
             continue;
         }
         let theirs = inst.windows(y_arm, y.occupancy, y.start, y.end);
+        // One part each: the part's answer is the whole one, known to be a clash.
+        let part_clash = |a: Occupancy, k: usize, one: bool, j: usize| {
+            (one && theirs.len() == 1) || inst.clashes_part(x, a, k, y.occupancy, j)
+        };
         if at_q {
             // dwelling at q from d + t on
             for &(j, _, e) in &theirs {
-                if inst.clashes_part(x, stay, 0, y.occupancy, j) {
+                if part_clash(stay, 0, true, j) {
                     dlb = dlb.max(e - t);
                 }
             }
         }
         if on_way {
             // part k, over [d + a, d + b], must miss part j over [s, e]
-            for &(k, a, b) in &inst.windows(x, go, 0.0, t) {
+            let mine = inst.windows(x, go, 0.0, t);
+            for &(k, a, b) in &mine {
                 for &(j, s, e) in &theirs {
-                    if inst.clashes_part(x, go, k, y.occupancy, j) {
+                    if part_clash(go, k, mine.len() == 1, j) {
                         forbidden.push((s - b, e - a));
                     }
                 }
@@ -196,10 +201,12 @@ fn place(
     Some((s, s + dur))
 }
 
-/// Whether arm `x` can move to `q` now (without sending the other arm home).
+/// Whether arm `x` can move to `q` now (without sending the other arm home). Only the
+/// other arm's open dwell can block a move for good, so the timeline is scanned only when
+/// that dwell is in the way.
 fn can_move(inst: &Instance, arms: &[ArmState], x: ArmId, q: StationId, release: f64) -> bool {
     let (p, free) = (arms[x].station, arms[x].free);
-    if p == q || arms.len() < 2 {
+    if p == q || arms.len() < 2 || !parked_in_the_way(inst, arms, 1 - x, x, q) {
         return true;
     }
     let t = inst.arms[x].travel(p, q);
