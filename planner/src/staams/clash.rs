@@ -438,10 +438,20 @@ fn segment_distance2(a: ([f64; 2], [f64; 2]), b: ([f64; 2], [f64; 2])) -> f64 {
 
 /// The bounding box `[x_min, x_max, y_min, y_max]` of segments.
 fn bbox(segs: &[Seg]) -> [f64; 4] {
-    let mut b = [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY];
+    let mut b = [
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    ];
     for &(p, q) in segs {
         for v in [p, q] {
-            b = [b[0].min(v[0]), b[1].max(v[0]), b[2].min(v[1]), b[3].max(v[1])];
+            b = [
+                b[0].min(v[0]),
+                b[1].max(v[0]),
+                b[2].min(v[1]),
+                b[3].max(v[1]),
+            ];
         }
     }
     b

@@ -12,6 +12,7 @@
 use super::clash::Occupancy;
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId, UNUSABLE_TRAVEL};
 use super::schedule::{Entry, Schedule, Segment, Sequences, Visit};
+use super::trace::Trace;
 
 const EPS: f64 = 1e-9;
 
@@ -325,31 +326,59 @@ fn place_visit(
     Ok(out)
 }
 
-/// Times `seqs` with extra per-task release times (earliest starts).
-pub fn decode_with(
+/// The decoder's state between steps.
+pub(super) struct Timing {
+    pub(super) arms: Vec<ArmState>,
+    pub(super) done: Vec<bool>,
+    pub(super) end: Vec<f64>,
+    pub(super) ptr: Vec<usize>,
+    /// Entries in placement order.
+    pub(super) entries: Vec<Entry>,
+    /// The latest task end so far.
+    pub(super) max_rel: f64,
+}
+
+impl Timing {
+    /// Before the first step: every arm at home at time 0.
+    fn start(n_arms: usize, n: usize) -> Self {
+        Timing {
+            arms: (0..n_arms).map(|_| ArmState::home()).collect(),
+            done: vec![false; n],
+            end: vec![0.0; n],
+            ptr: vec![0; n_arms],
+            entries: Vec::new(),
+            max_rel: 0.0,
+        }
+    }
+}
+
+/// Times `seqs` with extra per-task release times (earliest starts), recorded; with `base` (decisions and the trace of their decode), it
+/// resumes at the first step that can differ from that decode, with the same result.
+pub(super) fn decode_traced(
     inst: &Instance,
     seqs: &Sequences,
     release: &[f64],
     limit: f64,
-) -> Result<Schedule, DecodeError> {
+    base: Option<(&Sequences, &Trace)>,
+) -> Result<(Schedule, Trace), DecodeError> {
     let n_arms = inst.arms.len();
     let n = inst.tasks.len();
-    let mut arms: Vec<ArmState> = (0..n_arms)
-        .map(|_| ArmState {
-            station: HOME,
-            free: 0.0,
-            segs: vec![Segment {
-                occupancy: Occupancy::Dwell(HOME),
-                start: 0.0,
-                end: f64::INFINITY,
-            }],
-        })
-        .collect();
-    let mut done = vec![false; n];
-    let mut end = vec![0.0f64; n];
-    let mut ptr = vec![0usize; n_arms];
-    let mut entries = Vec::new();
+    let resumed = base.and_then(|(b, tr)| tr.resume(inst, b, seqs, release));
+    let (mut tm, mut trace) =
+        resumed.unwrap_or_else(|| (Timing::start(n_arms, n), Trace::new(release)));
+    // The skipped steps' limit checks.
+    if tm.max_rel > limit {
+        return Err(DecodeError::OverLimit);
+    }
     loop {
+        trace.record(&tm);
+        let Timing {
+            arms,
+            done,
+            end,
+            ptr,
+            ..
+        } = &mut tm;
         // Ready next visits; those whose first move is possible now go first.
         let mut best: Option<(bool, f64, ArmId, f64)> = None;
         let mut remaining = false;
@@ -358,12 +387,12 @@ pub fn decode_with(
                 continue;
             }
             remaining = true;
-            let Some((v, r)) = ready(inst, seqs, &ptr, &done, &end, release, a) else {
+            let Some((v, r)) = ready(inst, seqs, ptr, done, end, release, a) else {
                 continue;
             };
             let s0 = v.stations.first().copied().unwrap_or(HOME);
             let est = (arms[a].free + inst.arms[a].travel(arms[a].station, s0)).max(r);
-            let possible = can_move(inst, &arms, a, s0, r);
+            let possible = can_move(inst, arms, a, s0, r);
             let better = match best {
                 None => true,
                 Some((bp, be, _, _)) => (possible && !bp) || (possible == bp && est < be - EPS),
@@ -381,18 +410,18 @@ pub fn decode_with(
         // Placing arm `a`'s visit first may park it where the other arm's ready visit can
         // no longer start (its open dwell blocks the other's move); then the other arm goes
         // first if that leaves `a`'s move possible.
-        let mark = snapshot(&arms);
-        let mut placed = place_visit(inst, &mut arms, a, &seqs.arms[a][ptr[a]], r)?;
+        let mark = snapshot(arms);
+        let mut placed = place_visit(inst, arms, a, &seqs.arms[a][ptr[a]], r)?;
         if n_arms == 2 {
             let b = 1 - a;
-            if let Some((vb, rb)) = ready(inst, seqs, &ptr, &done, &end, release, b) {
+            if let Some((vb, rb)) = ready(inst, seqs, ptr, done, end, release, b) {
                 let sb = vb.stations.first().copied().unwrap_or(HOME);
-                if parked_in_the_way(inst, &arms, a, b, sb) && !can_move(inst, &arms, b, sb, rb) {
+                if parked_in_the_way(inst, arms, a, b, sb) && !can_move(inst, arms, b, sb, rb) {
                     let va = &seqs.arms[a][ptr[a]];
                     let sa = va.stations.first().copied().unwrap_or(HOME);
-                    restore(&mut arms, &mark);
-                    let swapped = match place_visit(inst, &mut arms, b, vb, rb) {
-                        Ok(e) if can_move(inst, &arms, a, sa, r) => Some(e),
+                    restore(arms, &mark);
+                    let swapped = match place_visit(inst, arms, b, vb, rb) {
+                        Ok(e) if can_move(inst, arms, a, sa, r) => Some(e),
                         _ => None,
                     };
                     match swapped {
@@ -402,8 +431,8 @@ pub fn decode_with(
                             r = rb;
                         }
                         None => {
-                            restore(&mut arms, &mark);
-                            placed = place_visit(inst, &mut arms, a, va, r)?;
+                            restore(arms, &mark);
+                            placed = place_visit(inst, arms, a, va, r)?;
                         }
                     }
                 }
@@ -411,14 +440,21 @@ pub fn decode_with(
         }
         let v = &seqs.arms[a][ptr[a]];
         let rel = placed.last().map_or(r, |e| e.end);
-        entries.extend(placed);
-        done[v.task] = true;
-        end[v.task] = rel;
-        ptr[a] += 1;
+        tm.entries.extend(placed);
+        tm.done[v.task] = true;
+        tm.end[v.task] = rel;
+        tm.ptr[a] += 1;
+        tm.max_rel = tm.max_rel.max(rel);
         if rel > limit {
             return Err(DecodeError::OverLimit);
         }
     }
+    let Timing {
+        mut arms,
+        mut entries,
+        ..
+    } = tm;
+    trace.finish(&arms, &entries);
     let mut order: Vec<ArmId> = (0..n_arms).collect();
     order.sort_by(|&a, &b| arms[a].free.total_cmp(&arms[b].free));
     for a in order {
@@ -442,12 +478,13 @@ pub fn decode_with(
         })
         .collect();
     entries.sort_by(|a, b| a.start.total_cmp(&b.start).then(a.arm.cmp(&b.arm)));
-    Ok(Schedule {
+    let sched = Schedule {
         makespan,
         entries,
         timelines,
         sequences: seqs.clone(),
-    })
+    };
+    Ok((sched, trace))
 }
 
 /// Latest end of `first` and earliest start of `then` in a schedule.
@@ -475,11 +512,35 @@ pub fn evaluate_within(
     seqs: &Sequences,
     limit: f64,
 ) -> Result<Evaluation, DecodeError> {
+    evaluate_traced(inst, seqs, limit, None).map(|(ev, _)| ev)
+}
+
+/// [`evaluate_within`], also returning the trace of the first decode (without repairs);
+/// with `base` (decisions and such a trace of theirs) the first decode resumes from it.
+/// Each repair round resumes from the round before.
+pub(super) fn evaluate_traced(
+    inst: &Instance,
+    seqs: &Sequences,
+    limit: f64,
+    base: Option<(&Sequences, &Trace)>,
+) -> Result<(Evaluation, Trace), DecodeError> {
     let n = inst.tasks.len();
     let mut release = vec![0.0; n];
     let mut last = None;
+    let mut first: Option<Trace> = None;
+    let mut prev: Option<Trace> = None;
     for _round in 0..6 {
-        let sched = decode_with(inst, seqs, &release, limit)?;
+        let from = match (&prev, &first) {
+            (Some(p), _) => Some((seqs, p)),
+            (None, Some(f)) => Some((seqs, f)),
+            (None, None) => base,
+        };
+        let (sched, trace) = decode_traced(inst, seqs, &release, limit, from)?;
+        if first.is_none() {
+            first = Some(trace);
+        } else {
+            prev = Some(trace);
+        }
         let mut starts = vec![f64::INFINITY; n];
         let mut ends = vec![f64::NEG_INFINITY; n];
         for e in &sched.entries {
@@ -513,7 +574,10 @@ pub fn evaluate_within(
             break;
         }
     }
-    last.ok_or(DecodeError::Deadlock)
+    match (last, first) {
+        (Some(ev), Some(tr)) => Ok((ev, tr)),
+        _ => Err(DecodeError::Deadlock),
+    }
 }
 
 /// Travels of `sched` whose time is at least [`UNUSABLE_TRAVEL`].

@@ -9,7 +9,7 @@ use std::time::Instant;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::decode::{Evaluation, evaluate_within};
+use super::decode::{Evaluation, evaluate_traced};
 use super::greedy::pick_stations;
 use super::instance::{ArmId, HOME, Instance, LocationId};
 use super::schedule::{Sequences, Visit};
@@ -84,7 +84,7 @@ fn near_position(
 }
 
 /// One random neighbour of `s` (None when the move does not apply).
-fn neighbour(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) -> Option<Sequences> {
+pub(super) fn neighbour(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) -> Option<Sequences> {
     let na = s.arms.len();
     let total: usize = s.arms.iter().map(Vec::len).sum();
     if total == 0 {
@@ -302,6 +302,12 @@ pub fn improve(
 ) -> (Evaluation, u64) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let closed = inst.metric_closure();
+    // The current plan's recorded decode: a neighbour's decode resumes at the first step
+    // where they differ (same result, a third to a half of the work).
+    let mut cur_trace = evaluate_traced(inst, &start.schedule.sequences, f64::INFINITY, None)
+        .map(|(_, t)| t)
+        .ok();
+    let mut best_trace = cur_trace.clone();
     let mut best = start.clone();
     let mut cur = start;
     let mut cur_cost = cur.cost();
@@ -346,7 +352,8 @@ pub fn improve(
         if load_floor(&closed, &n) > limit {
             continue;
         }
-        let Ok(ev) = evaluate_within(inst, &n, limit) else {
+        let base = cur_trace.as_ref().map(|t| (&cur.schedule.sequences, t));
+        let Ok((ev, trace)) = evaluate_traced(inst, &n, limit, base) else {
             continue;
         };
         let c = ev.cost();
@@ -354,9 +361,11 @@ pub fn improve(
             c <= cur_cost || rng.random_bool(((cur_cost - c) / temp).exp().clamp(0.0, 1.0));
         if accept {
             cur = ev;
+            cur_trace = Some(trace);
             cur_cost = c;
             if c < best.cost() - 1e-9 {
                 best = cur.clone();
+                best_trace.clone_from(&cur_trace);
                 since_best = 0;
                 if best.feasible() {
                     on_best(&best);
@@ -366,6 +375,7 @@ pub fn improve(
         since_best += 1;
         if since_best > 20_000 {
             cur = best.clone();
+            cur_trace.clone_from(&best_trace);
             cur_cost = cur.cost();
             since_best = 0;
         }

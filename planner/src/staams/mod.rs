@@ -67,6 +67,7 @@ mod schedule;
 mod serial;
 mod solve;
 mod timed;
+mod trace;
 mod validate;
 
 pub use baselines::{Comparison, Strategy, compare};
