@@ -31,6 +31,9 @@ pub struct PartTiming {
 }
 
 /// Whether simultaneous occupancies of the two arms collide.
+///
+/// Answers are pure functions of the arguments: an [`super::Instance`] memoises
+/// [`ClashOracle::clash`].
 pub trait ClashOracle: Send + Sync {
     /// True when arm 0 occupying `arm0` and arm 1 occupying `arm1` at the same time collide.
     fn clash(&self, arm0: Occupancy, arm1: Occupancy) -> bool;

@@ -11,6 +11,7 @@ use std::sync::Arc;
 
 use super::clash::ClashOracle;
 use super::error::StaamsError;
+use super::memo::ClashMemo;
 
 /// Index of an arm (0 or 1).
 pub type ArmId = usize;
@@ -188,6 +189,8 @@ pub struct Instance {
     /// [`super::check`]'s explanations.
     pub unreachable: BTreeMap<(ArmId, LocationId), String>,
     pub(super) clash: Arc<dyn ClashOracle>,
+    /// Answers of `clash` already given (see [`ClashMemo`]).
+    pub(super) memo: Arc<ClashMemo>,
     /// `[task][arm][action]` → candidate stations (empty when the arm cannot do it).
     options: Vec<Vec<Vec<Vec<StationId>>>>,
     /// `[task]` → tasks that must end before it starts.
@@ -258,11 +261,17 @@ impl Instance {
         inst
     }
 
+    /// The arms' stations in all.
+    fn station_count(&self) -> usize {
+        self.arms.iter().map(|a| a.stations.len()).sum()
+    }
+
     /// A copy with another clash oracle (e.g. [`super::NoClash`], to see what the arms'
     /// clashes cost).
     pub fn with_clash(&self, clash: Arc<dyn ClashOracle>) -> Instance {
         let mut inst = self.clone();
         inst.clash = clash;
+        inst.memo = Arc::new(ClashMemo::new(self.station_count()));
         inst
     }
 
@@ -514,6 +523,7 @@ impl InstanceBuilder {
                     .collect()
             })
             .collect();
+        let stations = arms.iter().map(|a| a.stations.len()).sum();
         Ok(Instance {
             locations: self.locations,
             arms,
@@ -521,6 +531,7 @@ impl InstanceBuilder {
             precedences: self.precedences,
             unreachable: BTreeMap::new(),
             clash,
+            memo: Arc::new(ClashMemo::new(stations)),
             options,
             preds,
         })

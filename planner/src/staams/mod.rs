@@ -62,6 +62,7 @@ mod instance;
 mod leafbound;
 mod leafplan;
 mod local;
+mod memo;
 mod occupancy;
 mod schedule;
 mod serial;

@@ -13,11 +13,8 @@ impl Instance {
         if self.arms.len() < 2 {
             return false;
         }
-        if arm_a == 0 {
-            self.clash.clash(a, b)
-        } else {
-            self.clash.clash(b, a)
-        }
+        let (a0, a1) = if arm_a == 0 { (a, b) } else { (b, a) };
+        self.memo.clash(a0, a1, || self.clash.clash(a0, a1))
     }
 
     /// Whether part `ka` of arm `arm_a`'s occupancy `a` and part `kb` of the other arm's
