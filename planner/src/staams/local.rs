@@ -228,35 +228,43 @@ fn load_floor(closed: &Instance, s: &Sequences) -> f64 {
     worst
 }
 
+/// What a local search runs on and for how long.
+#[derive(Clone, Copy)]
+pub struct Search<'a> {
+    /// The instance.
+    pub inst: &'a Instance,
+    /// Its metric closure ([`Instance::metric_closure`]; that of an instance with the same
+    /// arms and durations will do): travel-only bounds on neighbours.
+    pub closed: &'a Instance,
+    /// When to stop.
+    pub deadline: Instant,
+    /// At most this many moves (per search), when set: a reproducible amount of work.
+    pub move_limit: Option<u64>,
+    /// The RNG seed.
+    pub seed: u64,
+    /// A lower bound: a feasible plan this short ends the search.
+    pub stop_at: f64,
+}
+
 /// Runs `workers` local searches from `start` at once, with seeds `seed`, `seed + 1`, …,
 /// each with the whole deadline and move limit, and keeps the best (on a tie the lowest
 /// seed's). The first runs on this thread and reports its new best plans to `on_best`; the
 /// others report theirs when they end. All stop once one reaches `stop_at`. Each search is
 /// deterministic under a move limit, so the result is too, on any number of cores.
-#[allow(clippy::too_many_arguments)]
 pub fn improve_all(
-    inst: &Instance,
+    search: &Search,
     start: Evaluation,
-    deadline: Instant,
-    move_limit: Option<u64>,
-    seed: u64,
-    stop_at: f64,
     workers: usize,
     on_best: &mut dyn FnMut(&Evaluation),
 ) -> (Evaluation, u64) {
     let stop = AtomicBool::new(false);
     let run = |k: usize, on: &mut dyn FnMut(&Evaluation)| {
-        let out = improve(
-            inst,
-            start.clone(),
-            deadline,
-            move_limit,
-            seed.wrapping_add(k as u64),
-            stop_at,
-            Some(&stop),
-            on,
-        );
-        if out.0.feasible() && out.0.schedule.makespan <= stop_at + 1e-9 {
+        let mine = Search {
+            seed: search.seed.wrapping_add(k as u64),
+            ..*search
+        };
+        let out = improve(&mine, start.clone(), Some(&stop), on);
+        if out.0.feasible() && out.0.schedule.makespan <= search.stop_at + 1e-9 {
             stop.store(true, Ordering::Relaxed);
         }
         out
@@ -287,21 +295,23 @@ pub fn improve_all(
     (best.unwrap_or(start), moves)
 }
 
-/// Improves `start` until `deadline` (or until `stop` is set); calls `on_best` on every
+/// Improves `start` until the deadline (or until `stop` is set); calls `on_best` on every
 /// new best feasible plan.
-#[allow(clippy::too_many_arguments)]
 pub fn improve(
-    inst: &Instance,
+    search: &Search,
     start: Evaluation,
-    deadline: Instant,
-    move_limit: Option<u64>,
-    seed: u64,
-    stop_at: f64,
     stop: Option<&AtomicBool>,
     on_best: &mut dyn FnMut(&Evaluation),
 ) -> (Evaluation, u64) {
+    let Search {
+        inst,
+        closed,
+        deadline,
+        move_limit,
+        seed,
+        stop_at,
+    } = *search;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let closed = inst.metric_closure();
     // The current plan's recorded decode: a neighbour's decode resumes at the first step
     // where they differ (same result, a third to a half of the work).
     let mut cur_trace = evaluate_traced(inst, &start.schedule.sequences, f64::INFINITY, None)
@@ -349,7 +359,7 @@ pub fn improve(
         let limit = cur_cost + 6.0 * temp;
         // Neighbours longer on travel alone need no timing (a fifth to a third of them on
         // 200-task boards).
-        if load_floor(&closed, &n) > limit {
+        if load_floor(closed, &n) > limit {
             continue;
         }
         let base = cur_trace.as_ref().map(|t| (&cur.schedule.sequences, t));

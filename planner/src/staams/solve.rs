@@ -11,7 +11,7 @@ use super::exact::{Budget, branch_and_bound};
 use super::explain::check;
 use super::greedy::{Rule, construct};
 use super::instance::{ArmId, Instance};
-use super::local::{improve, improve_all};
+use super::local::{Search, improve, improve_all};
 use super::schedule::Schedule;
 
 /// Up to this many tasks the branch and bound usually completes within a second.
@@ -236,6 +236,9 @@ pub fn solve(
         deadline
     };
     let mut moves = 0;
+    // The local searches' travel-only bounds; the one-arm instances below have the same
+    // arms and durations.
+    let closed = inst.metric_closure();
     // Where one arm can do everything, each such arm alone gets an eighth of the local
     // search (a quarter where the serial bound says a second arm gains little: its
     // both-arms case within 10 % of one arm's bound). The two-arm search rarely empties an
@@ -284,16 +287,15 @@ pub fn solve(
                 let Some(start) = starts[k].take() else {
                     continue;
                 };
-                let (b, m) = improve(
-                    one,
-                    start,
-                    Instant::now() + span / share,
-                    opts.move_limit.map(|m| m / u64::from(share)),
-                    opts.seed + round,
-                    lb,
-                    None,
-                    &mut |_| {},
-                );
+                let search = Search {
+                    inst: one,
+                    closed: &closed,
+                    deadline: Instant::now() + span / share,
+                    move_limit: opts.move_limit.map(|m| m / u64::from(share)),
+                    seed: opts.seed + round,
+                    stop_at: lb,
+                };
+                let (b, m) = improve(&search, start, None, &mut |_| {});
                 moves += m;
                 if let Ok(ev) = evaluate(inst, &b.schedule.sequences)
                     && ev.cost() < best.cost() - 1e-9
@@ -314,16 +316,15 @@ pub fn solve(
             }
             report(Some(e.schedule.makespan), lb, progress);
         };
-        let (b, m) = improve_all(
+        let search = Search {
             inst,
-            best.clone(),
-            ls_deadline,
-            opts.move_limit,
-            opts.seed,
-            lb,
-            opts.workers,
-            &mut on_best,
-        );
+            closed: &closed,
+            deadline: ls_deadline,
+            move_limit: opts.move_limit,
+            seed: opts.seed,
+            stop_at: lb,
+        };
+        let (b, m) = improve_all(&search, best.clone(), opts.workers, &mut on_best);
         moves += m;
         time_to_first = first;
         if b.cost() < best.cost() - 1e-9 {
