@@ -444,3 +444,50 @@ fn optimality_claims_on_crowded_boards_hold_against_brute_force() {
         "{claims} claims on {boards} boards"
     );
 }
+
+/// Three bolts picked from one storage of three slots, all nearest the slot beside the
+/// board: with one pick per slot (the load bound adds the least assignment's cost over
+/// each pick's best slot) the bound stays at or below the brute-force optimum, and at or
+/// above the bound of the same board whose slots are not a storage.
+#[test]
+fn one_pick_per_slot_keeps_the_bound_below_the_optimum() {
+    use duet_planner::staams::{ActionSpec, InstanceBuilder};
+    let board = |storage: Option<&str>| {
+        let mut b = InstanceBuilder::new();
+        let arms = [b.arm("left"), b.arm("right")];
+        // one line: homes at 0, slots at 3.0, 2.8, 2.0, places at 3.2, 3.3, 3.4
+        let xs: [f64; 6] = [3.0, 2.8, 2.0, 3.2, 3.3, 3.4];
+        let slots: Vec<_> = (0..3)
+            .map(|k| b.location(&format!("slot_{k}"), storage))
+            .collect();
+        let places: Vec<_> = (0..3)
+            .map(|k| b.location(&format!("loc_{k}"), None))
+            .collect();
+        for a in arms {
+            for &l in slots.iter().chain(&places) {
+                b.station(a, l);
+            }
+        }
+        for (k, &p) in places.iter().enumerate() {
+            b.task(
+                &format!("o{k}"),
+                vec![],
+                vec![
+                    ActionSpec::new("pick", None, slots.clone()),
+                    ActionSpec::new("place", None, vec![p]),
+                ],
+            );
+        }
+        let x = move |s: usize| -> f64 { if s == 0 { 0.0 } else { xs[s - 1] } };
+        b.build(
+            move |_, f, t| 0.2 + (x(f) - x(t)).abs() / 0.5,
+            std::sync::Arc::new(NoClash),
+        )
+        .unwrap()
+    };
+    let (stored, free) = (board(Some("bin")), board(None));
+    let lb = Bounds::new(&stored).lower_bound;
+    let bf = brute_force(&stored).unwrap();
+    assert!(lb <= bf + 1e-6, "bound {lb} > optimum {bf}");
+    assert!(lb >= Bounds::new(&free).lower_bound - 1e-9);
+}

@@ -11,7 +11,7 @@
 //!   divided by the number of arms, and at least each arm's forced work.
 
 use super::explain::topo_order;
-use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
+use super::instance::{ArmId, HOME, Instance, LocationId, StationId, TaskId};
 
 /// Precomputed per-task quantities and the static bound.
 #[derive(Debug, Clone)]
@@ -340,7 +340,8 @@ impl Bounds {
                     &|a, p, q| inst.arms[a].travel(p, q),
                     upper.map(|u| 2.0 * u - sum_p),
                 );
-                let mut both = (sum_p + travel) / 2.0;
+                let slots = slot_excess(inst, &from_first, &pmin);
+                let mut both = (sum_p + slots + travel) / 2.0;
                 both = both.max(forced_load(inst, &cost, &ret_min));
                 hk = hk.min(both);
                 // Where the arms can hardly work at once, their loads add up.
@@ -542,4 +543,139 @@ fn forced_load(inst: &Instance, cost: &[Vec<f64>], ret_min: &[f64]) -> f64 {
         }
     }
     best
+}
+
+/// How much more than their least processing (`pmin`) the tasks that pick from a storage
+/// need, because each slot serves one action: per storage, the least-cost assignment of
+/// its tasks to distinct slots (Kuhn–Munkres, on each task's least processing and internal
+/// travel from that slot, `from_first`) against the sum of each task's own best slot. The
+/// tasks counted are those whose first action picks from one storage and whose other
+/// actions use no storage. The hops between tasks are bounded apart from the stations a
+/// task uses, so this adds to the Held–Karp travel bound. Costs are floored to
+/// microseconds, so the excess never claims more than the real assignment.
+fn slot_excess(inst: &Instance, from_first: &[Vec<Vec<(StationId, f64)>>], pmin: &[f64]) -> f64 {
+    use std::collections::BTreeMap;
+    const MICRO: f64 = 1e6;
+    const FAR: i64 = 1 << 50;
+    let storage_of = |l: LocationId| inst.locations.get(l).and_then(|x| x.storage.as_deref());
+    // storage → its tasks, each with its least cost per slot
+    type PerSlot = BTreeMap<LocationId, f64>;
+    let mut groups: BTreeMap<&str, Vec<(TaskId, PerSlot)>> = BTreeMap::new();
+    for (t, task) in inst.tasks.iter().enumerate() {
+        let Some((first, rest)) = task.actions.split_first() else {
+            continue;
+        };
+        let Some(name) = first.locations.first().and_then(|&l| storage_of(l)) else {
+            continue;
+        };
+        if !first.locations.iter().all(|&l| storage_of(l) == Some(name))
+            || rest
+                .iter()
+                .any(|a| a.locations.iter().any(|&l| storage_of(l).is_some()))
+        {
+            continue;
+        }
+        let mut per_slot = PerSlot::new();
+        for (a, chains) in from_first[t].iter().enumerate() {
+            if !inst.can_do(t, a) {
+                continue;
+            }
+            for &(s0, c) in chains {
+                if let Some(l) = inst.location_of(a, s0) {
+                    let e = per_slot.entry(l).or_insert(f64::INFINITY);
+                    *e = e.min(c);
+                }
+            }
+        }
+        groups.entry(name).or_default().push((t, per_slot));
+    }
+    let mut excess = 0.0;
+    for tasks in groups.values() {
+        let slots: Vec<LocationId> = tasks
+            .iter()
+            .flat_map(|(_, m)| m.keys().copied())
+            .collect::<std::collections::BTreeSet<_>>()
+            .into_iter()
+            .collect();
+        if tasks.len() < 2 || tasks.len() > slots.len() {
+            continue;
+        }
+        let weights: Vec<i64> = tasks
+            .iter()
+            .flat_map(|(_, m)| {
+                slots.iter().map(move |l| match m.get(l) {
+                    Some(&c) if c.is_finite() => (c * MICRO).floor() as i64,
+                    _ => FAR,
+                })
+            })
+            .collect();
+        let Ok(matrix) = pathfinding::matrix::Matrix::from_vec(tasks.len(), slots.len(), weights)
+        else {
+            continue;
+        };
+        let (total, _) = pathfinding::kuhn_munkres::kuhn_munkres_min(&matrix);
+        if total >= FAR {
+            continue;
+        }
+        let own: f64 = tasks.iter().map(|(t, _)| pmin[*t]).sum();
+        excess += (total as f64 / MICRO - own).max(0.0);
+    }
+    excess
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::*;
+    use crate::staams::{ActionSpec, InstanceBuilder, NoClash};
+
+    /// Three picks from a storage of three slots at 3.0, 2.8 and 2.0 on a line, placed at
+    /// 3.2, 3.3 and 3.4 (hops 0.2 s + distance / 0.5): every pick's best slot is the one at
+    /// 3.0, and distinct slots cost 0.4 s + 2.0 s more, the least assignment's excess.
+    #[test]
+    fn the_slot_excess_is_the_assignment_over_each_picks_best_slot() {
+        let excess = |storage: Option<&str>| {
+            let mut b = InstanceBuilder::new();
+            let arms = [b.arm("left"), b.arm("right")];
+            let xs: [f64; 6] = [3.0, 2.8, 2.0, 3.2, 3.3, 3.4];
+            let slots: Vec<_> = (0..3)
+                .map(|k| b.location(&format!("slot_{k}"), storage))
+                .collect();
+            let places: Vec<_> = (0..3)
+                .map(|k| b.location(&format!("loc_{k}"), None))
+                .collect();
+            for a in arms {
+                for &l in slots.iter().chain(&places) {
+                    b.station(a, l);
+                }
+            }
+            for (k, &p) in places.iter().enumerate() {
+                let pick = ActionSpec::new("pick", None, slots.clone());
+                let place = ActionSpec::new("place", None, vec![p]);
+                b.task(&format!("o{k}"), vec![], vec![pick, place]);
+            }
+            let x = move |s: usize| -> f64 { if s == 0 { 0.0 } else { xs[s - 1] } };
+            let inst = b
+                .build(
+                    move |_, f, t| 0.2 + (x(f) - x(t)).abs() / 0.5,
+                    Arc::new(NoClash),
+                )
+                .unwrap();
+            let bounds = Bounds::new(&inst);
+            let pmin: Vec<f64> = bounds
+                .proc_time
+                .iter()
+                .map(|r| r.iter().copied().fold(f64::INFINITY, f64::min))
+                .collect();
+            slot_excess(&inst, &bounds.from_first, &pmin)
+        };
+        assert!(
+            (excess(Some("bin")) - 2.4).abs() < 1e-5,
+            "{}",
+            excess(Some("bin"))
+        );
+        assert_eq!(excess(None), 0.0);
+    }
 }
