@@ -445,10 +445,12 @@ fn optimality_claims_on_crowded_boards_hold_against_brute_force() {
     );
 }
 
-/// Three bolts picked from one storage of three slots, all nearest the slot beside the
-/// board: with one pick per slot (the load bound adds the least assignment's cost over
-/// each pick's best slot) the bound stays at or below the brute-force optimum, and at or
-/// above the bound of the same board whose slots are not a storage.
+/// Three bolts picked from one storage of three slots at 3.0, 2.8 and 2.0 on a line,
+/// placed at 3.2, 3.3 and 3.4 (hops 0.2 s + distance / 0.5): every pick's best slot is the
+/// one at 3.0, and distinct slots cost 0.4 s + 2.0 s more, which the both-arms load bound
+/// adds (the least assignment over each pick's best slot). The bound stays at or below
+/// the brute-force optimum, and at or above the bound of the same board whose slots are
+/// not a storage (which adds nothing).
 #[test]
 fn one_pick_per_slot_keeps_the_bound_below_the_optimum() {
     use duet_planner::staams::{ActionSpec, InstanceBuilder};
@@ -485,9 +487,15 @@ fn one_pick_per_slot_keeps_the_bound_below_the_optimum() {
         )
         .unwrap()
     };
-    let (stored, free) = (board(Some("bin")), board(None));
-    let lb = Bounds::new(&stored).lower_bound;
-    let bf = brute_force(&stored).unwrap();
+    let (stored, free) = (Bounds::new(&board(Some("bin"))), Bounds::new(&board(None)));
+    assert!(
+        (stored.slot_excess - 2.4).abs() < 1e-5,
+        "{}",
+        stored.slot_excess
+    );
+    assert_eq!(free.slot_excess, 0.0);
+    let bf = brute_force(&board(Some("bin"))).unwrap();
+    let lb = stored.lower_bound;
     assert!(lb <= bf + 1e-6, "bound {lb} > optimum {bf}");
-    assert!(lb >= Bounds::new(&free).lower_bound - 1e-9);
+    assert!(lb >= free.lower_bound - 1e-9);
 }

@@ -46,6 +46,9 @@ pub struct Bounds {
     pub serial: Option<f64>,
     /// The least bound of the cases where one arm does everything (infinite if none can).
     pub single_arm: f64,
+    /// What one pick per storage slot adds to the both-arms load (before it is halved): the
+    /// least assignment of each storage's picks to distinct slots over each pick's best.
+    pub slot_excess: f64,
 }
 
 /// Per last station of task `t` on arm `a`: the least `entry(first station)` plus the
@@ -261,6 +264,7 @@ impl Bounds {
         // returns), or a single arm does everything.
         let mut serial = None;
         let mut single = inf;
+        let mut slots = 0.0;
         if n > 0 {
             let home_in = |t: TaskId, a: ArmId| {
                 let arm = &inst.arms[a];
@@ -340,7 +344,7 @@ impl Bounds {
                     &|a, p, q| inst.arms[a].travel(p, q),
                     upper.map(|u| 2.0 * u - sum_p),
                 );
-                let slots = slot_excess(inst, &from_first, &pmin);
+                slots = slot_excess(inst, &from_first, &pmin);
                 let mut both = (sum_p + slots + travel) / 2.0;
                 both = both.max(forced_load(inst, &cost, &ret_min));
                 hk = hk.min(both);
@@ -372,6 +376,7 @@ impl Bounds {
             lower_bound: lb,
             serial,
             single_arm: single,
+            slot_excess: slots,
         }
     }
 }
@@ -621,61 +626,4 @@ fn slot_excess(inst: &Instance, from_first: &[Vec<Vec<(StationId, f64)>>], pmin:
         excess += (total as f64 / MICRO - own).max(0.0);
     }
     excess
-}
-
-#[cfg(test)]
-#[allow(clippy::unwrap_used)]
-mod tests {
-    use std::sync::Arc;
-
-    use super::*;
-    use crate::staams::{ActionSpec, InstanceBuilder, NoClash};
-
-    /// Three picks from a storage of three slots at 3.0, 2.8 and 2.0 on a line, placed at
-    /// 3.2, 3.3 and 3.4 (hops 0.2 s + distance / 0.5): every pick's best slot is the one at
-    /// 3.0, and distinct slots cost 0.4 s + 2.0 s more, the least assignment's excess.
-    #[test]
-    fn the_slot_excess_is_the_assignment_over_each_picks_best_slot() {
-        let excess = |storage: Option<&str>| {
-            let mut b = InstanceBuilder::new();
-            let arms = [b.arm("left"), b.arm("right")];
-            let xs: [f64; 6] = [3.0, 2.8, 2.0, 3.2, 3.3, 3.4];
-            let slots: Vec<_> = (0..3)
-                .map(|k| b.location(&format!("slot_{k}"), storage))
-                .collect();
-            let places: Vec<_> = (0..3)
-                .map(|k| b.location(&format!("loc_{k}"), None))
-                .collect();
-            for a in arms {
-                for &l in slots.iter().chain(&places) {
-                    b.station(a, l);
-                }
-            }
-            for (k, &p) in places.iter().enumerate() {
-                let pick = ActionSpec::new("pick", None, slots.clone());
-                let place = ActionSpec::new("place", None, vec![p]);
-                b.task(&format!("o{k}"), vec![], vec![pick, place]);
-            }
-            let x = move |s: usize| -> f64 { if s == 0 { 0.0 } else { xs[s - 1] } };
-            let inst = b
-                .build(
-                    move |_, f, t| 0.2 + (x(f) - x(t)).abs() / 0.5,
-                    Arc::new(NoClash),
-                )
-                .unwrap();
-            let bounds = Bounds::new(&inst);
-            let pmin: Vec<f64> = bounds
-                .proc_time
-                .iter()
-                .map(|r| r.iter().copied().fold(f64::INFINITY, f64::min))
-                .collect();
-            slot_excess(&inst, &bounds.from_first, &pmin)
-        };
-        assert!(
-            (excess(Some("bin")) - 2.4).abs() < 1e-5,
-            "{}",
-            excess(Some("bin"))
-        );
-        assert_eq!(excess(None), 0.0);
-    }
 }
