@@ -352,8 +352,9 @@ impl Timing {
     }
 }
 
-/// Times `seqs` with extra per-task release times (earliest starts), recorded; with `base` (decisions and the trace of their decode), it
-/// resumes at the first step that can differ from that decode, with the same result.
+/// Times `seqs` with extra per-task release times (earliest starts), recorded; with
+/// `base` (decisions and the trace of their decode), it resumes at the first step that can
+/// differ from that decode, with the same result.
 pub(super) fn decode_traced(
     inst: &Instance,
     seqs: &Sequences,
