@@ -157,6 +157,14 @@ pub(super) fn neighbour(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) ->
         (0, 0)
     };
     let mut n = s.clone();
+    // A tenth of the moves keep a `max_gap` pair together (where there are any): on
+    // 200-task boards with 10 s gaps, 278.8 s against 279.6 s after 10 s (six runs);
+    // 50 and 100 tasks −0.6 s (three boards); a fifth or more of the moves is worse.
+    if rng.random_bool(0.1)
+        && let Some(n) = move_pair(inst, n.clone(), rng)
+    {
+        return Some(n);
+    }
     match rng.random_range(0..10) {
         0..=3 => {
             // Relocate, possibly to the other arm.
@@ -260,6 +268,62 @@ pub(super) fn neighbour(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) ->
             n.arms[a][i].stations[k] = st;
         }
     }
+    Some(n)
+}
+
+/// Moves two tasks of a `max_gap` constraint (one of `first`, one of `then`) next to each
+/// other, to either arm: a relocation of one alone would mostly miss the gap.
+fn move_pair(inst: &Instance, n: Sequences, rng: &mut ChaCha8Rng) -> Option<Sequences> {
+    let gaps = inst.precedences.iter().filter(|p| p.max_gap.is_some());
+    let k = gaps.clone().count();
+    if k == 0 {
+        return None;
+    }
+    let p = gaps.clone().nth(rng.random_range(0..k))?;
+    if p.first.is_empty() || p.then.is_empty() {
+        return None;
+    }
+    let u = p.first[rng.random_range(0..p.first.len())];
+    let t = p.then[rng.random_range(0..p.then.len())];
+    move_pair_of(inst, n, (u, t), rng)
+}
+
+/// Moves task `u`, with `t` right after it, to a position on either arm.
+fn move_pair_of(
+    inst: &Instance,
+    mut n: Sequences,
+    (u, t): (usize, usize),
+    rng: &mut ChaCha8Rng,
+) -> Option<Sequences> {
+    let find = |n: &Sequences, task: usize| {
+        n.arms
+            .iter()
+            .enumerate()
+            .find_map(|(a, seq)| seq.iter().position(|v| v.task == task).map(|i| (a, i)))
+    };
+    let (au, iu) = find(&n, u)?;
+    let vu = n.arms[au].remove(iu);
+    let (at, it) = find(&n, t)?;
+    let vt = n.arms[at].remove(it);
+    let b = if n.arms.len() == 2 && rng.random_bool(0.5) {
+        1 - au
+    } else {
+        au
+    };
+    if !inst.can_do(u, b) || !inst.can_do(t, b) {
+        return None;
+    }
+    let j = if rng.random_bool(0.5) {
+        cheap_position(inst, &n, b, &vu, b == au, rng)
+    } else {
+        near_position(inst, &n, b, &vu, rng)
+    };
+    n.arms[b].insert(j, vu.clone());
+    if b != au {
+        n.arms[b][j] = restation(inst, &n, b, j, &vu, Some((b, j)))?;
+    }
+    n.arms[b].insert(j + 1, vt.clone());
+    n.arms[b][j + 1] = restation(inst, &n, b, j + 1, &vt, Some((b, j + 1)))?;
     Some(n)
 }
 
@@ -451,4 +515,75 @@ pub fn improve(
         }
     }
     (best, iters)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use std::collections::BTreeSet;
+
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::{move_pair, move_pair_of, storage_used};
+    use crate::staams::{GeneratorConfig, Rule, Sequences, construct, generate};
+
+    /// The pair move keeps every task once, puts the two tasks of a `max_gap` constraint
+    /// next to each other (first before then) on an arm that can do both, and never uses
+    /// a storage slot twice.
+    #[test]
+    fn the_pair_move_keeps_a_gap_pair_together() {
+        let g = generate(&GeneratorConfig {
+            tasks: 40,
+            seed: 3,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let inst = &g.instance;
+        let pairs: Vec<(usize, usize)> = inst
+            .precedences
+            .iter()
+            .filter(|p| p.max_gap.is_some())
+            .map(|p| (p.first[0], p.then[0]))
+            .collect();
+        assert!(pairs.len() >= 5, "{} gap constraints", pairs.len());
+        let storage_visits = |s: &Sequences| {
+            s.arms
+                .iter()
+                .enumerate()
+                .flat_map(|(a, seq)| seq.iter().map(move |v| (a, v)))
+                .flat_map(|(a, v)| v.stations.iter().map(move |&st| (a, st)))
+                .filter_map(|(a, st)| inst.location_of(a, st))
+                .filter(|&l| inst.locations[l].storage.is_some())
+                .count()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut cur = construct(inst, Rule::EarliestCompletion, None).unwrap();
+        let mut moved = 0;
+        for _ in 0..300 {
+            let (u, t) = pairs[rng.random_range(0..pairs.len())];
+            let Some(n) = move_pair_of(inst, cur.clone(), (u, t), &mut rng) else {
+                continue;
+            };
+            moved += 1;
+            let tasks: BTreeSet<usize> = n.arms.iter().flatten().map(|v| v.task).collect();
+            assert_eq!(tasks.len(), inst.tasks.len());
+            assert_eq!(n.arms.iter().map(Vec::len).sum::<usize>(), inst.tasks.len());
+            let together = n.arms.iter().enumerate().any(|(a, seq)| {
+                seq.windows(2).any(|w| w[0].task == u && w[1].task == t)
+                    && inst.can_do(u, a)
+                    && inst.can_do(t, a)
+            });
+            assert!(together, "tasks {u} and {t} not next to each other");
+            assert_eq!(
+                storage_visits(&n),
+                storage_used(inst, &n, None).len(),
+                "a storage slot used twice"
+            );
+            cur = n;
+        }
+        assert!(moved > 100, "{moved} pair moves applied");
+        // Drawn by the search: either some pair is moved or the move does not apply.
+        assert!((0..50).any(|_| move_pair(inst, cur.clone(), &mut rng).is_some()));
+    }
 }
