@@ -261,17 +261,12 @@ impl Instance {
         inst
     }
 
-    /// The arms' stations in all.
-    fn station_count(&self) -> usize {
-        self.arms.iter().map(|a| a.stations.len()).sum()
-    }
-
     /// A copy with another clash oracle (e.g. [`super::NoClash`], to see what the arms'
     /// clashes cost).
     pub fn with_clash(&self, clash: Arc<dyn ClashOracle>) -> Instance {
         let mut inst = self.clone();
         inst.clash = clash;
-        inst.memo = Arc::new(ClashMemo::new(self.station_count()));
+        inst.memo = Arc::new(ClashMemo::new(stations_of(&self.arms)));
         inst
     }
 
@@ -523,7 +518,7 @@ impl InstanceBuilder {
                     .collect()
             })
             .collect();
-        let stations = arms.iter().map(|a| a.stations.len()).sum();
+        let stations = stations_of(&arms);
         Ok(Instance {
             locations: self.locations,
             arms,
@@ -536,4 +531,9 @@ impl InstanceBuilder {
             preds,
         })
     }
+}
+
+/// The arms' stations in all (what sizes an instance's clash memo).
+fn stations_of(arms: &[Arm]) -> usize {
+    arms.iter().map(|a| a.stations.len()).sum()
 }
