@@ -157,10 +157,11 @@ pub(super) fn neighbour(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) ->
         (0, 0)
     };
     let mut n = s.clone();
-    // A tenth of the moves keep a `max_gap` pair together (where there are any): on
-    // 200-task boards with 10 s gaps, 278.8 s against 279.6 s after 10 s (six runs);
-    // 50 and 100 tasks −0.6 s (three boards); a fifth or more of the moves is worse.
-    if rng.random_bool(0.1)
+    // A fifth of the moves (where there are `max_gap` constraints) keep a gap's two tasks
+    // together: move them side by side, or swap them with another gap's two. 200-task
+    // boards with 10 s gaps, 10 s: 275.6 s against 278.7 s with neither (boards 1-3 x
+    // seeds 0-1, better on all six); 100 tasks -0.9 s, 50 tasks -0.3 s (three boards).
+    if rng.random_bool(0.2)
         && let Some(n) = move_pair(inst, n.clone(), rng)
     {
         return Some(n);
@@ -271,6 +272,14 @@ pub(super) fn neighbour(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) ->
     Some(n)
 }
 
+/// The arm and position of `task`'s visit.
+fn position_of(n: &Sequences, task: usize) -> Option<(ArmId, usize)> {
+    n.arms
+        .iter()
+        .enumerate()
+        .find_map(|(a, seq)| seq.iter().position(|v| v.task == task).map(|i| (a, i)))
+}
+
 /// Moves two tasks of a `max_gap` constraint (one of `first`, one of `then`) next to each
 /// other, to either arm: a relocation of one alone would mostly miss the gap.
 fn move_pair(inst: &Instance, n: Sequences, rng: &mut ChaCha8Rng) -> Option<Sequences> {
@@ -279,13 +288,49 @@ fn move_pair(inst: &Instance, n: Sequences, rng: &mut ChaCha8Rng) -> Option<Sequ
     if k == 0 {
         return None;
     }
-    let p = gaps.clone().nth(rng.random_range(0..k))?;
-    if p.first.is_empty() || p.then.is_empty() {
+    let draw = |rng: &mut ChaCha8Rng| {
+        let p = gaps.clone().nth(rng.random_range(0..k))?;
+        if p.first.is_empty() || p.then.is_empty() {
+            return None;
+        }
+        Some((
+            p.first[rng.random_range(0..p.first.len())],
+            p.then[rng.random_range(0..p.then.len())],
+        ))
+    };
+    let pair = draw(rng)?;
+    if rng.random_bool(0.5) {
+        let other = draw(rng)?;
+        return swap_pairs(inst, n, pair, other);
+    }
+    move_pair_of(inst, n, pair, rng)
+}
+
+/// Swaps two `max_gap` pairs' tasks in place (`u1` with `u2`, `t1` with `t2`, each
+/// re-stationed from its new predecessor): both routes keep their shape, and each gap's
+/// two tasks stay as close in the sequences as the other gap's were.
+fn swap_pairs(
+    inst: &Instance,
+    mut n: Sequences,
+    (u1, t1): (usize, usize),
+    (u2, t2): (usize, usize),
+) -> Option<Sequences> {
+    if u1 == u2 || t1 == t2 || u1 == t2 || u2 == t1 {
         return None;
     }
-    let u = p.first[rng.random_range(0..p.first.len())];
-    let t = p.then[rng.random_range(0..p.then.len())];
-    move_pair_of(inst, n, (u, t), rng)
+    for (x, y) in [(u1, u2), (t1, t2)] {
+        let (ax, ix) = position_of(&n, x)?;
+        let (ay, iy) = position_of(&n, y)?;
+        if !inst.can_do(x, ay) || !inst.can_do(y, ax) {
+            return None;
+        }
+        let (vx, vy) = (n.arms[ax][ix].clone(), n.arms[ay][iy].clone());
+        n.arms[ax][ix] = vy.clone();
+        n.arms[ay][iy] = vx.clone();
+        n.arms[ax][ix] = restation(inst, &n, ax, ix, &vy, Some((ax, ix)))?;
+        n.arms[ay][iy] = restation(inst, &n, ay, iy, &vx, Some((ay, iy)))?;
+    }
+    Some(n)
 }
 
 /// Moves task `u`, with `t` right after it, to a position on either arm.
@@ -295,15 +340,9 @@ fn move_pair_of(
     (u, t): (usize, usize),
     rng: &mut ChaCha8Rng,
 ) -> Option<Sequences> {
-    let find = |n: &Sequences, task: usize| {
-        n.arms
-            .iter()
-            .enumerate()
-            .find_map(|(a, seq)| seq.iter().position(|v| v.task == task).map(|i| (a, i)))
-    };
-    let (au, iu) = find(&n, u)?;
+    let (au, iu) = position_of(&n, u)?;
     let vu = n.arms[au].remove(iu);
-    let (at, it) = find(&n, t)?;
+    let (at, it) = position_of(&n, t)?;
     let vt = n.arms[at].remove(it);
     let b = if n.arms.len() == 2 && rng.random_bool(0.5) {
         1 - au
@@ -525,14 +564,14 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    use super::{move_pair, move_pair_of, storage_used};
+    use super::{move_pair, move_pair_of, position_of, storage_used, swap_pairs};
     use crate::staams::{GeneratorConfig, Rule, Sequences, construct, generate};
 
     /// The pair move keeps every task once, puts the two tasks of a `max_gap` constraint
     /// next to each other (first before then) on an arm that can do both, and never uses
-    /// a storage slot twice.
+    /// a storage slot twice; the pair swap exchanges two pairs' places.
     #[test]
-    fn the_pair_move_keeps_a_gap_pair_together() {
+    fn the_pair_moves_keep_gap_pairs_together() {
         let g = generate(&GeneratorConfig {
             tasks: 40,
             seed: 3,
@@ -583,6 +622,30 @@ mod tests {
             cur = n;
         }
         assert!(moved > 100, "{moved} pair moves applied");
+        // A swap of two pairs puts each task where the other pair's task was.
+        let mut swapped = 0;
+        for _ in 0..300 {
+            let (p, q) = (
+                pairs[rng.random_range(0..pairs.len())],
+                pairs[rng.random_range(0..pairs.len())],
+            );
+            let Some(n) = swap_pairs(inst, cur.clone(), p, q) else {
+                continue;
+            };
+            swapped += 1;
+            for (x, y) in [(p.0, q.0), (p.1, q.1)] {
+                assert_eq!(position_of(&n, x), position_of(&cur, y));
+                assert_eq!(position_of(&n, y), position_of(&cur, x));
+            }
+            assert_eq!(n.arms.iter().map(Vec::len).sum::<usize>(), inst.tasks.len());
+            assert_eq!(
+                storage_visits(&n),
+                storage_used(inst, &n, None).len(),
+                "a storage slot used twice"
+            );
+            cur = n;
+        }
+        assert!(swapped > 100, "{swapped} pair swaps applied");
         // Drawn by the search: either some pair is moved or the move does not apply.
         assert!((0..50).any(|_| move_pair(inst, cur.clone(), &mut rng).is_some()));
     }
