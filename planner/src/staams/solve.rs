@@ -11,7 +11,7 @@ use super::exact::{Budget, branch_and_bound};
 use super::explain::check;
 use super::greedy::{Rule, construct};
 use super::instance::{ArmId, Instance};
-use super::local::{Search, improve, improve_all};
+use super::local::{Search, improve_all};
 use super::schedule::Schedule;
 
 /// Up to this many tasks the branch and bound usually completes within a second.
@@ -255,9 +255,10 @@ pub fn solve(
                 .is_some_and(|s| s >= best.schedule.makespan - 1e-9)
     };
     let mut one_arm_only = false;
+    let ones: Vec<Instance> = capable.iter().map(|&a| inst.only_arm(a)).collect();
+    let mut starts: Vec<Option<Evaluation>> = Vec::new();
     if !capable.is_empty() {
-        let ones: Vec<Instance> = capable.iter().map(|&a| inst.only_arm(a)).collect();
-        let mut starts: Vec<Option<Evaluation>> = capable
+        starts = capable
             .iter()
             .zip(&ones)
             .map(|(&a, one)| {
@@ -295,7 +296,7 @@ pub fn solve(
                     seed: opts.seed + round,
                     stop_at: lb,
                 };
-                let (b, m) = improve(&search, start, None, &mut |_| {});
+                let (b, m) = improve_all(&search, start, opts.workers, &mut |_| {});
                 moves += m;
                 if let Ok(ev) = evaluate(inst, &b.schedule.sequences)
                     && ev.cost() < best.cost() - 1e-9
@@ -316,21 +317,72 @@ pub fn solve(
             }
             report(Some(e.schedule.makespan), lb, progress);
         };
+        // Where one arm can do everything, the two-arm search gets half of its time first:
+        // if it found nothing better than a one-arm plan by then, that arm's own search
+        // goes on with the other half (the second arm does not help there, and the one-arm
+        // search's moves are the ones that count), else the two-arm search does.
+        let halves = starts.iter().any(Option::is_some);
+        let now = Instant::now();
+        let mid = if halves {
+            now + ls_deadline.saturating_duration_since(now) / 2
+        } else {
+            ls_deadline
+        };
+        let part = |m: u64| if halves { m / 2 } else { m };
         let search = Search {
             inst,
             closed: &closed,
-            deadline: ls_deadline,
-            move_limit: opts.move_limit,
+            deadline: mid,
+            move_limit: opts.move_limit.map(part),
             seed: opts.seed,
             stop_at: lb,
         };
         let (b, m) = improve_all(&search, best.clone(), opts.workers, &mut on_best);
         moves += m;
-        time_to_first = first;
         if b.cost() < best.cost() - 1e-9 {
             best = b;
             method = Method::LocalSearch;
         }
+        // The arm of a one-arm incumbent, among the capable ones.
+        let used: Vec<ArmId> = (0..inst.arms.len())
+            .filter(|&a| !best.schedule.sequences.arms[a].is_empty())
+            .collect();
+        let one = match used.as_slice() {
+            [a] => capable.iter().position(|c| c == a),
+            _ => None,
+        };
+        if halves && !(best.feasible() && best.schedule.makespan <= lb + 1e-9) {
+            let search = Search {
+                deadline: ls_deadline,
+                seed: opts.seed + 2,
+                ..search
+            };
+            if let Some(k) = one
+                && let Some(start) = starts[k].take()
+            {
+                let search = Search {
+                    inst: &ones[k],
+                    ..search
+                };
+                let (b, m) = improve_all(&search, start, opts.workers, &mut |_| {});
+                moves += m;
+                if let Ok(ev) = evaluate(inst, &b.schedule.sequences)
+                    && ev.cost() < best.cost() - 1e-9
+                {
+                    best = ev;
+                    method = Method::LocalSearch;
+                    on_best(&best);
+                }
+            } else {
+                let (b, m) = improve_all(&search, best.clone(), opts.workers, &mut on_best);
+                moves += m;
+                if b.cost() < best.cost() - 1e-9 {
+                    best = b;
+                    method = Method::LocalSearch;
+                }
+            }
+        }
+        time_to_first = first;
     }
     let mut nodes = 0;
     let mut exact_complete = false;
