@@ -586,15 +586,25 @@ mod tests {
             .map(|p| (p.first[0], p.then[0]))
             .collect();
         assert!(pairs.len() >= 5, "{} gap constraints", pairs.len());
-        let storage_visits = |s: &Sequences| {
-            s.arms
+        // Every task once, no storage slot twice.
+        let sound = |s: &Sequences| {
+            let tasks: BTreeSet<usize> = s.arms.iter().flatten().map(|v| v.task).collect();
+            assert_eq!(tasks.len(), inst.tasks.len());
+            assert_eq!(s.arms.iter().map(Vec::len).sum::<usize>(), inst.tasks.len());
+            let slot_visits = s
+                .arms
                 .iter()
                 .enumerate()
                 .flat_map(|(a, seq)| seq.iter().map(move |v| (a, v)))
                 .flat_map(|(a, v)| v.stations.iter().map(move |&st| (a, st)))
                 .filter_map(|(a, st)| inst.location_of(a, st))
                 .filter(|&l| inst.locations[l].storage.is_some())
-                .count()
+                .count();
+            assert_eq!(
+                slot_visits,
+                storage_used(inst, s, None).len(),
+                "a storage slot used twice"
+            );
         };
         let mut rng = ChaCha8Rng::seed_from_u64(7);
         let mut cur = construct(inst, Rule::EarliestCompletion, None).unwrap();
@@ -605,20 +615,13 @@ mod tests {
                 continue;
             };
             moved += 1;
-            let tasks: BTreeSet<usize> = n.arms.iter().flatten().map(|v| v.task).collect();
-            assert_eq!(tasks.len(), inst.tasks.len());
-            assert_eq!(n.arms.iter().map(Vec::len).sum::<usize>(), inst.tasks.len());
+            sound(&n);
             let together = n.arms.iter().enumerate().any(|(a, seq)| {
                 seq.windows(2).any(|w| w[0].task == u && w[1].task == t)
                     && inst.can_do(u, a)
                     && inst.can_do(t, a)
             });
             assert!(together, "tasks {u} and {t} not next to each other");
-            assert_eq!(
-                storage_visits(&n),
-                storage_used(inst, &n, None).len(),
-                "a storage slot used twice"
-            );
             cur = n;
         }
         assert!(moved > 100, "{moved} pair moves applied");
@@ -637,12 +640,7 @@ mod tests {
                 assert_eq!(position_of(&n, x), position_of(&cur, y));
                 assert_eq!(position_of(&n, y), position_of(&cur, x));
             }
-            assert_eq!(n.arms.iter().map(Vec::len).sum::<usize>(), inst.tasks.len());
-            assert_eq!(
-                storage_visits(&n),
-                storage_used(inst, &n, None).len(),
-                "a storage slot used twice"
-            );
+            sound(&n);
             cur = n;
         }
         assert!(swapped > 100, "{swapped} pair swaps applied");

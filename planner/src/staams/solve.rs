@@ -160,6 +160,18 @@ fn missed(inst: &Instance, ev: &Evaluation) -> String {
     reasons.join("; ")
 }
 
+/// Takes a one-arm instance's plan `one` into `best` when, timed on the full instance
+/// `inst` (the other arm at home), it is better; true when it was.
+fn lift(inst: &Instance, one: &Evaluation, best: &mut Evaluation) -> bool {
+    match evaluate(inst, &one.schedule.sequences) {
+        Ok(ev) if ev.cost() < best.cost() - 1e-9 => {
+            *best = ev;
+            true
+        }
+        _ => false,
+    }
+}
+
 /// Solves `inst` for minimum makespan within `opts.time_limit`, reporting progress.
 pub fn solve(
     inst: &Instance,
@@ -298,10 +310,7 @@ pub fn solve(
                 };
                 let (b, m) = improve_all(&search, start, opts.workers, &mut |_| {});
                 moves += m;
-                if let Ok(ev) = evaluate(inst, &b.schedule.sequences)
-                    && ev.cost() < best.cost() - 1e-9
-                {
-                    best = ev;
+                if lift(inst, &b, &mut best) {
                     method = Method::LocalSearch;
                     report(Some(best.schedule.makespan), lb, progress);
                 }
@@ -366,10 +375,7 @@ pub fn solve(
                 };
                 let (b, m) = improve_all(&search, start, opts.workers, &mut |_| {});
                 moves += m;
-                if let Ok(ev) = evaluate(inst, &b.schedule.sequences)
-                    && ev.cost() < best.cost() - 1e-9
-                {
-                    best = ev;
+                if lift(inst, &b, &mut best) {
                     method = Method::LocalSearch;
                     on_best(&best);
                 }
