@@ -156,16 +156,16 @@ pub(super) fn neighbour(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) ->
         }
         (0, 0)
     };
-    let mut n = s.clone();
     // A fifth of the moves (where there are `max_gap` constraints) keep a gap's two tasks
     // together: move them side by side, or swap them with another gap's two. 200-task
     // boards with 10 s gaps, 10 s: 275.6 s against 278.7 s with neither (boards 1-3 x
     // seeds 0-1, better on all six); 100 tasks -0.9 s, 50 tasks -0.3 s (three boards).
     if rng.random_bool(0.2)
-        && let Some(n) = move_pair(inst, n.clone(), rng)
+        && let Some(n) = move_pair(inst, s.clone(), rng)
     {
         return Some(n);
     }
+    let mut n = s.clone();
     match rng.random_range(0..10) {
         0..=3 => {
             // Relocate, possibly to the other arm.
