@@ -49,6 +49,10 @@ pub struct Bounds {
     /// What one pick per storage slot adds to the both-arms load (before it is halved): the
     /// least assignment of each storage's picks to distinct slots over each pick's best.
     pub slot_excess: f64,
+    /// Degree penalties of the Held–Karp ascent on both arms' hops (forest form), per entry
+    /// (`2t`) and exit (`2t + 1`) node; empty unless both arms work. Any penalties give a
+    /// valid bound, so the branch and bound reuses these on the tasks left at a node.
+    pub node_pi: Vec<f64>,
 }
 
 /// Per last station of task `t` on arm `a`: the least `entry(first station)` plus the
@@ -265,6 +269,7 @@ impl Bounds {
         let mut serial = None;
         let mut single = inf;
         let mut slots = 0.0;
+        let mut node_pi = Vec::new();
         if n > 0 {
             let home_in = |t: TaskId, a: ArmId| {
                 let arm = &inst.arms[a];
@@ -338,7 +343,8 @@ impl Bounds {
             let mut hk = single;
             let both_work = na == 2 && (0..na).all(|a| (0..n).any(|t| inst.can_do(t, a))) && n >= 2;
             if both_work {
-                let travel = two_arm_travel(
+                let travel;
+                (travel, node_pi) = two_arm_travel(
                     inst,
                     &never,
                     &|a, p, q| inst.arms[a].travel(p, q),
@@ -377,6 +383,7 @@ impl Bounds {
             serial,
             single_arm: single,
             slot_excess: slots,
+            node_pi,
         }
     }
 }
@@ -473,23 +480,24 @@ fn hk_legs(
 /// better of two Held–Karp bounds, on the two-path forest of [`hk_graph`] and on
 /// [`super::heldkarp::two_homes`]. The second knows that each arm comes back to its own
 /// home and is usually the higher; their Lagrangian ascents differ, so neither is always.
-/// `target`: an upper estimate of that travel.
+/// `target`: an upper estimate of that travel. Also the degree penalties of the forest
+/// form's best iterate, per entry (`2t`) and exit (`2t + 1`) node, for the branch and
+/// bound's per-node travel bound ([`Bounds::node_pi`]).
 pub(super) fn two_arm_travel(
     inst: &Instance,
     never: &[Vec<bool>],
     travel: &dyn Fn(ArmId, StationId, StationId) -> f64,
     target: Option<f64>,
-) -> f64 {
+) -> (f64, Vec<f64>) {
     let iterations = super::heldkarp::iterations(inst.tasks.len());
     let legs = hk_legs(inst, never, travel);
-    let forest = super::heldkarp::travel_bound(&legs.w, &legs.home(), 2, 1, iterations, target);
+    let (forest, pi) = super::heldkarp::penalties(&legs.w, &legs.home(), 2, 1, iterations, target);
     let (Some(o), Some(r)) = (legs.out.get(..2), legs.ret.get(..2)) else {
-        return forest;
+        return (forest, pi);
     };
     let (w, h) = super::heldkarp::two_homes(&legs.w, [&o[0], &o[1]], [&r[0], &r[1]]);
-    forest.max(super::heldkarp::travel_bound(
-        &w, &h, 1, 1, iterations, target,
-    ))
+    let homes = super::heldkarp::travel_bound(&w, &h, 1, 1, iterations, target);
+    (forest.max(homes), pi)
 }
 
 /// `never[u][t]`: `t` can never directly follow `u` on an arm, because `t` must end before

@@ -28,11 +28,26 @@ pub fn travel_bound(
     iterations: usize,
     target: Option<f64>,
 ) -> f64 {
+    penalties(w, h, arms, cap, iterations, target).0
+}
+
+/// [`travel_bound`] and the degree penalties of its best iterate (zeros when there was
+/// nothing to bound): any penalties give a valid bound, so a search may reuse these on
+/// parts of the same graph.
+pub fn penalties(
+    w: &[Vec<f64>],
+    h: &[f64],
+    arms: usize,
+    cap: usize,
+    iterations: usize,
+    target: Option<f64>,
+) -> (f64, Vec<f64>) {
     let n = h.len();
-    if n == 0 || arms == 0 || n < arms {
-        return 0.0;
-    }
     let mut pi = vec![0.0f64; n];
+    if n == 0 || arms == 0 || n < arms {
+        return (0.0, pi);
+    }
+    let mut best_pi = pi.clone();
     let mut best = f64::NEG_INFINITY;
     let mut step = {
         // (nodes without a home edge have infinite `h`: they do not set the scale)
@@ -46,6 +61,7 @@ pub fn travel_bound(
         let (value, deg) = relaxed(w, h, arms, cap, &pi);
         if value > best + 1e-9 {
             best = value;
+            best_pi.copy_from_slice(&pi);
             stall = 0;
         } else {
             stall += 1;
@@ -56,7 +72,7 @@ pub fn travel_bound(
             }
         }
         if !value.is_finite() {
-            return 0.0;
+            return (0.0, vec![0.0; n]);
         }
         let norm: f64 = deg.iter().map(|&d| ((d as f64) - 2.0).powi(2)).sum();
         if norm == 0.0 {
@@ -70,7 +86,10 @@ pub fn travel_bound(
             pi[i] += st * (deg[i] as f64 - 2.0);
         }
     }
-    best.max(0.0)
+    if best <= 0.0 {
+        return (0.0, vec![0.0; n]);
+    }
+    (best, best_pi)
 }
 
 /// The graph on which [`travel_bound`] with one arm bounds two arms' total travel when

@@ -119,7 +119,138 @@ impl Search<'_> {
         if k.arms == 0 || k.lb >= self.ub - EPS {
             return k.lb;
         }
-        k.lb.max((k.base + self.forest()) / k.arms as f64)
+        if self.b.node_pi.is_empty() {
+            return k.lb.max((k.base + self.forest()) / k.arms as f64);
+        }
+        k.lb.max(self.penalised_load())
+    }
+
+    /// The arms' total time, split over all arms: what they have done, the least
+    /// processing of the remaining tasks, and a Held–Karp bound on the travel still to
+    /// come ([`Search::penalised_travel`]).
+    fn penalised_load(&self) -> f64 {
+        let na = self.inst.arms.len();
+        let done: f64 = self.time.iter().sum();
+        let work: f64 = (0..self.inst.tasks.len())
+            .filter(|&t| !self.done[t])
+            .map(|t| self.pmin[t])
+            .sum();
+        (done + work + self.penalised_travel()) / na as f64
+    }
+
+    /// The least travel still to come: from the arms' stations through the remaining
+    /// tasks and home. The tasks' entry and exit nodes, joined for free, with every hop an
+    /// edge from an exit to an entry; the arms' positions and homes merged into one node
+    /// `Z`, so the travel of `k` working arms is `k` paths between `Z` and `Z` on which every
+    /// task node has degree 2. With the root's Held–Karp penalties `π` on those degrees
+    /// (any `π` gives a valid bound): at least a minimum spanning forest of `k` trees plus
+    /// the `2k` cheapest edges to `Z` (one per node), minus `2 Σ π`, at the least over `k`
+    /// (one working arm: plus the other's way home).
+    pub(super) fn penalised_travel(&self) -> f64 {
+        let inst = self.inst;
+        let (n, na) = (inst.tasks.len(), inst.arms.len());
+        let pi = &self.b.node_pi;
+        let mut sc = self.scratch.borrow_mut();
+        let Scratch {
+            rem, dist, inside, ..
+        } = &mut *sc;
+        rem.clear();
+        rem.extend((0..n).filter(|&t| !self.done[t]));
+        let home = |a: usize| {
+            if self.station[a] == HOME {
+                0.0
+            } else {
+                self.relax.arms[a].travel(self.station[a], HOME)
+            }
+        };
+        if rem.is_empty() || pi.len() != 2 * n {
+            return (0..na).map(home).sum();
+        }
+        let m = 2 * rem.len();
+        let p = |x: usize| pi[2 * rem[x / 2] + x % 2];
+        let pio = &self.pio;
+        dist.clear();
+        dist.resize(m, f64::INFINITY);
+        dist[0] = 0.0;
+        inside.clear();
+        inside.resize(m, false);
+        // Prim on the penalised weights: the tree's finite edges, its heaviest finite
+        // edge, and how many edges are infinite (where no hop can join two parts).
+        let (mut tree, mut heaviest, mut cut) = (0.0, f64::NEG_INFINITY, 0usize);
+        for step in 0..m {
+            let mut best = usize::MAX;
+            for x in 0..m {
+                if !inside[x] && (best == usize::MAX || dist[x] < dist[best]) {
+                    best = x;
+                }
+            }
+            inside[best] = true;
+            if step > 0 {
+                let d = dist[best];
+                if d.is_finite() {
+                    tree += d;
+                    heaviest = heaviest.max(d);
+                } else {
+                    cut += 1;
+                }
+            }
+            let (i, exit) = (best / 2, best % 2 == 1);
+            let u = rem[i];
+            let twin = best ^ 1;
+            if !inside[twin] {
+                dist[twin] = dist[twin].min(pi[2 * u] + pi[2 * u + 1]);
+            }
+            // exit(u) -> entry(t), or exit(t) -> entry(u), penalised.
+            if exit {
+                let row = &pio[u * n..(u + 1) * n];
+                for (k, &t) in rem.iter().enumerate() {
+                    let x = 2 * k;
+                    if k != i && !inside[x] && row[t] < dist[x] {
+                        dist[x] = row[t];
+                    }
+                }
+            } else {
+                for (k, &t) in rem.iter().enumerate() {
+                    let x = 2 * k + 1;
+                    let c = pio[t * n + u];
+                    if k != i && !inside[x] && c < dist[x] {
+                        dist[x] = c;
+                    }
+                }
+            }
+        }
+        // The four cheapest edges to Z: an entry from an arm's station, an exit home.
+        let mut z = [f64::INFINITY; 4];
+        for x in 0..m {
+            let t = rem[x / 2];
+            let c = (0..na)
+                .filter(|&a| self.cando[t][a])
+                .map(|a| {
+                    if x % 2 == 0 {
+                        self.go[a][self.station[a] * n + t].0
+                    } else {
+                        self.b.exit[t][a]
+                    }
+                })
+                .fold(f64::INFINITY, f64::min)
+                + p(x);
+            if c < z[3] {
+                z[3] = c;
+                z.sort_by(f64::total_cmp);
+            }
+        }
+        let penalty: f64 = 2.0 * (0..m).map(p).sum::<f64>();
+        let one = if cut == 0 {
+            tree + z[0] + z[1] - penalty + (0..na).map(home).fold(f64::INFINITY, f64::min)
+        } else {
+            f64::INFINITY
+        };
+        let one = if na == 1 { one - home(0) } else { one };
+        if na < 2 || rem.len() < 2 || cut > 1 {
+            return one;
+        }
+        let two_tree = if cut == 1 { tree } else { tree - heaviest };
+        one.min(two_tree + z.iter().sum::<f64>() - penalty)
     }
 
     /// Least processing of the remaining tasks plus a minimum spanning forest of their
@@ -181,5 +312,170 @@ impl Search<'_> {
             }
         }
         total
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use std::time::{Duration, Instant};
+
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::super::super::instance::{HOME, Instance, StationId, TaskId};
+    use super::super::{Budget, Child, Search};
+    use crate::staams::{Bounds, GeneratorConfig, generate};
+
+    /// Least hop travel (closed travel times, from the arms' stations, through `left` and
+    /// home; a task's own internal travel left out) over every allocation, order and
+    /// station choice in which no arm does a task after one that must follow it.
+    fn brute(
+        closed: &Instance,
+        anc: &[Vec<bool>],
+        at: [StationId; 2],
+        on: &mut [Vec<TaskId>; 2],
+        left: &mut Vec<TaskId>,
+    ) -> f64 {
+        if left.is_empty() {
+            return (0..2).map(|a| closed.arms[a].travel(at[a], HOME)).sum();
+        }
+        let mut best = f64::INFINITY;
+        for i in 0..left.len() {
+            let t = left[i];
+            for a in 0..2 {
+                // t after a task on this arm that t must precede: impossible
+                if !closed.can_do(t, a) || on[a].iter().any(|&u| anc[t][u]) {
+                    continue;
+                }
+                let last = closed.tasks[t].actions.len() - 1;
+                for &s0 in closed.stations(t, a, 0) {
+                    for &s1 in closed.stations(t, a, last) {
+                        let hop = closed.arms[a].travel(at[a], s0);
+                        let mut next = at;
+                        next[a] = s1;
+                        left.swap_remove(i);
+                        on[a].push(t);
+                        let rest = brute(closed, anc, next, on, left);
+                        on[a].pop();
+                        left.push(t);
+                        let k = left.len() - 1;
+                        left.swap(i, k);
+                        best = best.min(hop + rest);
+                    }
+                }
+            }
+        }
+        best
+    }
+
+    /// At random search states of small boards (bolts, orderings), the per-node
+    /// Held–Karp travel bound never exceeds the least travel of any completion, and it is
+    /// close to it on average.
+    #[test]
+    fn the_node_travel_bound_holds_against_brute_force() {
+        let (mut states, mut share, mut flat_share, mut tight) = (0usize, 0.0, 0.0, 0usize);
+        for seed in 0..24u64 {
+            let g = generate(&GeneratorConfig {
+                tasks: 6,
+                seed,
+                ..GeneratorConfig::default()
+            })
+            .unwrap();
+            let inst = &g.instance;
+            let n = inst.tasks.len();
+            let bounds = Bounds::new(inst);
+            if bounds.node_pi.is_empty() {
+                continue;
+            }
+            let closed = inst.metric_closure();
+            // The same relaxation without penalties, for comparison.
+            let mut flat = bounds.clone();
+            flat.node_pi.iter_mut().for_each(|p| *p = 0.0);
+            // anc[u][t]: u must end before t starts (transitively)
+            let mut anc = vec![vec![false; n]; n];
+            for _ in 0..n {
+                for t in 0..n {
+                    for &p in inst.preds(t) {
+                        anc[p][t] = true;
+                        for row in anc.iter_mut() {
+                            if row[p] {
+                                row[t] = true;
+                            }
+                        }
+                    }
+                }
+            }
+            let mut progress = |_: f64, _: f64| {};
+            let budget = Budget {
+                deadline: Instant::now() + Duration::from_secs(60),
+                nodes: None,
+            };
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            for _walk in 0..4 {
+                let mut s = Search::new(inst, &closed, &bounds, None, budget, &mut progress);
+                let mut progress = |_: f64, _: f64| {};
+                let mut f = Search::new(inst, &closed, &flat, None, budget, &mut progress);
+                let mut on: [Vec<TaskId>; 2] = [Vec::new(), Vec::new()];
+                // Two to four tasks done, each ready, on a capable arm, any station chain.
+                for _ in 0..rng.random_range(2..=4) {
+                    let ready: Vec<TaskId> = (0..n)
+                        .filter(|&t| !s.done[t] && inst.preds(t).iter().all(|&p| s.done[p]))
+                        .collect();
+                    let t = ready[rng.random_range(0..ready.len())];
+                    let arms: Vec<usize> = (0..2).filter(|&a| inst.can_do(t, a)).collect();
+                    let a = arms[rng.random_range(0..arms.len())];
+                    let chains: Vec<_> = s.chains(t, a).cloned().collect();
+                    let chain = chains[rng.random_range(0..chains.len())].clone();
+                    let (start, end) = s.timing(t, a, &chain);
+                    let k = Child {
+                        task: t,
+                        arm: a,
+                        stations: chain,
+                        start,
+                        end,
+                        lb: 0.0,
+                        base: 0.0,
+                        arms: 0,
+                    };
+                    s.apply(&k);
+                    f.apply(&k);
+                    on[a].push(t);
+                }
+                let mut left: Vec<TaskId> = (0..n).filter(|&t| !s.done[t]).collect();
+                let at = [s.station[0], s.station[1]];
+                let exact = brute(&closed, &anc, at, &mut on, &mut left);
+                let bound = s.penalised_travel();
+                let unpenalised = f.penalised_travel();
+                assert!(
+                    bound.max(unpenalised) <= exact + 1e-9,
+                    "seed {seed}: bound {bound} (unpenalised {unpenalised}) above the least \
+                     travel {exact}"
+                );
+                if exact > 0.0 {
+                    states += 1;
+                    share += bound.max(0.0) / exact;
+                    flat_share += unpenalised.max(0.0) / exact;
+                    if bound >= exact - 1e-6 {
+                        tight += 1;
+                    }
+                }
+            }
+        }
+        let share = share / states as f64;
+        let flat_share = flat_share / states as f64;
+        eprintln!(
+            "{states} states: the bound at {share:.3} of the least travel ({flat_share:.3} \
+             without penalties), {tight} tight"
+        );
+        assert!(states >= 60, "{states} states");
+        assert!(
+            share >= 0.75,
+            "the bound at {share:.3} of the least travel on average"
+        );
+        assert!(
+            share > flat_share + 0.01,
+            "penalties: {share:.3} against {flat_share:.3}"
+        );
     }
 }

@@ -98,6 +98,9 @@ struct Search<'a> {
     /// `[a][st * n + t]`: from arm `a`'s station `st` (closed travel), the least travel to a
     /// first station of `t` and the least such travel plus `t`'s processing from there.
     go: Vec<Vec<(f64, f64)>>,
+    /// `[u * n + t]`: `b.io[u][t]` plus the root's Held–Karp penalties of `u`'s exit and
+    /// `t`'s entry ([`Bounds::node_pi`]; empty without them).
+    pio: Vec<f64>,
     /// Reused buffers of [`Search::bound`], [`Search::forest`] and [`Search::dominated`].
     scratch: RefCell<Scratch>,
 }
@@ -454,92 +457,9 @@ pub fn branch_and_bound(
     budget: Budget,
     progress: &mut dyn FnMut(f64, f64),
 ) -> ExactResult {
-    let n = inst.tasks.len();
-    let na = inst.arms.len();
-    let ub = incumbent
-        .as_ref()
-        .filter(|e| e.feasible())
-        .map_or(f64::INFINITY, |e| e.schedule.makespan);
-    let pmin = bounds
-        .proc_time
-        .iter()
-        .map(|r| r.iter().copied().fold(f64::INFINITY, f64::min))
-        .collect();
     let closed = inst.metric_closure();
-    let mut gaps_into = vec![Vec::new(); n];
-    for p in &inst.precedences {
-        if let (Some(g), [f], [t]) = (p.max_gap, p.first.as_slice(), p.then.as_slice())
-            && f != t
-        {
-            gaps_into[*t].push((*f, g));
-        }
-    }
-    let all_chains = (0..n)
-        .map(|t| (0..na).map(|a| station_chains(inst, t, a)).collect())
-        .collect();
-    let go = (0..na)
-        .map(|a| {
-            let arm = &closed.arms[a];
-            (0..arm.stations.len())
-                .flat_map(|st| {
-                    (0..n).map(move |t| {
-                        bounds.from_first[t][a].iter().fold(
-                            (f64::INFINITY, f64::INFINITY),
-                            |(g, c), &(s0, pf)| {
-                                let d = arm.travel(st, s0);
-                                (g.min(d), c.min(d + pf))
-                            },
-                        )
-                    })
-                })
-                .collect()
-        })
-        .collect();
-    let mut s = Search {
-        inst,
-        relax: &closed,
-        all_chains,
-        go,
-        b: bounds,
-        pmin,
-        station: vec![HOME; na],
-        time: vec![0.0; na],
-        end: vec![0.0; n],
-        done: vec![false; n],
-        used: vec![false; inst.locations.len()],
-        seqs: Sequences::empty(na),
-        best: incumbent,
-        ub,
-        unresolved: f64::INFINITY,
-        open: f64::INFINITY,
-        deadline: budget.deadline,
-        node_limit: budget.nodes,
-        timed_out: false,
-        nodes: 0,
-        progress,
-        seen: HashMap::with_hasher(FixedState::default()),
-        gaps_into,
-        cando: (0..n)
-            .map(|t| (0..na).map(|a| inst.can_do(t, a)).collect())
-            .collect(),
-        legs: LegTables::new(inst),
-        scratch: RefCell::default(),
-        into: (0..na)
-            .map(|a| {
-                (0..n)
-                    .map(|t| {
-                        let mut v: Vec<(f64, TaskId)> = (0..n)
-                            .filter(|&u| bounds.edge[a][u][t].is_finite())
-                            .map(|u| (bounds.edge[a][u][t], u))
-                            .collect();
-                        v.sort_by(|x, y| x.0.total_cmp(&y.0));
-                        v
-                    })
-                    .collect()
-            })
-            .collect(),
-    };
-    s.dfs(n, (0.0, 0));
+    let mut s = Search::new(inst, &closed, bounds, incumbent, budget, progress);
+    s.dfs(inst.tasks.len(), (0.0, 0));
     let lb =
         s.ub.min(s.unresolved)
             .min(s.open)
@@ -549,5 +469,113 @@ pub fn branch_and_bound(
         lower_bound: lb,
         complete: !s.timed_out,
         nodes: s.nodes,
+    }
+}
+
+impl<'a> Search<'a> {
+    /// The search at its root: both arms at home, nothing done; `closed` is `inst`'s
+    /// [`Instance::metric_closure`].
+    fn new(
+        inst: &'a Instance,
+        closed: &'a Instance,
+        bounds: &'a Bounds,
+        incumbent: Option<Evaluation>,
+        budget: Budget,
+        progress: &'a mut dyn FnMut(f64, f64),
+    ) -> Self {
+        let n = inst.tasks.len();
+        let na = inst.arms.len();
+        let ub = incumbent
+            .as_ref()
+            .filter(|e| e.feasible())
+            .map_or(f64::INFINITY, |e| e.schedule.makespan);
+        let pmin = bounds
+            .proc_time
+            .iter()
+            .map(|r| r.iter().copied().fold(f64::INFINITY, f64::min))
+            .collect();
+        let mut gaps_into = vec![Vec::new(); n];
+        for p in &inst.precedences {
+            if let (Some(g), [f], [t]) = (p.max_gap, p.first.as_slice(), p.then.as_slice())
+                && f != t
+            {
+                gaps_into[*t].push((*f, g));
+            }
+        }
+        let all_chains = (0..n)
+            .map(|t| (0..na).map(|a| station_chains(inst, t, a)).collect())
+            .collect();
+        let go = (0..na)
+            .map(|a| {
+                let arm = &closed.arms[a];
+                (0..arm.stations.len())
+                    .flat_map(|st| {
+                        (0..n).map(move |t| {
+                            bounds.from_first[t][a].iter().fold(
+                                (f64::INFINITY, f64::INFINITY),
+                                |(g, c), &(s0, pf)| {
+                                    let d = arm.travel(st, s0);
+                                    (g.min(d), c.min(d + pf))
+                                },
+                            )
+                        })
+                    })
+                    .collect()
+            })
+            .collect();
+        Search {
+            inst,
+            relax: closed,
+            all_chains,
+            go,
+            b: bounds,
+            pmin,
+            station: vec![HOME; na],
+            time: vec![0.0; na],
+            end: vec![0.0; n],
+            done: vec![false; n],
+            used: vec![false; inst.locations.len()],
+            seqs: Sequences::empty(na),
+            best: incumbent,
+            ub,
+            unresolved: f64::INFINITY,
+            open: f64::INFINITY,
+            deadline: budget.deadline,
+            node_limit: budget.nodes,
+            timed_out: false,
+            nodes: 0,
+            progress,
+            seen: HashMap::with_hasher(FixedState::default()),
+            gaps_into,
+            cando: (0..n)
+                .map(|t| (0..na).map(|a| inst.can_do(t, a)).collect())
+                .collect(),
+            legs: LegTables::new(inst),
+            pio: if bounds.node_pi.len() == 2 * n {
+                (0..n * n)
+                    .map(|i| {
+                        let (u, t) = (i / n, i % n);
+                        bounds.io[u][t] + bounds.node_pi[2 * u + 1] + bounds.node_pi[2 * t]
+                    })
+                    .collect()
+            } else {
+                Vec::new()
+            },
+            scratch: RefCell::default(),
+            into: (0..na)
+                .map(|a| {
+                    (0..n)
+                        .map(|t| {
+                            let mut v: Vec<(f64, TaskId)> = (0..n)
+                                .filter(|&u| bounds.edge[a][u][t].is_finite())
+                                .map(|u| (bounds.edge[a][u][t], u))
+                                .collect();
+                            v.sort_by(|x, y| x.0.total_cmp(&y.0));
+                            v
+                        })
+                        .collect()
+                })
+                .collect(),
+        }
     }
 }

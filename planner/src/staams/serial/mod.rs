@@ -157,7 +157,8 @@ pub(super) fn bound(inst: &Instance, never: &[Vec<bool>], upper: Option<f64>) ->
             }
             sum_p += least;
         }
-        let hops = super::bounds::two_arm_travel(inst, never, &travel, upper.map(|u| u - sum_p));
+        let (hops, _) =
+            super::bounds::two_arm_travel(inst, never, &travel, upper.map(|u| u - sum_p));
         best = best.max(sum_p + hops);
     }
     Some(best)
