@@ -133,6 +133,18 @@ pub fn two_homes(w: &[Vec<f64>], out: [&[f64]; 2], ret: [&[f64]; 2]) -> (Vec<Vec
     (g, h)
 }
 
+/// Prim's next node: the one outside the tree (`inside` false) nearest to it (`dist`), the
+/// first on a tie; `usize::MAX` when every node is inside.
+pub(super) fn nearest_outside(dist: &[f64], inside: &[bool]) -> usize {
+    let mut best = usize::MAX;
+    for (x, (&d, &i)) in dist.iter().zip(inside).enumerate() {
+        if !i && (best == usize::MAX || d < dist[best]) {
+            best = x;
+        }
+    }
+    best
+}
+
 /// The relaxation for penalties `pi`: its value and every task's degree.
 fn relaxed(w: &[Vec<f64>], h: &[f64], arms: usize, cap: usize, pi: &[f64]) -> (f64, Vec<usize>) {
     let n = h.len();
@@ -144,12 +156,7 @@ fn relaxed(w: &[Vec<f64>], h: &[f64], arms: usize, cap: usize, pi: &[f64]) -> (f
     dist[0] = 0.0;
     let mut edges: Vec<(f64, usize, usize)> = Vec::with_capacity(n);
     for _ in 0..n {
-        let mut u = usize::MAX;
-        for i in 0..n {
-            if !inside[i] && (u == usize::MAX || dist[i] < dist[u]) {
-                u = i;
-            }
-        }
+        let u = nearest_outside(&dist, &inside);
         inside[u] = true;
         if from[u] != usize::MAX {
             edges.push((dist[u], from[u], u));

@@ -2,6 +2,7 @@
 //! remaining tasks, and their load (least processing plus a spanning forest of their hops)
 //! split over the arms that can take it.
 
+use super::super::heldkarp::nearest_outside;
 use super::super::instance::HOME;
 use super::{Child, EPS, Scratch, Search};
 
@@ -178,12 +179,7 @@ impl Search<'_> {
         // edge, and how many edges are infinite (where no hop can join two parts).
         let (mut tree, mut heaviest, mut cut) = (0.0, f64::NEG_INFINITY, 0usize);
         for step in 0..m {
-            let mut best = usize::MAX;
-            for x in 0..m {
-                if !inside[x] && (best == usize::MAX || dist[x] < dist[best]) {
-                    best = x;
-                }
-            }
+            let best = nearest_outside(dist, inside);
             inside[best] = true;
             if step > 0 {
                 let d = dist[best];
@@ -280,12 +276,7 @@ impl Search<'_> {
         inside.resize(m, false);
         let mut total: f64 = rem.iter().map(|&t| self.pmin[t]).sum();
         for _ in 0..m {
-            let mut best = usize::MAX;
-            for x in 0..m {
-                if !inside[x] && (best == usize::MAX || dist[x] < dist[best]) {
-                    best = x;
-                }
-            }
+            let best = nearest_outside(dist, inside);
             inside[best] = true;
             if dist[best].is_finite() {
                 total += dist[best];
