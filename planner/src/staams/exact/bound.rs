@@ -112,15 +112,18 @@ impl Search<'_> {
         (lb, 0.0, 0)
     }
 
-    /// A child's full bound: [`Search::bound`] with the spanning-forest form of the load
-    /// (the remaining tasks' entry hops form a forest rooted at the arms' positions, at
-    /// least a minimum spanning forest), computed only while the cheaper part stays under
-    /// the incumbent. The child must be applied.
+    /// A child's full bound: [`Search::bound`] with the load's travel bounded by Held–Karp
+    /// ([`Search::penalised_load`]), or, where an arm can take none of the remaining tasks
+    /// (or no penalties exist), by a spanning forest rooted at the arms' positions (the
+    /// remaining tasks' entry hops form one); computed only while the cheaper part stays
+    /// under the incumbent. The child must be applied.
     pub(super) fn forest_bound(&self, k: &Child) -> f64 {
         if k.arms == 0 || k.lb >= self.ub - EPS {
             return k.lb;
         }
-        if self.b.node_pi.is_empty() {
+        // Where an arm can take none of the remaining tasks, the forest's load is split
+        // over fewer arms than the penalised one (which counts every arm's time).
+        if self.b.node_pi.is_empty() || k.arms < self.inst.arms.len() {
             return k.lb.max((k.base + self.forest()) / k.arms as f64);
         }
         k.lb.max(self.penalised_load())
