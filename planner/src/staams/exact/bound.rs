@@ -1,6 +1,6 @@
 //! The branch and bound's per-node bound: the arms' return home, the critical path of the
-//! remaining tasks, and their load (least processing plus a spanning forest of their hops)
-//! split over the arms that can take it.
+//! remaining tasks, and their load (least processing plus a bound on their hops: Held–Karp
+//! with the root's penalties, or a spanning forest) split over the arms that can take it.
 
 use super::super::heldkarp::nearest_outside;
 use super::super::instance::HOME;
@@ -239,12 +239,17 @@ impl Search<'_> {
             }
         }
         let penalty: f64 = 2.0 * (0..m).map(p).sum::<f64>();
+        // One working arm: the other (if any) goes home from where it is.
+        let idle = if na < 2 {
+            0.0
+        } else {
+            (0..na).map(home).fold(f64::INFINITY, f64::min)
+        };
         let one = if cut == 0 {
-            tree + z[0] + z[1] - penalty + (0..na).map(home).fold(f64::INFINITY, f64::min)
+            tree + z[0] + z[1] - penalty + idle
         } else {
             f64::INFINITY
         };
-        let one = if na == 1 { one - home(0) } else { one };
         if na < 2 || rem.len() < 2 || cut > 1 {
             return one;
         }
