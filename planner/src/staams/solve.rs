@@ -407,6 +407,7 @@ pub fn solve(
             Budget {
                 deadline,
                 nodes: opts.node_limit,
+                workers: opts.workers,
             },
             &mut on,
         );

@@ -409,6 +409,7 @@ mod tests {
             let budget = Budget {
                 deadline: Instant::now() + Duration::from_secs(60),
                 nodes: None,
+                workers: 1,
             };
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             for _walk in 0..4 {

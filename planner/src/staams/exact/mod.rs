@@ -24,9 +24,13 @@
 //! 13 boards, without claiming).
 
 mod bound;
+mod parallel;
 
 use std::cell::RefCell;
 use std::collections::HashMap;
+use std::hash::BuildHasher;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 use foldhash::fast::FixedState;
 use std::time::Instant;
@@ -80,8 +84,9 @@ struct Search<'a> {
     timed_out: bool,
     nodes: u64,
     progress: &'a mut dyn FnMut(f64, f64),
-    /// Visited states by (done set, arm stations, used slots): their time vectors.
-    seen: HashMap<StateKey, Vec<Vec<f64>>, FixedState>,
+    /// Visited states by (done set, arm stations, used slots): their time vectors (shared
+    /// by the threads of a parallel run).
+    seen: Arc<Memo>,
     /// `[t]`: `(f, max_gap)` of every `starts_after_end(f, t, max_gap)` with one task on
     /// each side.
     gaps_into: Vec<Vec<(TaskId, f64)>>,
@@ -103,6 +108,13 @@ struct Search<'a> {
     pio: Vec<f64>,
     /// Reused buffers of [`Search::bound`], [`Search::forest`] and [`Search::dominated`].
     scratch: RefCell<Scratch>,
+    /// The incumbent makespan's bits, shared by the searches of a parallel run.
+    shared_ub: Option<&'a AtomicU64>,
+    /// While splitting a parallel run: the depth at which nodes become jobs instead of
+    /// being searched, the path to the current node, and the jobs so far.
+    split: Option<usize>,
+    path: Vec<Child>,
+    jobs: Vec<parallel::Job>,
 }
 
 /// Buffers [`Search::bound`], [`Search::forest`] and [`Search::dominated`] reuse from
@@ -119,6 +131,61 @@ struct Scratch {
     times: Vec<f64>,
 }
 
+/// Visited states and, per state, the time vectors it was reached with.
+type Visited = HashMap<StateKey, Vec<Vec<f64>>, FixedState>;
+
+/// The visited states' time vectors, in shards that threads lock one at a time.
+struct Memo {
+    shards: Vec<Mutex<Visited>>,
+    /// States held, over all shards.
+    len: AtomicUsize,
+}
+
+/// Shards of a [`Memo`]: with two threads, a lock is almost never taken twice at once.
+const SHARDS: usize = 64;
+/// States a [`Memo`] holds at most (a few hundred MB); beyond, nothing is pruned by it.
+const MEMO_CAP: usize = 2_000_000;
+
+impl Memo {
+    fn new() -> Memo {
+        Memo {
+            shards: (0..SHARDS)
+                .map(|_| Mutex::new(HashMap::with_hasher(FixedState::default())))
+                .collect(),
+            len: AtomicUsize::new(0),
+        }
+    }
+
+    /// True when `key` has a time vector no later than `v` in every entry; otherwise
+    /// records `v` (dropping the ones it dominates).
+    fn dominated(&self, key: &[u64], v: &[f64]) -> bool {
+        let h = FixedState::default().hash_one(key) as usize;
+        let mut shard = self.shards[h % SHARDS]
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        if let Some(list) = shard.get_mut(key) {
+            if list
+                .iter()
+                .any(|w| w.iter().zip(v).all(|(a, b)| *a <= *b + EPS))
+            {
+                return true;
+            }
+            list.retain(|w| !w.iter().zip(v).all(|(a, b)| *b <= *a + EPS));
+            if list.len() < 16 {
+                list.push(v.to_vec());
+            }
+        } else {
+            shard.insert(key.to_vec(), vec![v.to_vec()]);
+            self.len.fetch_add(1, Ordering::Relaxed);
+        }
+        false
+    }
+
+    fn full(&self) -> bool {
+        self.len.load(Ordering::Relaxed) >= MEMO_CAP
+    }
+}
+
 /// Appends `v` as bits, 64 to a word.
 fn push_bits(out: &mut Vec<u64>, v: &[bool]) {
     let at = out.len();
@@ -130,6 +197,7 @@ fn push_bits(out: &mut Vec<u64>, v: &[bool]) {
     }
 }
 
+#[derive(Clone)]
 struct Child {
     task: TaskId,
     arm: ArmId,
@@ -237,6 +305,10 @@ impl Search<'_> {
     fn improve(&mut self, ev: Evaluation) {
         if ev.schedule.makespan < self.ub - EPS {
             self.ub = ev.schedule.makespan;
+            if let Some(u) = self.shared_ub {
+                // A positive f64's bits order as the number does.
+                u.fetch_min(self.ub.to_bits(), Ordering::Relaxed);
+            }
             self.best = Some(ev);
             let lb = self.unresolved.min(self.ub);
             (self.progress)(self.ub, lb);
@@ -270,26 +342,12 @@ impl Search<'_> {
         push_bits(key, &self.done);
         key.extend(self.station.iter().map(|&s| s as u64));
         push_bits(key, &self.used);
-        let v: &[f64] = times;
-        if let Some(list) = self.seen.get_mut(key.as_slice()) {
-            if list
-                .iter()
-                .any(|w| w.iter().zip(v).all(|(a, b)| *a <= *b + EPS))
-            {
-                return true;
-            }
-            list.retain(|w| !w.iter().zip(v).all(|(a, b)| *b <= *a + EPS));
-            if list.len() < 16 {
-                list.push(v.to_vec());
-            }
-        } else {
-            self.seen.insert(key.clone(), vec![v.to_vec()]);
-        }
-        false
+        self.seen.dominated(key, times)
     }
 
     fn dfs(&mut self, remaining: usize, last: (f64, ArmId)) {
-        if remaining > 0 && self.seen.len() < 2_000_000 && self.dominated(last) {
+        self.sync();
+        if remaining > 0 && !self.seen.full() && self.dominated(last) {
             return;
         }
         self.nodes += 1;
@@ -369,8 +427,13 @@ impl Search<'_> {
                 return;
             }
             let undo = self.apply(k);
-            if self.forest_bound(k) < self.ub - EPS {
-                self.dfs(remaining - 1, (k.start, k.arm));
+            let fb = self.forest_bound(k);
+            if fb < self.ub - EPS {
+                if self.split.is_some() {
+                    self.split_at(k, fb, remaining - 1);
+                } else {
+                    self.dfs(remaining - 1, (k.start, k.arm));
+                }
             }
             self.revert(k, undo);
         }
@@ -419,6 +482,9 @@ pub struct Budget {
     pub deadline: Instant,
     /// Node limit.
     pub nodes: Option<u64>,
+    /// Threads searching at once under a deadline (a node-limited search runs on one, so
+    /// that it is reproducible).
+    pub workers: usize,
 }
 
 /// Every station chain of task `t` on arm `a` (one station per action, in the order of the
@@ -449,7 +515,8 @@ fn station_chains(inst: &Instance, t: TaskId, a: ArmId) -> Vec<(Stations, Statio
     out
 }
 
-/// Runs the branch and bound until it finishes or its budget is spent.
+/// Runs the branch and bound until it finishes or its budget is spent: on
+/// `budget.workers` threads ([`parallel`]) under a deadline, on this one under a node limit.
 pub fn branch_and_bound(
     inst: &Instance,
     bounds: &Bounds,
@@ -458,6 +525,9 @@ pub fn branch_and_bound(
     progress: &mut dyn FnMut(f64, f64),
 ) -> ExactResult {
     let closed = inst.metric_closure();
+    if budget.nodes.is_none() && budget.workers > 1 {
+        return parallel::run(inst, &closed, bounds, incumbent, budget, progress);
+    }
     let mut s = Search::new(inst, &closed, bounds, incumbent, budget, progress);
     s.dfs(inst.tasks.len(), (0.0, 0));
     let lb =
@@ -545,7 +615,7 @@ impl<'a> Search<'a> {
             timed_out: false,
             nodes: 0,
             progress,
-            seen: HashMap::with_hasher(FixedState::default()),
+            seen: Arc::new(Memo::new()),
             gaps_into,
             cando: (0..n)
                 .map(|t| (0..na).map(|a| inst.can_do(t, a)).collect())
@@ -562,6 +632,10 @@ impl<'a> Search<'a> {
                 Vec::new()
             },
             scratch: RefCell::default(),
+            shared_ub: None,
+            split: None,
+            path: Vec::new(),
+            jobs: Vec::new(),
             into: (0..na)
                 .map(|a| {
                     (0..n)

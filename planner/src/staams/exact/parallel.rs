@@ -1,0 +1,287 @@
+//! The branch and bound on several threads.
+//!
+//! The tree is split at a fixed depth ([`SPLIT_DEPTH`]): this thread searches down to it,
+//! and every node there that its bound does not prune becomes a *job* (the path of appends
+//! that reaches it), in the order the sequential search would visit them. The threads then
+//! take jobs from that list in turn, each with its own [`Search`] (its own buffers), and
+//! share two things: the memo of visited states (in locked shards), and the incumbent's
+//! makespan: a thread that finds a better plan lowers it, and every node reads it before it
+//! expands. Whatever the
+//! timing, every job is either searched to the end, pruned by an incumbent some plan
+//! achieves, or (at the deadline) counted in the open bound: the proof holds as on one
+//! thread.
+//!
+//! What differs from one thread: which of several plans of equal makespan is kept, and the
+//! order in which the memo sees states, so a complete run's plan and node count may vary from run to
+//! run (the node-limited, reproducible search stays on one thread).
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+
+use super::super::bounds::Bounds;
+use super::super::decode::Evaluation;
+use super::super::instance::{ArmId, Instance};
+use super::{Budget, Child, EPS, ExactResult, Search};
+
+/// Depth at which the tree is cut into jobs: a few hundred on the 10-task boards, so
+/// that the threads' shares even out.
+const SPLIT_DEPTH: usize = 3;
+
+/// A node at [`SPLIT_DEPTH`]: the appends that reach it, and what its search starts from.
+pub(super) struct Job {
+    path: Vec<Child>,
+    remaining: usize,
+    last: (f64, ArmId),
+    /// The node's full bound when it was cut.
+    lb: f64,
+}
+
+/// What one thread's search leaves.
+struct Share {
+    best: Option<Evaluation>,
+    unresolved: f64,
+    open: f64,
+    nodes: u64,
+    timed_out: bool,
+}
+
+impl Search<'_> {
+    /// Takes up the incumbent another thread found.
+    pub(super) fn sync(&mut self) {
+        if let Some(u) = self.shared_ub {
+            let v = f64::from_bits(u.load(Ordering::Relaxed));
+            if v < self.ub - EPS {
+                self.ub = v;
+                let lb = self.unresolved.min(v);
+                (self.progress)(v, lb);
+            }
+        }
+    }
+
+    /// Child `k` (applied, full bound `lb`, `remaining` tasks after it) while splitting: a
+    /// job at the split depth, searched on above it.
+    pub(super) fn split_at(&mut self, k: &Child, lb: f64, remaining: usize) {
+        self.path.push(k.clone());
+        if Some(self.path.len()) == self.split || remaining == 0 {
+            self.jobs.push(Job {
+                path: self.path.clone(),
+                remaining,
+                last: (k.start, k.arm),
+                lb,
+            });
+        } else {
+            self.dfs(remaining, (k.start, k.arm));
+        }
+        self.path.pop();
+    }
+
+    /// Searches the jobs `next` hands out until none is left or the deadline passes.
+    fn run_jobs(&mut self, jobs: &[Job], next: &AtomicUsize) {
+        while !self.timed_out {
+            let Some(job) = jobs.get(next.fetch_add(1, Ordering::Relaxed)) else {
+                break;
+            };
+            self.sync();
+            if job.lb >= self.ub - EPS {
+                continue;
+            }
+            let undo: Vec<_> = job.path.iter().map(|k| self.apply(k)).collect();
+            self.dfs(job.remaining, job.last);
+            for (k, u) in job.path.iter().zip(undo).rev() {
+                self.revert(k, u);
+            }
+        }
+    }
+
+    fn share(self) -> Share {
+        Share {
+            best: self.best,
+            unresolved: self.unresolved,
+            open: self.open,
+            nodes: self.nodes,
+            timed_out: self.timed_out,
+        }
+    }
+}
+
+/// [`super::branch_and_bound`] on `budget.workers` threads (this one included); `closed`
+/// is `inst`'s metric closure.
+pub(super) fn run(
+    inst: &Instance,
+    closed: &Instance,
+    bounds: &Bounds,
+    incumbent: Option<Evaluation>,
+    budget: Budget,
+    progress: &mut dyn FnMut(f64, f64),
+) -> ExactResult {
+    let ub = AtomicU64::new(f64::INFINITY.to_bits());
+    let next = AtomicUsize::new(0);
+    let mut s = Search::new(inst, closed, bounds, incumbent, budget, progress);
+    ub.store(s.ub.to_bits(), Ordering::Relaxed);
+    s.shared_ub = Some(&ub);
+    s.split = Some(SPLIT_DEPTH);
+    s.dfs(inst.tasks.len(), (0.0, 0));
+    s.split = None;
+    let jobs = std::mem::take(&mut s.jobs);
+    let memo = Arc::clone(&s.seen);
+    let (mut shares, lost) = std::thread::scope(|scope| {
+        let others: Vec<_> = (1..budget.workers)
+            .map(|_| {
+                let (jobs, next, ub, memo) = (&jobs, &next, &ub, &memo);
+                scope.spawn(move || {
+                    let mut quiet = |_: f64, _: f64| {};
+                    let mut w = Search::new(inst, closed, bounds, None, budget, &mut quiet);
+                    w.shared_ub = Some(ub);
+                    w.seen = Arc::clone(memo);
+                    w.sync();
+                    w.run_jobs(jobs, next);
+                    w.share()
+                })
+            })
+            .collect();
+        s.run_jobs(&jobs, &next);
+        let mut all = vec![s.share()];
+        let mut lost = false;
+        for h in others {
+            match h.join() {
+                Ok(r) => all.push(r),
+                // A thread that panicked leaves its jobs unsearched: no proof.
+                Err(_) => lost = true,
+            }
+        }
+        (all, lost)
+    });
+    // Jobs no thread took (the deadline passed first) stay open.
+    let taken = next.load(Ordering::Relaxed).min(jobs.len());
+    let mut open = jobs[taken..]
+        .iter()
+        .map(|j| j.lb)
+        .fold(f64::INFINITY, f64::min);
+    if lost {
+        open = f64::NEG_INFINITY;
+    }
+    let mut best: Option<Evaluation> = None;
+    let (mut unresolved, mut nodes, mut timed_out) = (f64::INFINITY, 0, lost);
+    for sh in shares.drain(..) {
+        unresolved = unresolved.min(sh.unresolved);
+        open = open.min(sh.open);
+        nodes += sh.nodes;
+        timed_out |= sh.timed_out;
+        if let Some(b) = sh.best
+            && best
+                .as_ref()
+                .is_none_or(|x| b.schedule.makespan < x.schedule.makespan - EPS)
+        {
+            best = Some(b);
+        }
+    }
+    let ub = best.as_ref().map_or(f64::INFINITY, |b| b.schedule.makespan);
+    let lb = ub.min(unresolved).min(open).max(bounds.lower_bound.min(ub));
+    ExactResult {
+        best,
+        lower_bound: lb,
+        complete: !timed_out,
+        nodes,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+    use std::time::{Duration, Instant};
+
+    use super::super::{Budget, branch_and_bound};
+    use crate::staams::{Bounds, GeneratorConfig, NoClash, evaluate, generate};
+
+    fn board(seed: u64, clash: bool) -> crate::staams::Instance {
+        let g = generate(&GeneratorConfig {
+            tasks: 8,
+            seed,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        if clash {
+            g.instance
+        } else {
+            g.instance.with_clash(Arc::new(NoClash))
+        }
+    }
+
+    fn budget(seconds: f64, nodes: Option<u64>, workers: usize) -> Budget {
+        Budget {
+            deadline: Instant::now() + Duration::from_secs_f64(seconds),
+            nodes,
+            workers,
+        }
+    }
+
+    /// Without clashes the search's dominance rules are exact, so every complete run, on
+    /// any number of threads and however the jobs fall to them, proves the one optimum:
+    /// two threads find the makespan one thread finds, with a plan the decoder times at
+    /// that makespan.
+    #[test]
+    fn two_threads_prove_the_optimum_one_thread_proves() {
+        for seed in 0..4 {
+            let inst = board(seed, false);
+            let bounds = Bounds::new(&inst);
+            let one = branch_and_bound(
+                &inst,
+                &bounds,
+                None,
+                budget(60.0, Some(50_000_000), 1),
+                &mut |_, _| {},
+            );
+            let two = branch_and_bound(&inst, &bounds, None, budget(60.0, None, 2), &mut |_, _| {});
+            assert!(one.complete && two.complete, "seed {seed}");
+            let m1 = one.best.as_ref().map(|b| b.schedule.makespan).unwrap();
+            let plan = two.best.as_ref().unwrap();
+            let m2 = plan.schedule.makespan;
+            assert!(
+                (m1 - m2).abs() < 1e-9,
+                "seed {seed}: one thread {m1}, two {m2}"
+            );
+            assert!(
+                (one.lower_bound - m1).abs() < 1e-9,
+                "seed {seed}: {}",
+                one.lower_bound
+            );
+            assert!(
+                (two.lower_bound - m2).abs() < 1e-9,
+                "seed {seed}: {}",
+                two.lower_bound
+            );
+            let timed = evaluate(&inst, &plan.schedule.sequences).unwrap();
+            assert!(timed.feasible() && (timed.schedule.makespan - m2).abs() < 1e-9);
+        }
+    }
+
+    /// A run whose deadline has passed stops within a few hundred nodes, leaving most jobs
+    /// untaken: their bounds stay open, so the bound it reports is still at or below the
+    /// optimum, and it says it did not finish.
+    #[test]
+    fn a_cut_run_keeps_its_bound_below_the_optimum() {
+        for seed in 0..4 {
+            let inst = board(seed, true);
+            let bounds = Bounds::new(&inst);
+            let full = branch_and_bound(
+                &inst,
+                &bounds,
+                None,
+                budget(60.0, Some(50_000_000), 1),
+                &mut |_, _| {},
+            );
+            assert!(full.complete, "seed {seed}");
+            let opt = full.best.as_ref().map(|b| b.schedule.makespan).unwrap();
+            let cut = branch_and_bound(&inst, &bounds, None, budget(0.0, None, 2), &mut |_, _| {});
+            assert!(!cut.complete, "seed {seed}: {} nodes", cut.nodes);
+            assert!(cut.nodes < full.nodes, "seed {seed}");
+            assert!(
+                cut.lower_bound <= full.lower_bound + 1e-9,
+                "seed {seed}: cut bound {} above the full search's {}",
+                cut.lower_bound,
+                full.lower_bound
+            );
+            assert!(cut.lower_bound >= bounds.lower_bound.min(opt) - 1e-9);
+        }
+    }
+}
