@@ -5,8 +5,10 @@
 //! - `decode/N`: timing one plan (the inner loop of the local search);
 //! - `solve_exact/N`: the full solve of glue-only boards that the branch and bound closes;
 //! - `prove_board/10-S`: the full solve of the default 10-task board of seed `S` (bolts,
-//!   orderings, clashes) to a proof of optimality, under a move limit so every sample runs
-//!   the same search.
+//!   orderings, clashes) to a proof of optimality, under a move limit so every sample's
+//!   local search is the same; the branch and bound runs on the default two workers (how
+//!   the jobs fall to them varies a little from sample to sample).
+//! - `prove_board_one_thread/10-S`: the same on one worker, the same search every sample.
 
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
 
@@ -75,18 +77,21 @@ fn benches(c: &mut Criterion) {
             ..GeneratorConfig::default()
         })
         .expect("generator");
-        let opts = SolveOptions {
-            time_limit: Duration::from_secs(30),
-            move_limit: Some(300),
-            ..SolveOptions::default()
-        };
-        c.bench_function(&format!("prove_board/10-{seed}"), |b| {
-            b.iter(|| {
-                let out = solve(&g.instance, &opts, &mut |_| {}).expect("solve");
-                assert!(out.optimal, "seed {seed}: not proven");
-                black_box(out.makespan)
-            })
-        });
+        for (name, workers) in [("prove_board", 2), ("prove_board_one_thread", 1)] {
+            let opts = SolveOptions {
+                time_limit: Duration::from_secs(30),
+                move_limit: Some(300),
+                workers,
+                ..SolveOptions::default()
+            };
+            c.bench_function(&format!("{name}/10-{seed}"), |b| {
+                b.iter(|| {
+                    let out = solve(&g.instance, &opts, &mut |_| {}).expect("solve");
+                    assert!(out.optimal, "seed {seed}: not proven");
+                    black_box(out.makespan)
+                })
+            });
+        }
     }
 }
 

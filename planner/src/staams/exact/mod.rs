@@ -13,6 +13,9 @@
 //! overlap, nor a stay and a travel that surely clashes with it; single-task `max_gap`s
 //! hold) stays in the proven bound.
 //!
+//! The tree is cut at a fixed depth and its subtrees searched least bound first, on the
+//! solver's workers ([`parallel`]).
+//!
 //! Two pruning rules compare on relaxed timing only: a state no earlier than one already
 //! visited with the same tasks done, stations and storage slots (`dominated`), and a
 //! storage-free station chain that ends where another ends sooner. Without clashes they
@@ -516,7 +519,8 @@ fn station_chains(inst: &Instance, t: TaskId, a: ArmId) -> Vec<(Stations, Statio
 }
 
 /// Runs the branch and bound until it finishes or its budget is spent: on
-/// `budget.workers` threads ([`parallel`]) under a deadline, on this one under a node limit.
+/// `budget.workers` threads ([`parallel`]) under a deadline, on this one under a node limit
+/// (then the search is the same on any machine).
 pub fn branch_and_bound(
     inst: &Instance,
     bounds: &Bounds,
@@ -525,21 +529,12 @@ pub fn branch_and_bound(
     progress: &mut dyn FnMut(f64, f64),
 ) -> ExactResult {
     let closed = inst.metric_closure();
-    if budget.nodes.is_none() && budget.workers > 1 {
-        return parallel::run(inst, &closed, bounds, incumbent, budget, progress);
-    }
-    let mut s = Search::new(inst, &closed, bounds, incumbent, budget, progress);
-    s.dfs(inst.tasks.len(), (0.0, 0));
-    let lb =
-        s.ub.min(s.unresolved)
-            .min(s.open)
-            .max(bounds.lower_bound.min(s.ub));
-    ExactResult {
-        best: s.best,
-        lower_bound: lb,
-        complete: !s.timed_out,
-        nodes: s.nodes,
-    }
+    let workers = if budget.nodes.is_some() {
+        1
+    } else {
+        budget.workers.max(1)
+    };
+    parallel::run(inst, &closed, bounds, incumbent, budget, workers, progress)
 }
 
 impl<'a> Search<'a> {

@@ -2,8 +2,9 @@
 //!
 //! The tree is split at a fixed depth ([`SPLIT_DEPTH`]): this thread searches down to it,
 //! and every node there that its bound does not prune becomes a *job* (the path of appends
-//! that reaches it), in the order the sequential search would visit them. The threads then
-//! take jobs from that list in turn, each with its own [`Search`] (its own buffers), and
+//! that reaches it). The jobs are searched least bound first: the plans that prune best
+//! are found sooner than in depth-first order (on one thread too, which is how a
+//! node-limited, reproducible search runs). The threads take jobs from that list in turn, each with its own [`Search`] (its own buffers), and
 //! share two things: the memo of visited states (in locked shards), and the incumbent's
 //! makespan: a thread that finds a better plan lowers it, and every node reads it before it
 //! expands. Whatever the
@@ -23,9 +24,11 @@ use super::super::decode::Evaluation;
 use super::super::instance::{ArmId, Instance};
 use super::{Budget, Child, EPS, ExactResult, Search};
 
-/// Depth at which the tree is cut into jobs: a few hundred on the 10-task boards, so
-/// that the threads' shares even out.
-const SPLIT_DEPTH: usize = 3;
+/// Depth at which the tree is cut into jobs. On the 10-task boards of seeds 0–9, one
+/// thread, node counts: no cut 1 783 059 in all; cut at 2, 3, 4, 5, 6 and searched least
+/// bound first 1 586 355, 1 446 446, 1 295 430, 1 191 651, 1 250 507, but from 5 on the
+/// time per node grows faster than the count falls (4: −16 to −23 % time in all).
+const SPLIT_DEPTH: usize = 4;
 
 /// A node at [`SPLIT_DEPTH`]: the appends that reach it, and what its search starts from.
 pub(super) struct Job {
@@ -104,14 +107,15 @@ impl Search<'_> {
     }
 }
 
-/// [`super::branch_and_bound`] on `budget.workers` threads (this one included); `closed`
-/// is `inst`'s metric closure.
+/// [`super::branch_and_bound`] on `workers` threads (this one included); `closed` is
+/// `inst`'s metric closure.
 pub(super) fn run(
     inst: &Instance,
     closed: &Instance,
     bounds: &Bounds,
     incumbent: Option<Evaluation>,
     budget: Budget,
+    workers: usize,
     progress: &mut dyn FnMut(f64, f64),
 ) -> ExactResult {
     let ub = AtomicU64::new(f64::INFINITY.to_bits());
@@ -122,10 +126,12 @@ pub(super) fn run(
     s.split = Some(SPLIT_DEPTH);
     s.dfs(inst.tasks.len(), (0.0, 0));
     s.split = None;
-    let jobs = std::mem::take(&mut s.jobs);
+    let mut jobs = std::mem::take(&mut s.jobs);
+    // Least bound first (a stable sort: ties in the order of the search).
+    jobs.sort_by(|a, b| a.lb.total_cmp(&b.lb));
     let memo = Arc::clone(&s.seen);
     let (mut shares, lost) = std::thread::scope(|scope| {
-        let others: Vec<_> = (1..budget.workers)
+        let others: Vec<_> = (1..workers)
             .map(|_| {
                 let (jobs, next, ub, memo) = (&jobs, &next, &ub, &memo);
                 scope.spawn(move || {
