@@ -1,8 +1,8 @@
 //! The branch and bound on several threads.
 //!
-//! The tree is split at a fixed depth ([`SPLIT_DEPTH`]): this thread searches down to it,
-//! and every node there that its bound does not prune becomes a *job* (the path of appends
-//! that reaches it). The jobs are searched least bound first: the plans that prune best
+//! The tree is cut into *jobs* (the paths of appends that reach the nodes of one depth),
+//! level by level on this thread, until there are enough of them or they are
+//! [`SPLIT_DEPTH`] deep; a node the bound prunes makes none. The jobs are searched least bound first: the plans that prune best
 //! are found sooner than in depth-first order (on one thread too, which is how a
 //! node-limited, reproducible search runs). The threads take jobs from that list in turn, each with its own [`Search`] (its own buffers), and
 //! share two things: the memo of visited states (in locked shards), and the incumbent's
@@ -24,13 +24,19 @@ use super::super::decode::Evaluation;
 use super::super::instance::{ArmId, Instance};
 use super::{Budget, Child, EPS, ExactResult, Search};
 
-/// Depth at which the tree is cut into jobs. On the 10-task boards of seeds 0–9, one
+/// Depth at which the tree is cut into jobs at most. On the 10-task boards of seeds 0–9, one
 /// thread, node counts: no cut 1 783 059 in all; cut at 2, 3, 4, 5, 6 and searched least
 /// bound first 1 586 355, 1 446 446, 1 295 430, 1 191 651, 1 250 507, but from 5 on the
 /// time per node grows faster than the count falls (4: −16 to −23 % time in all).
 const SPLIT_DEPTH: usize = 4;
 
-/// A node at [`SPLIT_DEPTH`]: the appends that reach it, and what its search starts from.
+/// Jobs enough to cut no deeper: the levels grow by the tasks times the arms, and a
+/// level's expansion runs on this thread alone (10 tasks: depth 4, 20 000 to 90 000 jobs;
+/// 14 tasks: depth 3, 24 000; 20 tasks: depth 3, 67 000).
+const JOBS: usize = 20_000;
+
+/// A node where the tree is cut: the appends that reach it, and what its search starts
+/// from.
 pub(super) struct Job {
     path: Vec<Child>,
     remaining: usize,
@@ -78,6 +84,46 @@ impl Search<'_> {
         self.path.pop();
     }
 
+    /// Cuts the tree into jobs, one level at a time: every job of a level is expanded into
+    /// its children (the ones its bound does not prune) until there are [`JOBS`] or the
+    /// jobs are [`SPLIT_DEPTH`] deep; least bound first (a stable sort: ties in the order
+    /// of the search). At the deadline the jobs not yet expanded stay jobs.
+    fn cut(&mut self) -> Vec<Job> {
+        let mut jobs = vec![Job {
+            path: Vec::new(),
+            remaining: self.inst.tasks.len(),
+            last: (0.0, 0),
+            lb: f64::NEG_INFINITY,
+        }];
+        for depth in 1..=SPLIT_DEPTH {
+            if jobs.len() >= JOBS || self.timed_out {
+                break;
+            }
+            self.split = Some(depth);
+            for job in std::mem::take(&mut jobs) {
+                if self.timed_out {
+                    self.jobs.push(job);
+                    continue;
+                }
+                self.sync();
+                if job.lb >= self.ub - EPS {
+                    continue;
+                }
+                let undo: Vec<_> = job.path.iter().map(|k| self.apply(k)).collect();
+                self.path.clone_from(&job.path);
+                self.dfs(job.remaining, job.last);
+                self.path.clear();
+                for (k, u) in job.path.iter().zip(undo).rev() {
+                    self.revert(k, u);
+                }
+            }
+            jobs = std::mem::take(&mut self.jobs);
+            jobs.sort_by(|a, b| a.lb.total_cmp(&b.lb));
+        }
+        self.split = None;
+        jobs
+    }
+
     /// Searches the jobs `next` hands out until none is left or the deadline passes.
     fn run_jobs(&mut self, jobs: &[Job], next: &AtomicUsize) {
         while !self.timed_out {
@@ -123,12 +169,7 @@ pub(super) fn run(
     let mut s = Search::new(inst, closed, bounds, incumbent, budget, progress);
     ub.store(s.ub.to_bits(), Ordering::Relaxed);
     s.shared_ub = Some(&ub);
-    s.split = Some(SPLIT_DEPTH);
-    s.dfs(inst.tasks.len(), (0.0, 0));
-    s.split = None;
-    let mut jobs = std::mem::take(&mut s.jobs);
-    // Least bound first (a stable sort: ties in the order of the search).
-    jobs.sort_by(|a, b| a.lb.total_cmp(&b.lb));
+    let jobs = s.cut();
     let memo = Arc::clone(&s.seen);
     let (mut shares, lost) = std::thread::scope(|scope| {
         let others: Vec<_> = (1..workers)
