@@ -30,8 +30,9 @@ pub struct SolveOptions {
     /// With several workers, each makes this many.
     pub move_limit: Option<u64>,
     /// Local searches run at once on both arms' plan (seeds `seed`, `seed + 1`, …; the best
-    /// is kept). A fixed number, not the machine's cores, so that a solve under work limits
-    /// gives the same plan everywhere.
+    /// is kept), and threads of the branch and bound under a deadline (under a node limit
+    /// it runs on one). A fixed number, not the machine's cores, so that a solve under work
+    /// limits gives the same plan everywhere.
     pub workers: usize,
     /// Stop the branch and bound after this many nodes; `None`: time only. With both
     /// limits set the clock is ignored and a solve is reproducible: the same instance and
