@@ -13,8 +13,8 @@
 //! overlap, nor a stay and a travel that surely clashes with it; single-task `max_gap`s
 //! hold) stays in the proven bound.
 //!
-//! The tree is cut at a fixed depth and its subtrees searched least bound first, on the
-//! solver's workers ([`parallel`]).
+//! The tree is cut, level by level, into subtrees that are searched least bound first on
+//! the solver's workers ([`parallel`]).
 //!
 //! Two pruning rules compare on relaxed timing only: a state no earlier than one already
 //! visited with the same tasks done, stations and storage slots (`dominated`), and a

@@ -2,19 +2,19 @@
 //!
 //! The tree is cut into *jobs* (the paths of appends that reach the nodes of one depth),
 //! level by level on this thread, until there are enough of them or they are
-//! [`SPLIT_DEPTH`] deep; a node the bound prunes makes none. The jobs are searched least bound first: the plans that prune best
-//! are found sooner than in depth-first order (on one thread too, which is how a
-//! node-limited, reproducible search runs). The threads take jobs from that list in turn, each with its own [`Search`] (its own buffers), and
-//! share two things: the memo of visited states (in locked shards), and the incumbent's
-//! makespan: a thread that finds a better plan lowers it, and every node reads it before it
-//! expands. Whatever the
-//! timing, every job is either searched to the end, pruned by an incumbent some plan
-//! achieves, or (at the deadline) counted in the open bound: the proof holds as on one
-//! thread.
+//! [`SPLIT_DEPTH`] deep; a node the bound prunes makes none. The jobs are searched least
+//! bound first: the plans that prune best are found sooner than in depth-first order (on
+//! one thread too, which is how a node-limited, reproducible search runs). The threads take
+//! jobs from that list in turn, each with its own [`Search`] (its own buffers), and share
+//! two things: the memo of visited states (in locked shards), and the incumbent's makespan:
+//! a thread that finds a better plan lowers it, and every node reads it before it expands.
+//! Whatever the timing, every job is either searched to the end, pruned by an incumbent
+//! some plan achieves, or (at the deadline) counted in the open bound: the proof holds as
+//! on one thread.
 //!
 //! What differs from one thread: which of several plans of equal makespan is kept, and the
-//! order in which the memo sees states, so a complete run's plan and node count may vary from run to
-//! run (the node-limited, reproducible search stays on one thread).
+//! order in which the memo sees states, so a complete run's plan and node count may vary
+//! from run to run (the node-limited, reproducible search stays on one thread).
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
@@ -24,8 +24,8 @@ use super::super::decode::Evaluation;
 use super::super::instance::{ArmId, Instance};
 use super::{Budget, Child, EPS, ExactResult, Search};
 
-/// Depth at which the tree is cut into jobs at most. On the 10-task boards of seeds 0–9, one
-/// thread, node counts: no cut 1 783 059 in all; cut at 2, 3, 4, 5, 6 and searched least
+/// The deepest the tree is cut into jobs. On the 10-task boards of seeds 0–9, one thread,
+/// node counts: no cut 1 783 059 in all; cut at 2, 3, 4, 5, 6 and searched least
 /// bound first 1 586 355, 1 446 446, 1 295 430, 1 191 651, 1 250 507, but from 5 on the
 /// time per node grows faster than the count falls (4: −16 to −23 % time in all).
 const SPLIT_DEPTH: usize = 4;
