@@ -105,17 +105,9 @@ impl Search<'_> {
                     self.jobs.push(job);
                     continue;
                 }
-                self.sync();
-                if job.lb >= self.ub - EPS {
-                    continue;
-                }
-                let undo: Vec<_> = job.path.iter().map(|k| self.apply(k)).collect();
                 self.path.clone_from(&job.path);
-                self.dfs(job.remaining, job.last);
+                self.search_job(&job);
                 self.path.clear();
-                for (k, u) in job.path.iter().zip(undo).rev() {
-                    self.revert(k, u);
-                }
             }
             jobs = std::mem::take(&mut self.jobs);
             jobs.sort_by(|a, b| a.lb.total_cmp(&b.lb));
@@ -130,15 +122,21 @@ impl Search<'_> {
             let Some(job) = jobs.get(next.fetch_add(1, Ordering::Relaxed)) else {
                 break;
             };
-            self.sync();
-            if job.lb >= self.ub - EPS {
-                continue;
-            }
-            let undo: Vec<_> = job.path.iter().map(|k| self.apply(k)).collect();
-            self.dfs(job.remaining, job.last);
-            for (k, u) in job.path.iter().zip(undo).rev() {
-                self.revert(k, u);
-            }
+            self.search_job(job);
+        }
+    }
+
+    /// Searches below `job`'s node, unless the incumbent (another thread's, maybe) prunes
+    /// it: applies its path, searches, and reverts the path in reverse.
+    fn search_job(&mut self, job: &Job) {
+        self.sync();
+        if job.lb >= self.ub - EPS {
+            return;
+        }
+        let undo: Vec<_> = job.path.iter().map(|k| self.apply(k)).collect();
+        self.dfs(job.remaining, job.last);
+        for (k, u) in job.path.iter().zip(undo).rev() {
+            self.revert(k, u);
         }
     }
 
@@ -237,10 +235,10 @@ mod tests {
     use std::sync::Arc;
     use std::time::{Duration, Instant};
 
-    use super::super::{Budget, branch_and_bound};
-    use crate::staams::{Bounds, GeneratorConfig, NoClash, evaluate, generate};
+    use super::super::{Budget, ExactResult, branch_and_bound};
+    use crate::staams::{Bounds, GeneratorConfig, Instance, NoClash, evaluate, generate};
 
-    fn board(seed: u64, clash: bool) -> crate::staams::Instance {
+    fn board(seed: u64, clash: bool) -> Instance {
         let g = generate(&GeneratorConfig {
             tasks: 8,
             seed,
@@ -262,6 +260,17 @@ mod tests {
         }
     }
 
+    /// The reference: a complete, node-limited (so one-thread, reproducible) search.
+    fn one_thread(inst: &Instance, bounds: &Bounds) -> ExactResult {
+        branch_and_bound(
+            inst,
+            bounds,
+            None,
+            budget(60.0, Some(50_000_000), 1),
+            &mut |_, _| {},
+        )
+    }
+
     /// Without clashes the search's dominance rules are exact, so every complete run, on
     /// any number of threads and however the jobs fall to them, proves the one optimum:
     /// two threads find the makespan one thread finds, with a plan the decoder times at
@@ -271,13 +280,7 @@ mod tests {
         for seed in 0..4 {
             let inst = board(seed, false);
             let bounds = Bounds::new(&inst);
-            let one = branch_and_bound(
-                &inst,
-                &bounds,
-                None,
-                budget(60.0, Some(50_000_000), 1),
-                &mut |_, _| {},
-            );
+            let one = one_thread(&inst, &bounds);
             let two = branch_and_bound(&inst, &bounds, None, budget(60.0, None, 2), &mut |_, _| {});
             assert!(one.complete && two.complete, "seed {seed}");
             let m1 = one.best.as_ref().map(|b| b.schedule.makespan).unwrap();
@@ -310,13 +313,7 @@ mod tests {
         for seed in 0..4 {
             let inst = board(seed, true);
             let bounds = Bounds::new(&inst);
-            let full = branch_and_bound(
-                &inst,
-                &bounds,
-                None,
-                budget(60.0, Some(50_000_000), 1),
-                &mut |_, _| {},
-            );
+            let full = one_thread(&inst, &bounds);
             assert!(full.complete, "seed {seed}");
             let opt = full.best.as_ref().map(|b| b.schedule.makespan).unwrap();
             let cut = branch_and_bound(&inst, &bounds, None, budget(0.0, None, 2), &mut |_, _| {});
