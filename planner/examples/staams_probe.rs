@@ -3,7 +3,8 @@
 //! `cargo run --release -p duet-planner --example staams_probe -- N SEED SECONDS CLEARANCE BOLT_SHARE IK MAX_GAP [MOVES|-] [EXACT_UP_TO]`
 //!
 //! `STAAMS_SEED=K` sets the local search's seed; `STAAMS_NOCLASH=1` solves the same board
-//! without arm-vs-arm clashes (what they cost).
+//! without arm-vs-arm clashes (what they cost); `STAAMS_WORKERS=K` runs K searches at once
+//! instead of the default 2.
 
 use std::time::Duration;
 
@@ -44,6 +45,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .and_then(|s| s.parse().ok())
             .unwrap_or(0),
         ..SolveOptions::default()
+    };
+    // STAAMS_WORKERS=K: K searches at once instead of the default.
+    let opts = SolveOptions {
+        workers: std::env::var("STAAMS_WORKERS")
+            .ok()
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(opts.workers),
+        ..opts
     };
     let out = solve(&g.instance, &opts, &mut |p| {
         eprintln!(

@@ -10,6 +10,7 @@
 //! last-ending task of `first`; what cannot be repaired is returned as `violation`.
 
 use super::clash::Occupancy;
+use super::floor::{FLOOR_SLACK, Floor};
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId, UNUSABLE_TRAVEL};
 use super::schedule::{Entry, Schedule, Segment, Sequences, Visit};
 use super::trace::Trace;
@@ -361,6 +362,7 @@ pub(super) fn decode_traced(
     release: &[f64],
     limit: f64,
     base: Option<(&Sequences, &Trace)>,
+    floor: Option<&Floor>,
 ) -> Result<(Schedule, Trace), DecodeError> {
     let n_arms = inst.arms.len();
     let n = inst.tasks.len();
@@ -369,6 +371,14 @@ pub(super) fn decode_traced(
         resumed.unwrap_or_else(|| (Timing::start(n_arms, n), Trace::new(release)));
     // The skipped steps' limit checks.
     if tm.max_rel > limit {
+        return Err(DecodeError::OverLimit);
+    }
+    // An arm that can no longer be home by the limit: its free time plus the least time of
+    // what is left of its sequence.
+    let past = |tm: &Timing, a: ArmId| {
+        floor.is_some_and(|f| f.rest(a, tm.ptr[a]) + tm.arms[a].free > limit + FLOOR_SLACK)
+    };
+    if (0..n_arms).any(|a| past(&tm, a)) {
         return Err(DecodeError::OverLimit);
     }
     loop {
@@ -446,7 +456,7 @@ pub(super) fn decode_traced(
         tm.end[v.task] = rel;
         tm.ptr[a] += 1;
         tm.max_rel = tm.max_rel.max(rel);
-        if rel > limit {
+        if rel > limit || past(&tm, a) {
             return Err(DecodeError::OverLimit);
         }
     }
@@ -525,6 +535,19 @@ pub(super) fn evaluate_traced(
     limit: f64,
     base: Option<(&Sequences, &Trace)>,
 ) -> Result<(Evaluation, Trace), DecodeError> {
+    evaluate_floored(inst, seqs, limit, base, None)
+}
+
+/// [`evaluate_traced`], giving up as soon as an arm's free time plus the least time of the
+/// rest of its sequence (`floor`, of `seqs`) passes `limit`: the same answer as without it
+/// (such a plan ends over the limit), found before the rest is timed.
+pub(super) fn evaluate_floored(
+    inst: &Instance,
+    seqs: &Sequences,
+    limit: f64,
+    base: Option<(&Sequences, &Trace)>,
+    floor: Option<&Floor>,
+) -> Result<(Evaluation, Trace), DecodeError> {
     let n = inst.tasks.len();
     let mut release = vec![0.0; n];
     let mut last = None;
@@ -536,7 +559,7 @@ pub(super) fn evaluate_traced(
             (None, Some(f)) => Some((seqs, f)),
             (None, None) => base,
         };
-        let (sched, trace) = decode_traced(inst, seqs, &release, limit, from)?;
+        let (sched, trace) = decode_traced(inst, seqs, &release, limit, from, floor)?;
         if first.is_none() {
             first = Some(trace);
         } else {

@@ -9,7 +9,8 @@ use std::time::Instant;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::decode::{Evaluation, evaluate_traced};
+use super::decode::{Evaluation, evaluate_floored, evaluate_traced};
+use super::floor::Floor;
 use super::greedy::pick_stations;
 use super::instance::{ArmId, HOME, Instance, LocationId};
 use super::schedule::{Sequences, Visit};
@@ -366,31 +367,6 @@ fn move_pair_of(
     Some(n)
 }
 
-/// The longest arm's busy time in `s` (durations plus travels, home to home) on the
-/// metric closure `closed` of the instance: a lower bound on the makespan the decoder can
-/// give `s`, since its timelines only add waits and detours home to these travels.
-fn load_floor(closed: &Instance, s: &Sequences) -> f64 {
-    let mut worst: f64 = 0.0;
-    for (a, seq) in s.arms.iter().enumerate() {
-        let Some(arm) = closed.arms.get(a) else {
-            continue;
-        };
-        let mut at = HOME;
-        let mut load = 0.0;
-        for v in seq {
-            for (k, &q) in v.stations.iter().enumerate() {
-                load += arm.travel(at, q) + closed.duration(v.task, k);
-                at = q;
-            }
-        }
-        if at != HOME {
-            load += arm.travel(at, HOME);
-        }
-        worst = worst.max(load);
-    }
-    worst
-}
-
 /// What a local search runs on and for how long.
 #[derive(Clone, Copy)]
 pub struct Search<'a> {
@@ -497,6 +473,7 @@ pub fn improve(
         .max(1e-3);
     let mut iters = 0u64;
     let mut since_best = 0u64;
+    let mut floor = Floor::default();
     loop {
         iters += 1;
         if move_limit.is_some_and(|m| iters > m) {
@@ -521,12 +498,15 @@ pub fn improve(
         };
         let limit = cur_cost + 6.0 * temp;
         // Neighbours longer on travel alone need no timing (a fifth to a third of them on
-        // 200-task boards).
-        if load_floor(closed, &n) > limit {
+        // 200-task boards, three fifths late in the search): their longest arm's busy time
+        // on the metric closure (the decoder's timelines only add waits and detours home
+        // to these travels). The rest are timed until an arm's free time plus what is left
+        // of its sequence passes the limit.
+        if floor.fill(closed, &n) > limit {
             continue;
         }
         let base = cur_trace.as_ref().map(|t| (&cur.schedule.sequences, t));
-        let Ok((ev, trace)) = evaluate_traced(inst, &n, limit, base) else {
+        let Ok((ev, trace)) = evaluate_floored(inst, &n, limit, base, Some(&floor)) else {
             continue;
         };
         let c = ev.cost();

@@ -51,6 +51,7 @@ mod error;
 mod exact;
 mod explain;
 mod export;
+mod floor;
 mod gantt;
 mod generate;
 mod greedy;

@@ -156,7 +156,8 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    use crate::staams::decode::evaluate_traced;
+    use crate::staams::decode::{DecodeError, evaluate_floored, evaluate_traced};
+    use crate::staams::floor::Floor;
     use crate::staams::local::neighbour;
     use crate::staams::{GeneratorConfig, Rule, construct, generate};
 
@@ -219,5 +220,71 @@ mod tests {
         eprintln!("{skipped} of {steps} steps skipped");
         // The point of it: a good share of the steps is skipped.
         assert!(skipped * 5 > steps, "{skipped} of {steps} steps skipped");
+    }
+
+    /// Along the same kind of walk, with limits around the current makespan: a decode that
+    /// gives up by the floor (an arm's free time plus the least time of the rest) does so
+    /// only on plans that end over the limit, and otherwise gives exactly what the decode
+    /// without it gives; and it does give up early, on plans the plain decode timed in
+    /// full.
+    #[test]
+    fn a_floored_decode_gives_up_only_on_plans_over_the_limit() {
+        let mut early = 0usize;
+        for (seed, tasks) in [(4, 40), (5, 80)] {
+            let g = generate(&GeneratorConfig {
+                tasks,
+                seed,
+                ..GeneratorConfig::default()
+            })
+            .unwrap();
+            let inst = &g.instance;
+            let closed = inst.metric_closure();
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let mut cur = construct(inst, Rule::EarliestCompletion, None).unwrap();
+            let (mut cur_ev, mut cur_trace) =
+                evaluate_traced(inst, &cur, f64::INFINITY, None).unwrap();
+            let mut floor = Floor::default();
+            for _ in 0..600 {
+                let Some(n) = neighbour(inst, &cur, &mut rng) else {
+                    continue;
+                };
+                let limit = cur_ev.schedule.makespan + rng.random_range(-1.0..0.5);
+                let least = floor.fill(&closed, &n);
+                let plain = evaluate_traced(inst, &n, limit, None);
+                let floored =
+                    evaluate_floored(inst, &n, limit, Some((&cur, &cur_trace)), Some(&floor));
+                match (plain, floored) {
+                    (Ok((a, _)), Ok((b, tb))) => {
+                        assert_eq!(a.schedule, b.schedule, "seed {seed}");
+                        assert_eq!(a.violation, b.violation, "seed {seed}");
+                        assert!(least <= a.schedule.makespan + 1e-6, "seed {seed}");
+                        if rng.random_bool(0.5) {
+                            (cur, cur_ev, cur_trace) = (n, b, tb);
+                        }
+                    }
+                    (Ok((a, _)), Err(DecodeError::OverLimit)) => {
+                        assert!(
+                            a.schedule.makespan > limit,
+                            "seed {seed}: {} within {limit}",
+                            a.schedule.makespan
+                        );
+                        early += 1;
+                    }
+                    // Given up before the plain decode's own failure.
+                    (Err(a), Err(b)) => {
+                        assert!(
+                            a == b || b == DecodeError::OverLimit,
+                            "seed {seed}: {a:?}, {b:?}"
+                        )
+                    }
+                    (a, b) => panic!(
+                        "seed {seed}: plain {:?}, floored {:?}",
+                        a.map(|x| x.0.schedule.makespan),
+                        b.map(|x| x.0.schedule.makespan)
+                    ),
+                }
+            }
+        }
+        assert!(early > 20, "{early} plans given up early");
     }
 }
