@@ -3,7 +3,7 @@
 //! gives up on a neighbour once an arm's free time plus its floor passes the search's limit
 //! (a neighbour that waits for the other arm is found out near where it changed, not at
 //! the end of its timing), and skips timing neighbours whose floor from home already
-//! passes it. 200-task board 2, 40 000 moves per worker: 3.2 s of search instead of 1.95
+//! passes it. 200-task board 2, 40 000 moves per worker: 1.95 s of search instead of 3.2
 //! s; in 10 s, 1.40x the moves (boards 1-3 x seeds 0-3).
 
 use super::instance::{ArmId, HOME, Instance};

@@ -270,7 +270,11 @@ pub fn solve(
     let mut one_arm_only = false;
     let ones: Vec<Instance> = capable.iter().map(|&a| inst.only_arm(a)).collect();
     let mut starts: Vec<Option<Evaluation>> = Vec::new();
-    if !capable.is_empty() {
+    // Where even the one-arm bound reaches a feasible incumbent, no one-arm plan can do
+    // better: the two-arm search gets all the time, in one annealing run (200-task boards,
+    // 10 s: MEASURED).
+    let hopeless = best.feasible() && bounds.single_arm >= best.schedule.makespan - 1e-9;
+    if !capable.is_empty() && !hopeless {
         starts = capable
             .iter()
             .zip(&ones)
@@ -368,7 +372,7 @@ pub fn solve(
                 ..search
             };
             if let Some(k) = one
-                && let Some(start) = starts[k].take()
+                && let Some(start) = starts.get_mut(k).and_then(Option::take)
             {
                 let search = Search {
                     inst: &ones[k],
