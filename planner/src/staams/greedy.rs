@@ -1,11 +1,36 @@
 //! Constructive list scheduling on relaxed timing (no clashes): the first solution and the
 //! demonstrated-order baselines. The decoder then times the result for real.
 
-use std::collections::BTreeSet;
-
 use super::explain::topo_order;
 use super::instance::{ArmId, Instance, LocationId, StationId, TaskId};
 use super::schedule::{Sequences, Stations, Visit};
+
+/// A set of locations, a bit each (the storage slots a plan uses): built for every
+/// re-stationed visit of the local search, where a tree set's allocations showed.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct LocationSet(Vec<u64>);
+
+impl LocationSet {
+    /// Adds `l`.
+    pub fn insert(&mut self, l: LocationId) {
+        let w = l / 64;
+        if self.0.len() <= w {
+            self.0.resize(w + 1, 0);
+        }
+        self.0[w] |= 1 << (l % 64);
+    }
+
+    /// Whether `l` is in.
+    pub fn contains(&self, l: LocationId) -> bool {
+        self.0.get(l / 64).is_some_and(|w| (w >> (l % 64)) & 1 == 1)
+    }
+
+    /// How many are in.
+    #[cfg(test)]
+    pub(super) fn len(&self) -> usize {
+        self.0.iter().map(|w| w.count_ones() as usize).sum()
+    }
+}
 
 /// How the next task is chosen.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -21,7 +46,7 @@ struct Relaxed {
     time: Vec<f64>,
     end: Vec<f64>,
     done: Vec<bool>,
-    used: BTreeSet<LocationId>,
+    used: LocationSet,
 }
 
 /// Stations for `task` on `arm` from `from`, nearest first, avoiding used storage slots.
@@ -30,16 +55,16 @@ pub fn pick_stations(
     task: TaskId,
     arm: ArmId,
     from: StationId,
-    used: &BTreeSet<LocationId>,
+    used: &LocationSet,
 ) -> Option<(Stations, f64)> {
     let mut at = from;
     let mut t = 0.0;
     let mut out = Stations::new();
-    let mut mine: BTreeSet<LocationId> = BTreeSet::new();
+    let mut mine: smallvec::SmallVec<[LocationId; 4]> = smallvec::SmallVec::new();
     for k in 0..inst.tasks[task].actions.len() {
         let free = |s: &&StationId| {
             inst.location_of(arm, **s).is_none_or(|l| {
-                inst.locations[l].storage.is_none() || (!used.contains(&l) && !mine.contains(&l))
+                inst.locations[l].storage.is_none() || (!used.contains(l) && !mine.contains(&l))
             })
         };
         let s = *inst
@@ -53,7 +78,7 @@ pub fn pick_stations(
             })?;
         t += inst.arms[arm].travel(at, s) + inst.duration(task, k);
         if let Some(l) = inst.location_of(arm, s) {
-            mine.insert(l);
+            mine.push(l);
         }
         out.push(s);
         at = s;
@@ -108,7 +133,7 @@ pub fn construct(inst: &Instance, rule: Rule, arms: Option<&[ArmId]>) -> Option<
         time: vec![0.0; na],
         end: vec![0.0; n],
         done: vec![false; n],
-        used: BTreeSet::new(),
+        used: LocationSet::default(),
     };
     let mut seqs = Sequences::empty(na);
     let best_arm = |st: &Relaxed, t: TaskId| {

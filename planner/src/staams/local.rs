@@ -2,7 +2,6 @@
 //! swap, reverse a run, move a block, change a station; every neighbour is timed by the
 //! full decoder, accepted by simulated annealing, the best kept.
 
-use std::collections::BTreeSet;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
@@ -11,16 +10,12 @@ use rand_chacha::ChaCha8Rng;
 
 use super::decode::{Evaluation, evaluate_floored, evaluate_traced};
 use super::floor::Floor;
-use super::greedy::pick_stations;
+use super::greedy::{LocationSet, pick_stations};
 use super::instance::{ArmId, HOME, Instance, LocationId};
 use super::schedule::{Sequences, Visit};
 
-fn storage_used(
-    inst: &Instance,
-    seqs: &Sequences,
-    skip: Option<(ArmId, usize)>,
-) -> BTreeSet<LocationId> {
-    let mut used = BTreeSet::new();
+fn storage_used(inst: &Instance, seqs: &Sequences, skip: Option<(ArmId, usize)>) -> LocationSet {
+    let mut used = LocationSet::default();
     for (a, seq) in seqs.arms.iter().enumerate() {
         for (i, v) in seq.iter().enumerate() {
             if skip == Some((a, i)) {
@@ -162,7 +157,7 @@ pub(super) fn neighbour(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) ->
     // boards with 10 s gaps, 10 s: 275.6 s against 278.7 s with neither (boards 1-3 x
     // seeds 0-1, better on all six); 100 tasks -0.9 s, 50 tasks -0.3 s (three boards).
     if rng.random_bool(0.2)
-        && let Some(n) = move_pair(inst, s.clone(), rng)
+        && let Some(n) = move_pair(inst, s, rng)
     {
         return Some(n);
     }
@@ -263,7 +258,7 @@ pub(super) fn neighbour(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) ->
                 .collect();
             if let Some(l) = inst.location_of(a, st)
                 && inst.locations[l].storage.is_some()
-                && (used.contains(&l) || mine.contains(&l))
+                && (used.contains(l) || mine.contains(&l))
             {
                 return None;
             }
@@ -283,7 +278,7 @@ fn position_of(n: &Sequences, task: usize) -> Option<(ArmId, usize)> {
 
 /// Moves two tasks of a `max_gap` constraint (one of `first`, one of `then`) next to each
 /// other, to either arm: a relocation of one alone would mostly miss the gap.
-fn move_pair(inst: &Instance, n: Sequences, rng: &mut ChaCha8Rng) -> Option<Sequences> {
+fn move_pair(inst: &Instance, s: &Sequences, rng: &mut ChaCha8Rng) -> Option<Sequences> {
     let gaps = inst.precedences.iter().filter(|p| p.max_gap.is_some());
     let k = gaps.clone().count();
     if k == 0 {
@@ -302,9 +297,9 @@ fn move_pair(inst: &Instance, n: Sequences, rng: &mut ChaCha8Rng) -> Option<Sequ
     let pair = draw(rng)?;
     if rng.random_bool(0.5) {
         let other = draw(rng)?;
-        return swap_pairs(inst, n, pair, other);
+        return swap_pairs(inst, s.clone(), pair, other);
     }
-    move_pair_of(inst, n, pair, rng)
+    move_pair_of(inst, s.clone(), pair, rng)
 }
 
 /// Swaps two `max_gap` pairs' tasks in place (`u1` with `u2`, `t1` with `t2`, each
@@ -625,6 +620,6 @@ mod tests {
         }
         assert!(swapped > 100, "{swapped} pair swaps applied");
         // Drawn by the search: either some pair is moved or the move does not apply.
-        assert!((0..50).any(|_| move_pair(inst, cur.clone(), &mut rng).is_some()));
+        assert!((0..50).any(|_| move_pair(inst, &cur, &mut rng).is_some()));
     }
 }

@@ -3,11 +3,9 @@
 //! move timed against the other arm's committed timeline; urgent `max_gap` successors go
 //! first, otherwise the earliest completion wins.
 
-use std::collections::BTreeSet;
-
 use super::decode::{ArmState, earliest_departure, place_or_evacuate};
-use super::greedy::pick_stations;
-use super::instance::{ArmId, Instance, LocationId, TaskId};
+use super::greedy::{LocationSet, pick_stations};
+use super::instance::{ArmId, Instance, TaskId};
 use super::schedule::{Sequences, Stations, Visit};
 
 /// Builds sequences by timed list scheduling (None when some task cannot be placed).
@@ -23,7 +21,7 @@ pub fn timed_construct_in(inst: &Instance, order: Option<&[TaskId]>) -> Option<S
     let mut arms: Vec<ArmState> = (0..na).map(|_| ArmState::home()).collect();
     let mut done = vec![false; n];
     let mut end = vec![0.0f64; n];
-    let mut used: BTreeSet<LocationId> = BTreeSet::new();
+    let mut used = LocationSet::default();
     let mut seqs = Sequences::empty(na);
     for step in 0..n {
         let forced = order.and_then(|o| o.get(step).copied());
