@@ -8,12 +8,30 @@ use super::clash::Occupancy;
 use super::instance::{ArmId, Instance, LocationId, StationId, TaskId};
 
 /// One task on an arm, with the station chosen for each of its actions.
-#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub struct Visit {
     /// The task.
     pub task: TaskId,
     /// Station per action.
     pub stations: Stations,
+}
+
+/// Copies the stations as a slice of plain values: the local search copies every visit of
+/// a plan per move, and `SmallVec`'s own `clone` goes through `extend`, item by item
+/// (200-task boards: a tenth of the search's time went to copying plans).
+impl Clone for Visit {
+    fn clone(&self) -> Self {
+        Visit {
+            task: self.task,
+            stations: Stations::from_slice(&self.stations),
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.task = source.task;
+        self.stations.clear();
+        self.stations.extend_from_slice(&source.stations);
+    }
 }
 
 /// A visit's stations, one per action: inline up to two (glue: one; pick-and-place: two),
