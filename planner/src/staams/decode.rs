@@ -527,8 +527,9 @@ pub fn evaluate_within(
 }
 
 /// [`evaluate_within`], also returning the trace of the first decode (without repairs);
-/// with `base` (decisions and such a trace of theirs) the first decode resumes from it.
-/// Each repair round resumes from the round before.
+/// with `base` (decisions and such a trace of theirs) the first decode resumes from it, and
+/// its trace then needs [`Trace::rebase`] on `base`'s before another decode can resume from
+/// it. Each repair round resumes from the round before.
 pub(super) fn evaluate_traced(
     inst: &Instance,
     seqs: &Sequences,
@@ -554,12 +555,21 @@ pub(super) fn evaluate_floored(
     let mut first: Option<Trace> = None;
     let mut prev: Option<Trace> = None;
     for _round in 0..6 {
+        // A repair round resumes from the round before, which must be whole for it.
+        if let (Some(f), Some((_, b))) = (first.as_mut(), base) {
+            f.rebase(b);
+        }
         let from = match (&prev, &first) {
             (Some(p), _) => Some((seqs, p)),
             (None, Some(f)) => Some((seqs, f)),
             (None, None) => base,
         };
-        let (sched, trace) = decode_traced(inst, seqs, &release, limit, from, floor)?;
+        let (sched, mut trace) = decode_traced(inst, seqs, &release, limit, from, floor)?;
+        if let Some((_, f)) = from {
+            if first.is_some() {
+                trace.rebase(f);
+            }
+        }
         if first.is_none() {
             first = Some(trace);
         } else {

@@ -508,6 +508,10 @@ pub fn improve(
         let accept =
             c <= cur_cost || rng.random_bool(((cur_cost - c) / temp).exp().clamp(0.0, 1.0));
         if accept {
+            let mut trace = trace;
+            if let Some(old) = &cur_trace {
+                trace.rebase(old);
+            }
             cur = ev;
             cur_trace = Some(trace);
             cur_cost = c;

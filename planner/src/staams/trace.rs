@@ -33,6 +33,9 @@ pub struct Trace {
     segs: Vec<Vec<Segment>>,
     entries: Vec<Entry>,
     steps: Vec<Step>,
+    /// Leading steps not kept here: those of the trace this decode resumed from (most
+    /// neighbours are dropped, so their shared steps are copied only by [`Trace::rebase`]).
+    skipped: usize,
 }
 
 impl Trace {
@@ -74,6 +77,7 @@ impl Trace {
     /// decode's first steps). `None` when the trace does not fit the instance.
     fn first_change(&self, base: &Sequences, seqs: &Sequences, release: &[f64]) -> Option<usize> {
         if self.steps.is_empty()
+            || self.skipped > 0
             || base.arms.len() != seqs.arms.len()
             || seqs.arms.len() > 2
             || self.segs.len() != seqs.arms.len()
@@ -144,9 +148,22 @@ impl Trace {
             release: release.to_vec(),
             segs: Vec::new(),
             entries: Vec::new(),
-            steps: self.steps[..k].to_vec(),
+            steps: Vec::new(),
+            skipped: k,
         };
         Some((timing, trace))
+    }
+
+    /// Makes a trace that resumed from `from` whole (its skipped steps copied from there),
+    /// so that later decodes can resume from it; a whole trace is left as it is.
+    pub(super) fn rebase(&mut self, from: &Trace) {
+        if self.skipped == 0 {
+            return;
+        }
+        let mut steps = from.steps[..self.skipped.min(from.steps.len())].to_vec();
+        steps.append(&mut self.steps);
+        self.steps = steps;
+        self.skipped = 0;
     }
 }
 
@@ -204,6 +221,8 @@ mod tests {
                         assert_eq!(a.violation, b.violation, "seed {seed}");
                         assert_eq!(a.unusable_travels, b.unusable_travels);
                         if rng.random_bool(0.5) {
+                            let mut tb = tb;
+                            tb.rebase(&cur_trace);
                             (cur, cur_ev, cur_trace) = (n, b, tb);
                         }
                     }
@@ -259,6 +278,8 @@ mod tests {
                         assert_eq!(a.violation, b.violation, "seed {seed}");
                         assert!(least <= a.schedule.makespan + 1e-6, "seed {seed}");
                         if rng.random_bool(0.5) {
+                            let mut tb = tb;
+                            tb.rebase(&cur_trace);
                             (cur, cur_ev, cur_trace) = (n, b, tb);
                         }
                     }
