@@ -1,6 +1,7 @@
 //! Local search over the decisions with a seeded RNG: relocate (also to the other arm),
 //! swap, reverse a run, move a block, change a station; every neighbour is timed by the
-//! full decoder, accepted by simulated annealing, the best kept.
+//! decoder (until its [`Floor`] shows it cannot come in under the search's limit), accepted
+//! by simulated annealing, the best kept.
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
@@ -492,8 +493,8 @@ pub fn improve(
             continue;
         };
         let limit = cur_cost + 6.0 * temp;
-        // Neighbours longer on travel alone need no timing (a fifth to a third of them on
-        // 200-task boards, three fifths late in the search): their longest arm's busy time
+        // Neighbours longer on travel alone need no timing (three fifths of them over a
+        // 10 s search of a 200-task board): their longest arm's busy time
         // on the metric closure (the decoder's timelines only add waits and detours home
         // to these travels). The rest are timed until an arm's free time plus what is left
         // of its sequence passes the limit.

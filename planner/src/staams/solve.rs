@@ -268,13 +268,17 @@ pub fn solve(
                 .is_some_and(|s| s >= best.schedule.makespan - 1e-9)
     };
     let mut one_arm_only = false;
-    let ones: Vec<Instance> = capable.iter().map(|&a| inst.only_arm(a)).collect();
-    let mut starts: Vec<Option<Evaluation>> = Vec::new();
     // Where even the one-arm bound reaches a feasible incumbent, no one-arm plan can do
     // better: the two-arm search gets all the time, in one annealing run (200-task boards
     // 1-3 x seeds 0-3, 10 s: mean makespan 276.24 s against 276.68 s with the one-arm
-    // searches, better on 7 of 12).
+    // searches, better on 7 of 12), and no one-arm instance is built.
     let hopeless = best.feasible() && bounds.single_arm >= best.schedule.makespan - 1e-9;
+    let ones: Vec<Instance> = if hopeless {
+        Vec::new()
+    } else {
+        capable.iter().map(|&a| inst.only_arm(a)).collect()
+    };
+    let mut starts: Vec<Option<Evaluation>> = Vec::new();
     if !capable.is_empty() && !hopeless {
         starts = capable
             .iter()
