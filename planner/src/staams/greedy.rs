@@ -7,8 +7,18 @@ use super::schedule::{Sequences, Stations, Visit};
 
 /// A set of locations, a bit each (the storage slots a plan uses): built for every
 /// re-stationed visit of the local search, where a tree set's allocations showed.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default)]
 pub struct LocationSet(Vec<u64>);
+
+/// Equal when the same locations are in (however far the words were grown).
+impl PartialEq for LocationSet {
+    fn eq(&self, other: &Self) -> bool {
+        let n = self.0.len().max(other.0.len());
+        (0..n).all(|w| self.0.get(w).unwrap_or(&0) == other.0.get(w).unwrap_or(&0))
+    }
+}
+
+impl Eq for LocationSet {}
 
 impl LocationSet {
     /// Adds `l`.
@@ -18,6 +28,13 @@ impl LocationSet {
             self.0.resize(w + 1, 0);
         }
         self.0[w] |= 1 << (l % 64);
+    }
+
+    /// Takes `l` out.
+    pub fn remove(&mut self, l: LocationId) {
+        if let Some(w) = self.0.get_mut(l / 64) {
+            *w &= !(1 << (l % 64));
+        }
     }
 
     /// Whether `l` is in.

@@ -175,7 +175,7 @@ mod tests {
 
     use crate::staams::decode::{DecodeError, evaluate_floored, evaluate_traced};
     use crate::staams::floor::Floor;
-    use crate::staams::local::neighbour;
+    use crate::staams::moves::neighbour;
     use crate::staams::{GeneratorConfig, Rule, construct, generate};
 
     /// Along a seeded random walk of local-search neighbours, a decode resumed from the
