@@ -106,11 +106,16 @@ impl Bounds {
     }
 
     /// [`Bounds::new`], steering the Held–Karp ascent with a known plan's makespan.
-    #[allow(clippy::needless_range_loop)]
     pub fn with_upper(orig: &Instance, upper: Option<f64>) -> Bounds {
+        Self::with_closure(orig, &orig.metric_closure(), upper)
+    }
+
+    /// [`Bounds::with_upper`] on `closed`, the metric closure of `orig`
+    /// ([`Instance::metric_closure`]), for a caller that needs the closure too.
+    #[allow(clippy::needless_range_loop)]
+    pub fn with_closure(orig: &Instance, closed: &Instance, upper: Option<f64>) -> Bounds {
         // every bound below reasons about routes, so it needs the triangle inequality
-        let closed = orig.metric_closure();
-        let inst = &closed;
+        let inst = closed;
         let n = inst.tasks.len();
         let na = inst.arms.len();
         let inf = f64::INFINITY;
@@ -305,6 +310,8 @@ impl Bounds {
                 both = both.max(forced_load(inst, &cost, &ret_min));
                 cases = cases.min(both);
             }
+            // One arm alone: it enters every task and goes home once.
+            let mut loads = vec![inf; na];
             for a in 0..na {
                 if (0..n).all(|t| inst.can_do(t, a)) {
                     let sum: f64 = (0..n).map(|t| cost[t][a]).sum();
@@ -312,14 +319,22 @@ impl Bounds {
                         .map(|t| home_in(t, a) - cost[t][a])
                         .fold(inf, f64::min)
                         .max(0.0);
-                    cases = cases.min(sum + first + ret_min[a]);
+                    loads[a] = sum + first + ret_min[a];
+                    cases = cases.min(loads[a]);
                 }
             }
             // The same two cases with the Held–Karp travel bound over entry/exit nodes.
             let sum_p: f64 = pmin.iter().sum();
-            // Single-arm cases: one arm does everything, on its own travel times.
+            // Single-arm cases: one arm does everything, on its own travel times. Where the
+            // load bound of the case already reaches the known plan, the case cannot win and
+            // that bound stands for it (200 tasks: two of the four Held–Karp ascents, a
+            // fifth of a second).
             for a in 0..na {
                 if (0..n).all(|t| inst.can_do(t, a)) {
+                    if upper.is_some_and(|u| loads[a] >= u) {
+                        single = single.min(loads[a]);
+                        continue;
+                    }
                     let p: f64 = (0..n).map(|t| proc_time[t][a]).sum();
                     let (wa, ha) = hk_graph(inst, &never, &|x, f, t| {
                         if x == a {

@@ -222,7 +222,10 @@ pub fn solve(
     } else {
         None
     };
-    let bounds = Bounds::with_upper(inst, Some(best.schedule.makespan));
+    // The local searches' travel-only bounds use the closure too; the one-arm instances
+    // below have the same arms and durations.
+    let closed = inst.metric_closure();
+    let bounds = Bounds::with_closure(inst, &closed, Some(best.schedule.makespan));
     let mut lb = bounds.lower_bound;
     let mut method = Method::Constructive;
     let report = |inc: Option<f64>, lb: f64, progress: &mut dyn FnMut(&Progress)| {
@@ -249,9 +252,6 @@ pub fn solve(
         deadline
     };
     let mut moves = 0;
-    // The local searches' travel-only bounds; the one-arm instances below have the same
-    // arms and durations.
-    let closed = inst.metric_closure();
     // Where one arm can do everything, each such arm alone gets an eighth of the local
     // search (a quarter where the serial bound says a second arm gains little: its
     // both-arms case within 10 % of one arm's bound). The two-arm search rarely empties an
