@@ -461,9 +461,7 @@ pub(super) fn decode_traced(
         }
     }
     let Timing {
-        mut arms,
-        mut entries,
-        ..
+        mut arms, entries, ..
     } = tm;
     trace.finish(&arms, &entries);
     let mut order: Vec<ArmId> = (0..n_arms).collect();
@@ -488,7 +486,7 @@ pub(super) fn decode_traced(
             s.segs
         })
         .collect();
-    entries.sort_by(|a, b| a.start.total_cmp(&b.start).then(a.arm.cmp(&b.arm)));
+    let entries = super::schedule::by_start(entries, n_arms);
     let sched = Schedule {
         makespan,
         entries,

@@ -134,3 +134,87 @@ impl Schedule {
         self.entries.iter().filter(move |e| e.task == task)
     }
 }
+
+/// `entries` (in placement order) sorted by start, then arm, keeping placement order among
+/// equals: each arm's entries are placed in its order, so where their starts do not go
+/// down (always, but it is checked) the arms' runs are merged instead of sorted (a
+/// twelfth of the 200-task search went to the sort).
+pub(super) fn by_start(mut entries: Vec<Entry>, n_arms: usize) -> Vec<Entry> {
+    use std::cmp::Ordering::Greater;
+    let key = |a: &Entry, b: &Entry| a.start.total_cmp(&b.start).then(a.arm.cmp(&b.arm));
+    let mut last: [Option<f64>; 2] = [None; 2];
+    let runs = n_arms == 2
+        && entries.iter().all(|e| {
+            let Some(l) = last.get_mut(e.arm) else {
+                return false;
+            };
+            let ok = l.is_none_or(|l| l.total_cmp(&e.start) != Greater);
+            *l = Some(e.start);
+            ok
+        });
+    if !runs {
+        entries.sort_by(key);
+        return entries;
+    }
+    // The next entry of arm `a` at or after `i`.
+    let next = |a: usize, mut i: usize| {
+        while i < entries.len() && entries[i].arm != a {
+            i += 1;
+        }
+        i
+    };
+    let mut out = Vec::with_capacity(entries.len());
+    let (mut i, mut j) = (next(0, 0), next(1, 0));
+    while i < entries.len() || j < entries.len() {
+        let take_first =
+            j >= entries.len() || (i < entries.len() && key(&entries[i], &entries[j]) != Greater);
+        if take_first {
+            out.push(entries[i].clone());
+            i = next(0, i + 1);
+        } else {
+            out.push(entries[j].clone());
+            j = next(1, j + 1);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::{Entry, by_start};
+
+    /// The merge of the arms' runs gives what a stable sort by start, then arm gives, on
+    /// runs with equal starts and on a run whose starts go down (the sort then).
+    #[test]
+    fn merging_the_arms_runs_equals_a_stable_sort() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for case in 0..200 {
+            let mut t = [0.0f64; 2];
+            let entries: Vec<Entry> = (0..rng.random_range(0..40))
+                .map(|k| {
+                    let arm = rng.random_range(0..2);
+                    // Whole seconds, so that equal starts happen; case 7 goes back once.
+                    t[arm] += f64::from(rng.random_range(0..3u8));
+                    if case % 10 == 7 && k == 5 {
+                        t[arm] -= 2.0;
+                    }
+                    Entry {
+                        task: k,
+                        action: 0,
+                        arm,
+                        station: 0,
+                        location: 0,
+                        start: t[arm],
+                        end: t[arm],
+                    }
+                })
+                .collect();
+            let mut want = entries.clone();
+            want.sort_by(|a, b| a.start.total_cmp(&b.start).then(a.arm.cmp(&b.arm)));
+            assert_eq!(by_start(entries, 2), want, "case {case}");
+        }
+    }
+}

@@ -116,9 +116,12 @@ impl Trace {
         }
         let step = self.steps[k];
         let n_arms = seqs.arms.len();
+        // Room for as many as the recorded decode had (a neighbour's decode ends about as
+        // long), so that growing them does not copy them again.
         let arms = (0..n_arms)
             .map(|a| {
-                let mut segs = self.segs[a].get(..step.segs[a])?.to_vec();
+                let mut segs = Vec::with_capacity(self.segs[a].len() + 8);
+                segs.extend_from_slice(self.segs[a].get(..step.segs[a])?);
                 // At a step boundary the last segment is the open dwell.
                 segs.last_mut()?.end = f64::INFINITY;
                 Some(ArmState {
@@ -128,7 +131,8 @@ impl Trace {
                 })
             })
             .collect::<Option<Vec<_>>>()?;
-        let entries = self.entries.get(..step.entries)?.to_vec();
+        let mut entries = Vec::with_capacity(self.entries.len() + 4);
+        entries.extend_from_slice(self.entries.get(..step.entries)?);
         let n = inst.tasks.len();
         let (mut done, mut end) = (vec![false; n], vec![0.0f64; n]);
         for e in &entries {
