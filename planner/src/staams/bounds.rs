@@ -506,14 +506,33 @@ pub(super) fn two_arm_travel(
 ) -> (f64, Vec<f64>) {
     let iterations = super::heldkarp::iterations(inst.tasks.len());
     let legs = hk_legs(inst, never, travel);
-    let (forest, pi) = super::heldkarp::penalties(&legs.w, &legs.home(), 2, 1, iterations, target);
+    let forest = || super::heldkarp::penalties(&legs.w, &legs.home(), 2, 1, iterations, target);
     let (Some(o), Some(r)) = (legs.out.get(..2), legs.ret.get(..2)) else {
-        return (forest, pi);
+        return forest();
     };
-    let (w, h) = super::heldkarp::two_homes(&legs.w, [&o[0], &o[1]], [&r[0], &r[1]]);
-    let homes = super::heldkarp::travel_bound(&w, &h, 1, 1, iterations, target);
+    let homes = || {
+        let (w, h) = super::heldkarp::two_homes(&legs.w, [&o[0], &o[1]], [&r[0], &r[1]]);
+        super::heldkarp::travel_bound(&w, &h, 1, 1, iterations, target)
+    };
+    // The two ascents are independent; on large boards they run at once, before the
+    // search has the cores (200 tasks: about 0.2 s of the set-up).
+    let ((forest, pi), homes) = if inst.tasks.len() > PARALLEL_ASCENTS {
+        std::thread::scope(|scope| {
+            let other = scope.spawn(homes);
+            let f = forest();
+            match other.join() {
+                Ok(h) => (f, h),
+                Err(panic) => std::panic::resume_unwind(panic),
+            }
+        })
+    } else {
+        (forest(), homes())
+    };
     (forest.max(homes), pi)
 }
+
+/// Beyond this many tasks [`two_arm_travel`] runs its two ascents on two threads.
+const PARALLEL_ASCENTS: usize = 60;
 
 /// `never[u][t]`: `t` can never directly follow `u` on an arm, because `t` must end before
 /// `u` starts (a chain of precedences) and one of them takes time: `u` then `t` would need
