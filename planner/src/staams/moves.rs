@@ -206,12 +206,7 @@ fn one_move(inst: &Instance, w: &mut Work, rng: &mut ChaCha8Rng) -> Option<()> {
                 if !inst.can_do(arms[a][i].task, b) || !inst.can_do(arms[b][j].task, a) {
                     return None;
                 }
-                // Each may take the other's storage slot.
-                w.exchange((a, i), (b, j));
-                w.free(inst, a, i, b);
-                w.free(inst, b, j, a);
-                w.restation(inst, a, i)?;
-                w.restation(inst, b, j)?;
+                swap_across(inst, w, (a, i), (b, j))?;
             }
         }
         6..=7 => {
@@ -311,13 +306,24 @@ fn swap_pairs(
         if !inst.can_do(x, ay) || !inst.can_do(y, ax) {
             return None;
         }
-        w.exchange((ax, ix), (ay, iy));
-        w.free(inst, ax, ix, ay);
-        w.free(inst, ay, iy, ax);
-        w.restation(inst, ax, ix)?;
-        w.restation(inst, ay, iy)?;
+        swap_across(inst, w, (ax, ix), (ay, iy))?;
     }
     Some(())
+}
+
+/// Swaps two visits and re-stations both from their new predecessors; each may take the
+/// other's storage slot (both give theirs back first).
+fn swap_across(
+    inst: &Instance,
+    w: &mut Work,
+    (a, i): (ArmId, usize),
+    (b, j): (ArmId, usize),
+) -> Option<()> {
+    w.exchange((a, i), (b, j));
+    w.free(inst, a, i, b);
+    w.free(inst, b, j, a);
+    w.restation(inst, a, i)?;
+    w.restation(inst, b, j)
 }
 
 /// Moves task `u`, with `t` right after it, to a position on either arm.
