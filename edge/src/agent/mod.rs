@@ -26,4 +26,4 @@ mod replay;
 pub use error::AgentError;
 pub use feedback::{FeedbackLog, format_feedback};
 pub use live::{LiveOptions, LiveReport, live};
-pub use replay::{ReplayOptions, ReplayReport, SECONDS_PER_WORD, replay, schedule};
+pub use replay::{Outgoing, ReplayOptions, ReplayReport, SECONDS_PER_WORD, replay, schedule};

@@ -11,8 +11,12 @@
 //!   session message received (append log, batched), problems, templates (every version),
 //!   jobs, plans and trajectories. On start the log is replayed into fresh sessions.
 //! - **Recovery**: a session with a gap (no begin, a `seq` jump, utterances short of the
-//!   end's count) and every unfinished session after a restart fetch the bench's
-//!   `SessionLog` (`Key::BenchLog`, served by `duet_edge::bench_log::BenchLog`).
+//!   end's count), every unfinished session after a restart, and an unfinished session
+//!   quiet for [`ServiceOptions::quiet_after`] (its end may have been lost: nothing after
+//!   it would show the gap) fetch the bench's `SessionLog` (`Key::BenchLog`, served by
+//!   `duet_edge::bench_log::BenchLog`). The fetch runs beside the loop, which never waits
+//!   on it; the subscriptions are drained at once into the loop's queue, so a busy loop
+//!   never stalls zenoh (which closes a link whose reliable messages wait 5 s for room).
 //! - **Templates**: a template taught in a session is stored with a version (1, 2, … per
 //!   name, a new one only when it changed), published at `Key::Template{name}` and served;
 //!   every instance subscribes to the library, fetches it on start and seeds every new

@@ -1,12 +1,17 @@
 //! The service's event loop: bench messages, fleet templates, job submissions, batched log
-//! writes.
+//! writes, and recovery from the benches' logs.
+//!
+//! The loop never waits on the network for long: subscriptions are drained into an
+//! unbounded queue at once (zenoh closes a link whose reliable messages wait more than 5 s
+//! for room, which a busy loop with full queues caused, losing the rest of a session), and a
+//! bench log is fetched by a task of its own whose answer comes back to the loop.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
-use duet_net::{Queryable, Session, Subscriber, Token, get, put, serve};
+use duet_net::{NetError, Queryable, Session, Subscriber, Token, get, put, serve};
 use duet_protocol::Key;
 use duet_protocol::keys::patterns;
 use duet_protocol::messages::{
@@ -40,6 +45,10 @@ pub struct ServiceOptions {
     /// Longest a received message waits in memory before its log batch is written
     /// (default 20 ms; an utterance and a session end are written at once).
     pub flush_every: Duration,
+    /// A session not finished and not heard from for this long asks its bench's log for
+    /// what it may have missed (once per quiet spell; default 1 s): the end of a session lost
+    /// on the way shows no gap, since nothing comes after it.
+    pub quiet_after: Duration,
     /// Solver time limit when a job gives none (default 10 s).
     pub default_time_limit: f64,
     /// How long a job waits for execution to finish (default 600 s).
@@ -56,6 +65,7 @@ impl ServiceOptions {
             jobs: true,
             fetch_timeout: Duration::from_secs(2),
             flush_every: Duration::from_millis(20),
+            quiet_after: Duration::from_secs(1),
             default_time_limit: 10.0,
             execute_timeout: Duration::from_secs(600),
         }
@@ -74,6 +84,12 @@ struct Loop {
     opts: ServiceOptions,
     store: Arc<Store>,
     followers: BTreeMap<String, Follower>,
+    /// Per session: when a bench message was last taken, and whether the bench's log was
+    /// asked since (the quiet check).
+    heard: BTreeMap<String, (tokio::time::Instant, bool)>,
+    /// Sessions whose bench log is being fetched.
+    recovering: BTreeSet<String>,
+    fetches: JoinSet<Fetched>,
     batch: Vec<LogEntry>,
     jobs: JoinSet<()>,
     job_ctx: JobContext,
@@ -137,6 +153,9 @@ impl PlannerService {
             opts,
             store: Arc::clone(&store),
             followers: BTreeMap::new(),
+            heard: BTreeMap::new(),
+            recovering: BTreeSet::new(),
+            fetches: JoinSet::new(),
             batch: Vec::new(),
             jobs: JoinSet::new(),
             job_ctx,
@@ -149,7 +168,7 @@ impl PlannerService {
         {
             lp.template(t.msg);
         }
-        lp.recover_all().await;
+        lp.recover_all();
         let (stop, stop_rx) = tokio::sync::watch::channel(false);
         let task = tokio::spawn(lp.run(benches, templates, jobs_sub, stop_rx));
         Ok(PlannerService { task, stop, store })
@@ -240,6 +259,13 @@ async fn declare_queryables(
     Ok(vec![problems, templates, plans, trajectories, statuses])
 }
 
+/// A bench log fetched for one session (by a task of its own).
+struct Fetched {
+    id: String,
+    bench: String,
+    logs: Result<Vec<SessionLog>, NetError>,
+}
+
 fn session_of(m: &AnyMessage) -> Option<(&str, Option<&str>)> {
     Some(match m {
         AnyMessage::SessionBegin(b) => (b.session.as_str(), Some(b.bench.as_str())),
@@ -272,10 +298,12 @@ impl Loop {
         jobs: Option<Subscriber<Job>>,
         mut stop: tokio::sync::watch::Receiver<bool>,
     ) {
-        let (tx, mut rx) = tokio::sync::mpsc::channel(4096);
         // one forwarding task per bench subscription keeps the select simple; the
         // subscription (`duet/bench/*/**`) also hears the feedback this service publishes
-        // itself: only what a bench publishes is forwarded
+        // itself: only what a bench publishes is forwarded. Unbounded, so the subscription
+        // is always drained at once (see the module docs): what waits is in this queue,
+        // bounded by what the benches send (a 3-minute session is about 11 000 poses)
+        let (tx, mut rx) = tokio::sync::mpsc::unbounded_channel();
         let mut forwards = JoinSet::new();
         for sub in benches {
             let tx = tx.clone();
@@ -284,7 +312,7 @@ impl Loop {
                     if bench_of(&r.key).is_none() {
                         continue;
                     }
-                    if tx.send(r).await.is_err() {
+                    if tx.send(r).is_err() {
                         break;
                     }
                 }
@@ -304,12 +332,22 @@ impl Loop {
                 Ok(j) = async { match &jobs { Some(s) => s.recv().await, None => std::future::pending().await } } => {
                     self.jobs.spawn(run_job(self.job_ctx.clone(), j.msg));
                 }
-                _ = tick.tick() => self.flush(),
+                _ = tick.tick() => {
+                    self.flush();
+                    self.check_quiet();
+                }
+                Some(done) = self.fetches.join_next(), if !self.fetches.is_empty() => {
+                    match done {
+                        Ok(f) => self.recovered(f).await,
+                        Err(e) => tracing::error!(error = %e, "a bench log fetch failed"),
+                    }
+                }
                 Some(_) = self.jobs.join_next(), if !self.jobs.is_empty() => {}
             }
         }
         self.flush();
         forwards.abort_all();
+        self.fetches.abort_all();
         self.jobs.abort_all();
     }
 
@@ -360,46 +398,64 @@ impl Loop {
         if !f.accept(&msg) {
             return;
         }
+        self.heard
+            .insert(id.clone(), (tokio::time::Instant::now(), false));
         self.batch.push((id.clone(), msg));
         if urgent {
             self.flush();
         }
         if self.followers.get(&id).is_some_and(|f| f.needs_recovery()) {
-            self.recover(&id).await;
+            self.recover(&id);
         }
         self.step(&id).await;
     }
 
-    /// Fetches the bench's log of session `id` and feeds what is missing.
-    async fn recover(&mut self, id: &str) {
+    /// Starts fetching the bench's log of session `id` (one fetch at a time per session);
+    /// [`Loop::recovered`] feeds what was missing when it comes back.
+    fn recover(&mut self, id: &str) {
         let Some(bench) = self.followers.get(id).map(|f| f.bench().to_string()) else {
             return;
         };
-        let key = Key::BenchLog {
-            bench: bench.clone(),
-        };
-        let logs = match get::<SessionLog>(&self.session, &key, self.opts.fetch_timeout).await {
-            Ok(l) => l,
-            Err(e) => {
-                tracing::warn!(%bench, session = %id, error = %e, "no bench log");
-                Vec::new()
-            }
-        };
-        let Some(f) = self.followers.get_mut(id) else {
+        if !self.recovering.insert(id.to_string()) {
+            return;
+        }
+        let session = self.session.clone();
+        let timeout = self.opts.fetch_timeout;
+        let id = id.to_string();
+        self.fetches.spawn(async move {
+            let key = Key::BenchLog {
+                bench: bench.clone(),
+            };
+            let logs = get::<SessionLog>(&session, &key, timeout)
+                .await
+                .map(|ls| ls.into_iter().map(|l| l.msg).collect());
+            Fetched { id, bench, logs }
+        });
+    }
+
+    /// A bench log came back: feeds what the session missed, then steps it.
+    async fn recovered(&mut self, fetched: Fetched) {
+        let Fetched { id, bench, logs } = fetched;
+        self.recovering.remove(&id);
+        let logs = logs.unwrap_or_else(|e| {
+            tracing::warn!(%bench, session = %id, error = %e, "no bench log");
+            Vec::new()
+        });
+        let Some(f) = self.followers.get_mut(&id) else {
             return;
         };
-        for l in logs.iter().filter(|l| l.msg.session == id) {
-            let new = f.accept_log(&l.msg);
+        for l in logs.iter().filter(|l| l.session == id) {
+            let new = f.accept_log(l);
             tracing::info!(%bench, session = %id, recovered = new.len(), "bench log");
-            self.batch
-                .extend(new.into_iter().map(|m| (id.to_string(), m)));
+            self.batch.extend(new.into_iter().map(|m| (id.clone(), m)));
         }
         f.recovery_done();
         self.flush();
+        self.step(&id).await;
     }
 
     /// After a restart: every unfinished session asks its bench for what was missed.
-    async fn recover_all(&mut self) {
+    fn recover_all(&mut self) {
         let open: Vec<String> = self
             .followers
             .iter()
@@ -407,9 +463,33 @@ impl Loop {
             .map(|(id, _)| id.clone())
             .collect();
         for id in open {
-            self.recover(&id).await;
-            self.step(&id).await;
+            self.recover(&id);
         }
+    }
+
+    /// Every unfinished session quiet for [`ServiceOptions::quiet_after`] asks its bench's
+    /// log once (until it hears from the bench again).
+    fn check_quiet(&mut self) {
+        let now = tokio::time::Instant::now();
+        let quiet: Vec<String> = self
+            .heard
+            .iter()
+            .filter(|(id, (at, asked))| {
+                !asked
+                    && now.duration_since(*at) >= self.opts.quiet_after
+                    && self.followers.get(*id).is_some_and(|f| !f.finished())
+            })
+            .map(|(id, _)| id.clone())
+            .collect();
+        for id in quiet {
+            if let Some(h) = self.heard.get_mut(&id) {
+                h.1 = true;
+            }
+            tracing::debug!(session = %id, "quiet: asking the bench log");
+            self.recover(&id);
+        }
+        self.heard
+            .retain(|id, _| self.followers.get(id).is_some_and(|f| !f.finished()));
     }
 
     async fn step(&mut self, id: &str) {
