@@ -43,6 +43,7 @@ mod follow;
 pub mod ground;
 pub mod jobs;
 mod planner;
+mod queryables;
 mod run;
 mod store;
 

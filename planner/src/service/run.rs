@@ -11,19 +11,17 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
-use duet_net::{NetError, Queryable, Session, Subscriber, Token, get, put, serve};
+use duet_net::{NetError, Queryable, Session, Subscriber, Token, get, put};
 use duet_protocol::Key;
 use duet_protocol::keys::patterns;
-use duet_protocol::messages::{
-    AnyMessage, ArmTrajectory, Job, JobStatus, PlanMessage, ProblemMessage, SessionLog,
-    TemplateMessage,
-};
+use duet_protocol::messages::{AnyMessage, Job, ProblemMessage, SessionLog, TemplateMessage};
 use tokio::task::JoinSet;
 
 use super::error::ServiceError;
 use super::follow::Follower;
 use super::jobs::{JobContext, run_job};
 use super::planner::Planner;
+use super::queryables::declare_queryables;
 use super::store::{LogEntry, Store};
 
 /// Default store file of `duet planner` (relative to the working directory).
@@ -190,73 +188,6 @@ impl PlannerService {
         self.task.abort();
         let _ = self.task.await;
     }
-}
-
-async fn declare_queryables(
-    session: &Session,
-    store: &Arc<Store>,
-) -> Result<Vec<Queryable>, ServiceError> {
-    let s = Arc::clone(store);
-    let problems = serve(session, patterns::all_problems(), move |_| {
-        let ps = s.problems().map_err(|e| e.to_string())?;
-        Ok(ps
-            .into_iter()
-            .map(|p: ProblemMessage| (Key::Problem { id: p.id.clone() }, p))
-            .collect())
-    })
-    .await?;
-    let s = Arc::clone(store);
-    let templates = serve(session, patterns::all_templates(), move |_| {
-        let ts = s.latest_templates().map_err(|e| e.to_string())?;
-        Ok(ts
-            .into_values()
-            .map(|t: TemplateMessage| {
-                (
-                    Key::Template {
-                        name: t.name.clone(),
-                    },
-                    t,
-                )
-            })
-            .collect())
-    })
-    .await?;
-    let s = Arc::clone(store);
-    let plans = serve(session, patterns::all_plans(), move |_| {
-        let ps = s.plans().map_err(|e| e.to_string())?;
-        Ok(ps
-            .into_iter()
-            .map(|p: PlanMessage| (Key::Plan { id: p.id.clone() }, p))
-            .collect())
-    })
-    .await?;
-    let s = Arc::clone(store);
-    let trajectories = serve(session, patterns::all_trajectories(), move |_| {
-        let ts = s.trajectories().map_err(|e| e.to_string())?;
-        Ok(ts
-            .into_iter()
-            .map(|t: ArmTrajectory| {
-                (
-                    Key::ArmTrajectory {
-                        cell: t.workcell.clone(),
-                        arm: t.arm.clone(),
-                    },
-                    t,
-                )
-            })
-            .collect())
-    })
-    .await?;
-    let s = Arc::clone(store);
-    let statuses = serve(session, patterns::all_job_statuses(), move |_| {
-        let ss = s.job_statuses().map_err(|e| e.to_string())?;
-        Ok(ss
-            .into_iter()
-            .map(|j: JobStatus| (Key::JobStatus { id: j.id.clone() }, j))
-            .collect())
-    })
-    .await?;
-    Ok(vec![problems, templates, plans, trajectories, statuses])
 }
 
 /// A bench log fetched for one session (by a task of its own).
