@@ -8,7 +8,7 @@ use std::time::Duration;
 
 use duet_protocol::{Key, WireMessage, codec};
 use zenoh::key_expr::KeyExpr;
-use zenoh::query::Query;
+use zenoh::query::{ConsolidationMode, Query};
 use zenoh::{Session, Wait};
 
 use crate::error::NetError;
@@ -27,8 +27,11 @@ pub async fn get<T: WireMessage>(
     timeout: Duration,
 ) -> Result<Vec<Received<T>>, NetError> {
     let key = topic.key_expr();
+    // every reply counts: zenoh's default keeps only the latest per key, and a bench log
+    // answers with one `SessionLog` per session, all at one key
     let replies = session
         .get(key.clone())
+        .consolidation(ConsolidationMode::None)
         .timeout(timeout)
         .await
         .map_err(|e| NetError::Query {

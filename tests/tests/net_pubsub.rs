@@ -70,3 +70,49 @@ async fn typed_round_trip_over_tcp_between_two_peers() {
     }
     assert_eq!(sub.decode_errors(), 0);
 }
+
+/// A queryable that answers with several messages on one key (a bench log holds one
+/// `SessionLog` per session, all at `Key::BenchLog{bench}`): `get` returns every one of
+/// them, across the hub, not just the latest per key.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn a_get_returns_every_reply_even_on_one_key() {
+    use duet_net::{LocalNet, get, serve};
+    use duet_protocol::messages::SessionLog;
+    let net = within(TEST_TIMEOUT, LocalNet::start()).await.unwrap();
+    let server = within(TEST_TIMEOUT, net.join()).await.unwrap();
+    let client = within(TEST_TIMEOUT, net.join()).await.unwrap();
+    let key = Key::BenchLog {
+        bench: "bench-a".into(),
+    };
+    let served = key.clone();
+    let _q = within(
+        TEST_TIMEOUT,
+        serve(&server, key.clone(), move |_| {
+            Ok((0..5)
+                .map(|i| {
+                    let log = SessionLog {
+                        bench: "bench-a".into(),
+                        session: format!("s{i}"),
+                        ..SessionLog::default()
+                    };
+                    (served.clone(), log)
+                })
+                .collect())
+        }),
+    )
+    .await
+    .unwrap();
+    // the queryable's declaration reaches the client's side of the hub
+    let deadline = std::time::Instant::now() + TEST_TIMEOUT;
+    let sessions = loop {
+        let got = get::<SessionLog>(&client, key.clone(), std::time::Duration::from_secs(2))
+            .await
+            .unwrap();
+        if !got.is_empty() || std::time::Instant::now() > deadline {
+            break got;
+        }
+    };
+    let mut names: Vec<String> = sessions.into_iter().map(|r| r.msg.session).collect();
+    names.sort();
+    assert_eq!(names, ["s0", "s1", "s2", "s3", "s4"]);
+}
