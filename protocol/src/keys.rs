@@ -8,7 +8,7 @@
 //! duet/bench/{bench}/button/{device}             TriggerEvent
 //! duet/bench/{bench}/speech                      Utterance
 //! duet/bench/{bench}/frame/{name}                StaticFrame
-//! duet/bench/{bench}/feedback                    Feedback
+//! duet/bench/{bench}/feedback                    Feedback         (also served: what was given)
 //! duet/bench/{bench}/log                         SessionLog       (queryable: recovery)
 //! duet/problem/{id}                              ProblemMessage   (stored, queryable)
 //! duet/template/{name}                           TemplateMessage  (stored, queryable)
@@ -318,6 +318,10 @@ pub mod patterns {
     /// Everything every bench publishes (the planner follows all benches).
     pub fn all_benches() -> String {
         format!("{ROOT}/bench/*/**")
+    }
+    /// Every bench's feedback (the planner serves what it answered here).
+    pub fn all_feedback() -> String {
+        format!("{ROOT}/bench/*/feedback")
     }
     /// Every template of the fleet library.
     pub fn all_templates() -> String {

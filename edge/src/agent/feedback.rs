@@ -1,17 +1,28 @@
 //! The planner's feedback for a bench: [`FeedbackLog`] follows it for one session, and
 //! [`format_feedback`] renders one answer for the terminal.
+//!
+//! Feedback comes by subscription; what did not come (the agent joined late, restarted, or
+//! its link dropped it) is fetched from the planner, which serves the feedback it gave on
+//! the same key ([`FeedbackLog::fetch`]; [`FeedbackLog::wait_all`] asks once the answers
+//! have been quiet for [`QUIET`]).
 
 use std::collections::BTreeMap;
 use std::time::Duration;
 
-use duet_net::{NetError, Session, Subscriber};
+use duet_net::{NetError, Session, Subscriber, get};
 use duet_protocol::Key;
 use duet_protocol::messages::Feedback;
+
+/// How long [`FeedbackLog::wait_all`] waits for the next answer before asking the planner
+/// for the ones given.
+pub const QUIET: Duration = Duration::from_secs(1);
 
 /// Follows the feedback key of one bench and keeps the answers for one session, by
 /// utterance `seq`.
 pub struct FeedbackLog {
     sub: Subscriber<Feedback>,
+    zenoh: Session,
+    key: Key,
     session: String,
     by_seq: BTreeMap<u64, Feedback>,
 }
@@ -27,10 +38,28 @@ impl FeedbackLog {
             bench: bench.to_string(),
         };
         Ok(FeedbackLog {
-            sub: Subscriber::declare(session_zenoh, key).await?,
+            sub: Subscriber::declare(session_zenoh, key.clone()).await?,
+            zenoh: session_zenoh.clone(),
+            key,
             session: session.to_string(),
             by_seq: BTreeMap::new(),
         })
+    }
+
+    /// Asks the planner for the feedback it gave on this session (waiting up to `timeout`
+    /// for the replies); returns the answers not received before, by `seq`.
+    pub async fn fetch(&mut self, timeout: Duration) -> Result<Vec<Feedback>, NetError> {
+        let given = get::<Feedback>(&self.zenoh, self.key.clone(), timeout).await?;
+        let mut new: Vec<Feedback> = Vec::new();
+        for r in given {
+            if r.msg.session == self.session && !self.by_seq.contains_key(&r.msg.seq) {
+                if let Some(f) = self.keep(r.msg) {
+                    new.push(f);
+                }
+            }
+        }
+        new.sort_by_key(|f| f.seq);
+        Ok(new)
     }
 
     /// Feedback already received and not yet returned (never waits).
@@ -60,7 +89,8 @@ impl FeedbackLog {
     }
 
     /// Waits until feedback for every `seq < count` arrived (or `timeout`), returning the
-    /// new ones in arrival order.
+    /// new ones in arrival order. Whenever no answer came for [`QUIET`], the planner is
+    /// asked for the answers it gave ([`FeedbackLog::fetch`]).
     pub async fn wait_all(&mut self, count: u64, timeout: Duration) -> Vec<Feedback> {
         let deadline = tokio::time::Instant::now() + timeout;
         let mut out = self.drain();
@@ -69,9 +99,14 @@ impl FeedbackLog {
             if left.is_zero() {
                 break;
             }
-            match self.next(left).await {
-                Some(f) => out.push(f),
-                None => break,
+            if let Some(f) = self.next(left.min(QUIET)).await {
+                out.push(f);
+                continue;
+            }
+            let left = deadline.saturating_duration_since(tokio::time::Instant::now());
+            match self.fetch(left.min(QUIET)).await {
+                Ok(new) => out.extend(new),
+                Err(e) => tracing::debug!(key = %self.key, error = %e, "no feedback served"),
             }
         }
         out

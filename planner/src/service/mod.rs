@@ -24,7 +24,8 @@
 //! - **Jobs** ([`jobs`]): `Job` → `JobStatus` updates; workcell description and detected
 //!   frames fetched, re-grounded, planned by the injected [`Planner`], plan and per-arm
 //!   trajectories published and served (a late workcell `get`s them).
-//! - Queryables: `duet/problem/*`, `duet/template/*` (latest versions), `duet/plan/*`,
+//! - Queryables: `duet/bench/*/feedback` (the feedback given, [`Answers`]: a bench agent
+//!   that missed some fetches them), `duet/problem/*`, `duet/template/*` (latest versions), `duet/plan/*`,
 //!   `duet/workcell/*/arm/*/trajectory`, `duet/job/*/status`; liveliness
 //!   `Key::PlannerAlive{name}`.
 //!
@@ -38,6 +39,7 @@
 //! # Ok(()) }
 //! ```
 
+mod answers;
 mod error;
 mod follow;
 pub mod ground;
@@ -47,6 +49,7 @@ mod queryables;
 mod run;
 mod store;
 
+pub use answers::Answers;
 pub use error::ServiceError;
 pub use follow::{Follower, Outputs};
 pub use planner::{Budget, NoPlanner, Planner};

@@ -17,6 +17,7 @@ use duet_protocol::keys::patterns;
 use duet_protocol::messages::{AnyMessage, Job, ProblemMessage, SessionLog, TemplateMessage};
 use tokio::task::JoinSet;
 
+use super::answers::Answers;
 use super::error::ServiceError;
 use super::follow::Follower;
 use super::jobs::{JobContext, run_job};
@@ -82,6 +83,8 @@ struct Loop {
     opts: ServiceOptions,
     store: Arc<Store>,
     followers: BTreeMap<String, Follower>,
+    /// The feedback given, served to bench agents that missed some.
+    answers: Answers,
     /// Per session: when a bench message was last taken, and whether the bench's log was
     /// asked since (the quiet check).
     heard: BTreeMap<String, (tokio::time::Instant, bool)>,
@@ -130,7 +133,9 @@ impl PlannerService {
         } else {
             None
         };
-        let queryables = declare_queryables(session, &store).await?;
+        let mut queryables = declare_queryables(session, &store).await?;
+        let answers = Answers::default();
+        queryables.push(answers.serve(session).await?);
         let token = Token::declare(
             session,
             Key::PlannerAlive {
@@ -151,6 +156,7 @@ impl PlannerService {
             opts,
             store: Arc::clone(&store),
             followers: BTreeMap::new(),
+            answers,
             heard: BTreeMap::new(),
             recovering: BTreeSet::new(),
             fetches: JoinSet::new(),
@@ -430,6 +436,7 @@ impl Loop {
         let out = f.step();
         let bench = f.bench().to_string();
         for fb in &out.feedback {
+            self.answers.record(&bench, fb);
             let key = Key::BenchFeedback {
                 bench: bench.clone(),
             };
@@ -535,6 +542,9 @@ impl Loop {
             };
             let out = f.step();
             let bench = f.bench().to_string();
+            for fb in &out.feedback {
+                self.answers.record(&bench, fb);
+            }
             if out.problem_changed {
                 let p = f.problem();
                 self.store_problem(&id, p);

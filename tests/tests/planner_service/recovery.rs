@@ -259,3 +259,34 @@ async fn a_planner_killed_and_restarted_mid_replay_loses_no_utterance() {
     );
     planner.stop().await;
 }
+
+/// A bench agent that missed the answers (it came late, restarted, or its link dropped
+/// them) fetches the feedback the planner already gave instead of waiting for answers that
+/// will not come again.
+#[tokio::test(flavor = "multi_thread", worker_threads = 4)]
+async fn a_bench_agent_that_missed_the_answers_fetches_them_from_the_planner() {
+    use duet_edge::agent::FeedbackLog;
+    let dir = tempfile::tempdir().unwrap();
+    let net = within(T, LocalNet::start()).await.unwrap();
+    let ps = within(T, net.join()).await.unwrap();
+    let bs = within(T, net.join()).await.unwrap();
+    let planner = start(&ps, opts(dir.path(), "p.redb")).await;
+    let rec = small_recording(
+        "bench-a",
+        &[(0.5, 0.0), (0.6, 0.1)],
+        &["glue a point here", "glue a point here"],
+    );
+    let report = replay(&bs, &rec, "late", 50.0).await;
+    let mut given: Vec<Feedback> = report.feedback.clone();
+    given.sort_by_key(|f| f.seq);
+    assert_eq!(given.len(), 2, "{given:?}");
+    // another agent (a new session, as after a restart) follows the same teaching session
+    let later = within(T, net.join()).await.unwrap();
+    let mut log = within(T, FeedbackLog::follow(&later, "bench-a", "late"))
+        .await
+        .unwrap();
+    let mut got = within(T, log.wait_all(2, Duration::from_secs(10))).await;
+    got.sort_by_key(|f| f.seq);
+    assert_eq!(got, given);
+    planner.stop().await;
+}
