@@ -4,7 +4,7 @@
 //! Feedback comes by subscription; what did not come (the agent joined late, restarted, or
 //! its link dropped it) is fetched from the planner, which serves the feedback it gave on
 //! the same key ([`FeedbackLog::fetch`]; [`FeedbackLog::wait_all`] asks once the answers
-//! have been quiet for [`QUIET`]).
+//! have been quiet for `QUIET`, a second).
 
 use std::collections::BTreeMap;
 use std::time::Duration;
@@ -89,7 +89,7 @@ impl FeedbackLog {
     }
 
     /// Waits until feedback for every `seq < count` arrived (or `timeout`), returning the
-    /// new ones in arrival order. Whenever no answer came for [`QUIET`], the planner is
+    /// new ones in arrival order. Whenever no answer came for a second (`QUIET`), the planner is
     /// asked for the answers it gave ([`FeedbackLog::fetch`]).
     pub async fn wait_all(&mut self, count: u64, timeout: Duration) -> Vec<Feedback> {
         let deadline = tokio::time::Instant::now() + timeout;
