@@ -22,6 +22,7 @@
 //! it ended ([`PlanRecord`], written atomically); a restarted agent runs none of them again
 //! and reports one that was moving when it died as interrupted.
 
+mod accept;
 mod error;
 mod exec;
 mod run;

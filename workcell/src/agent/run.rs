@@ -20,7 +20,7 @@ use crate::agent::exec::{Execution, Monitor, Step, stop_all};
 use crate::agent::state::StateFile;
 use crate::cell::CellConfig;
 use crate::driver::{ArmDriver, ArmState, Limited};
-use crate::verify::{VerifyOptions, verify_plan};
+use crate::verify::VerifyOptions;
 
 /// How the agent runs. [`AgentOptions::default`] documents the defaults.
 #[derive(Debug, Clone)]
@@ -141,23 +141,23 @@ struct Presence {
     _status_q: Queryable,
 }
 
-struct Agent {
+pub(super) struct Agent {
     /// Keeps the session open as long as the agent runs (the caller may drop its handle).
-    _session: Session,
-    cell: CellConfig,
-    opts: AgentOptions,
-    drivers: BTreeMap<String, Limited<Box<dyn ArmDriver>>>,
-    joint_pubs: BTreeMap<String, Publisher<JointState>>,
-    status_pub: Publisher<ExecutionStatus>,
-    status_store: LatestStore,
-    status_tx: watch::Sender<ExecutionStatus>,
-    pending: BTreeMap<String, BTreeMap<String, ArmTrajectory>>,
-    finished: BTreeSet<String>,
-    state: StateFile,
-    exec: Option<Execution>,
-    planners: BTreeSet<Key>,
-    epoch: Instant,
-    clock_rate: f64,
+    pub(super) _session: Session,
+    pub(super) cell: CellConfig,
+    pub(super) opts: AgentOptions,
+    pub(super) drivers: BTreeMap<String, Limited<Box<dyn ArmDriver>>>,
+    pub(super) joint_pubs: BTreeMap<String, Publisher<JointState>>,
+    pub(super) status_pub: Publisher<ExecutionStatus>,
+    pub(super) status_store: LatestStore,
+    pub(super) status_tx: watch::Sender<ExecutionStatus>,
+    pub(super) pending: BTreeMap<String, BTreeMap<String, ArmTrajectory>>,
+    pub(super) finished: BTreeSet<String>,
+    pub(super) state: StateFile,
+    pub(super) exec: Option<Execution>,
+    pub(super) planners: BTreeSet<Key>,
+    pub(super) epoch: Instant,
+    pub(super) clock_rate: f64,
 }
 
 impl WorkcellAgent {
@@ -351,7 +351,7 @@ impl Agent {
         }
     }
 
-    async fn status(&mut self, plan: &str, state: ExecutionState, message: String) {
+    pub(super) async fn status(&mut self, plan: &str, state: ExecutionState, message: String) {
         let terminal = matches!(
             state,
             ExecutionState::Done | ExecutionState::Fault | ExecutionState::Rejected
@@ -383,127 +383,6 @@ impl Agent {
             tracing::error!(error = %e, "cannot publish status");
         }
         self.status_tx.send_replace(s);
-    }
-
-    async fn on_part(&mut self, key: Key, part: ArmTrajectory) {
-        let plan = part.plan.clone();
-        if self.finished.contains(&plan) || self.state.knows(&plan) {
-            tracing::debug!(%plan, arm = %part.arm, "plan already handled; ignoring");
-            return;
-        }
-        if let Key::ArmTrajectory { arm, .. } = &key {
-            if *arm != part.arm {
-                self.finished.insert(plan.clone());
-                self.status(
-                    &plan,
-                    ExecutionState::Rejected,
-                    format!(
-                        "trajectory for arm `{}` arrived on the key of arm `{arm}`",
-                        part.arm
-                    ),
-                )
-                .await;
-                return;
-            }
-        }
-        if let Some(exec) = &self.exec {
-            if exec.plan == plan {
-                return;
-            }
-            let busy = exec.plan.clone();
-            self.status(
-                &plan,
-                ExecutionState::Rejected,
-                format!("busy executing plan `{busy}`"),
-            )
-            .await;
-            return;
-        }
-        let needed: BTreeSet<String> = part.arms.iter().cloned().collect();
-        let parts = self.pending.entry(plan.clone()).or_default();
-        parts.insert(part.arm.clone(), part);
-        let have: BTreeSet<String> = parts.keys().cloned().collect();
-        if !needed.is_subset(&have) {
-            tracing::info!(%plan, have = ?have, needed = ?needed, "waiting for the other arms' trajectories");
-            return;
-        }
-        let parts = self.pending.remove(&plan).unwrap_or_default();
-        self.status(
-            &plan,
-            ExecutionState::Verifying,
-            format!("checking {} trajectories", parts.len()),
-        )
-        .await;
-        let mut current = BTreeMap::new();
-        for (arm, d) in self.drivers.iter_mut() {
-            match d.state() {
-                Ok(s) => {
-                    current.insert(arm.clone(), s.q);
-                }
-                Err(e) => {
-                    self.finished.insert(plan.clone());
-                    self.status(
-                        &plan,
-                        ExecutionState::Rejected,
-                        format!("cannot read the arm state: {e}"),
-                    )
-                    .await;
-                    return;
-                }
-            }
-        }
-        // the checks sample the whole motion: off the async workers
-        let (cell, opts) = (self.cell.clone(), self.opts.verify);
-        let (plan_id, checked) = (plan.clone(), parts.clone());
-        let verdict = tokio::task::spawn_blocking(move || {
-            verify_plan(&cell, &plan_id, &checked, &current, &opts)
-        })
-        .await;
-        let rejection = match verdict {
-            Ok(Ok(())) => None,
-            Ok(Err(r)) => Some(r.to_string()),
-            Err(e) => Some(format!("plan `{plan}`: the verification failed: {e}")),
-        };
-        if let Some(message) = rejection {
-            self.finished.insert(plan.clone());
-            self.status(&plan, ExecutionState::Rejected, message).await;
-            return;
-        }
-        if let Err(e) = self.state.started(&plan) {
-            self.finished.insert(plan.clone());
-            self.status(
-                &plan,
-                ExecutionState::Rejected,
-                format!("cannot record the plan before moving: {e}"),
-            )
-            .await;
-            return;
-        }
-        let start = Instant::now() + self.opts.start_delay;
-        let arms: Vec<String> = parts.keys().cloned().collect();
-        let trajs = parts.into_iter().map(|(a, p)| (a, p.trajectory)).collect();
-        let v_max = arms
-            .iter()
-            .filter_map(|a| {
-                let cfg = self.cell.arm(a)?;
-                Some((a.clone(), cfg.limits.iter().map(|l| l.v_max).collect()))
-            })
-            .collect();
-        let exec = Execution::new(
-            plan.clone(),
-            start,
-            trajs,
-            self.planners.len(),
-            self.clock_rate,
-            v_max,
-        );
-        let msg = format!(
-            "verified; arms {arms:?} start together in {} ms, {:.2} s of motion",
-            self.opts.start_delay.as_millis(),
-            exec.end_t
-        );
-        self.exec = Some(exec);
-        self.status(&plan, ExecutionState::Ready, msg).await;
     }
 
     /// After a restart: every plan that was moving when the agent died is reported as
