@@ -6,7 +6,7 @@
 //! for room, which a busy loop with full queues caused, losing the rest of a session), and a
 //! bench log is fetched by a task of its own whose answer comes back to the loop.
 
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
@@ -91,6 +91,9 @@ struct Loop {
     /// Sessions whose bench log is being fetched.
     recovering: BTreeSet<String>,
     fetches: JoinSet<Fetched>,
+    /// The session of each fetch task, so that one that fails (a panic) still frees its
+    /// session for a later recovery.
+    fetching: HashMap<tokio::task::Id, String>,
     batch: Vec<LogEntry>,
     jobs: JoinSet<()>,
     job_ctx: JobContext,
@@ -160,6 +163,7 @@ impl PlannerService {
             heard: BTreeMap::new(),
             recovering: BTreeSet::new(),
             fetches: JoinSet::new(),
+            fetching: HashMap::new(),
             batch: Vec::new(),
             jobs: JoinSet::new(),
             job_ctx,
@@ -273,10 +277,13 @@ impl Loop {
                     self.flush();
                     self.check_quiet();
                 }
-                Some(done) = self.fetches.join_next(), if !self.fetches.is_empty() => {
+                Some(done) = self.fetches.join_next_with_id(), if !self.fetches.is_empty() => {
                     match done {
-                        Ok(f) => self.recovered(f).await,
-                        Err(e) => tracing::error!(error = %e, "a bench log fetch failed"),
+                        Ok((task, f)) => {
+                            self.fetching.remove(&task);
+                            self.recovered(f).await;
+                        }
+                        Err(e) => self.fetch_failed(e),
                     }
                 }
                 Some(_) = self.jobs.join_next(), if !self.jobs.is_empty() => {}
@@ -358,16 +365,33 @@ impl Loop {
         }
         let session = self.session.clone();
         let timeout = self.opts.fetch_timeout;
-        let id = id.to_string();
-        self.fetches.spawn(async move {
+        let (id, session_id) = (id.to_string(), id.to_string());
+        let task = self.fetches.spawn(async move {
             let key = Key::BenchLog {
                 bench: bench.clone(),
             };
             let logs = get::<SessionLog>(&session, &key, timeout)
                 .await
                 .map(|ls| ls.into_iter().map(|l| l.msg).collect());
-            Fetched { id, bench, logs }
+            Fetched {
+                id: session_id,
+                bench,
+                logs,
+            }
         });
+        self.fetching.insert(task.id(), id);
+    }
+
+    /// A fetch task ended without an answer (it panicked): its session may recover again.
+    fn fetch_failed(&mut self, e: tokio::task::JoinError) {
+        let session = self.fetching.remove(&e.id());
+        tracing::error!(error = %e, session = ?session, "a bench log fetch failed");
+        if let Some(id) = session {
+            self.recovering.remove(&id);
+            if let Some(f) = self.followers.get_mut(&id) {
+                f.recovery_done();
+            }
+        }
     }
 
     /// A bench log came back: feeds what the session missed, then steps it.
