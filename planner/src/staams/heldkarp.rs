@@ -149,27 +149,45 @@ pub(super) fn nearest_outside(dist: &[f64], inside: &[bool]) -> usize {
 fn relaxed(w: &[Vec<f64>], h: &[f64], arms: usize, cap: usize, pi: &[f64]) -> (f64, Vec<usize>) {
     let n = h.len();
     let mut deg = vec![0usize; n];
-    // Prim over tasks with penalised weights.
+    // Prim over tasks with penalised weights; the next node is found in the pass that
+    // updates the distances (the first nearest on a tie, as `nearest_outside` picks).
     let mut inside = vec![false; n];
     let mut dist = vec![f64::INFINITY; n];
     let mut from = vec![usize::MAX; n];
     dist[0] = 0.0;
     let mut edges: Vec<(f64, usize, usize)> = Vec::with_capacity(n);
+    let mut u = 0;
     for _ in 0..n {
-        let u = nearest_outside(&dist, &inside);
         inside[u] = true;
         if from[u] != usize::MAX {
             edges.push((dist[u], from[u], u));
         }
-        for v in 0..n {
-            if !inside[v] {
-                let c = w[u][v] + pi[u] + pi[v];
-                if c < dist[v] {
-                    dist[v] = c;
-                    from[v] = u;
-                }
+        let (row, pu) = (&w[u], pi[u]);
+        let mut next = usize::MAX;
+        let mut nearest = f64::INFINITY;
+        for (v, ((d, f), (&wv, &pv))) in dist
+            .iter_mut()
+            .zip(from.iter_mut())
+            .zip(row.iter().zip(pi))
+            .enumerate()
+        {
+            if inside[v] {
+                continue;
+            }
+            let c = wv + pu + pv;
+            if c < *d {
+                *d = c;
+                *f = u;
+            }
+            if next == usize::MAX || *d < nearest {
+                nearest = *d;
+                next = v;
             }
         }
+        if next == usize::MAX {
+            break;
+        }
+        u = next;
     }
     // One path per working arm: drop the heaviest arms-1 tree edges.
     edges.sort_by(|a, b| a.0.total_cmp(&b.0));
