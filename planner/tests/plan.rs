@@ -207,3 +207,28 @@ fn timed_travel_parts_shorten_turn_taking_on_the_board() {
         "parts {parts:.2} s, whole {whole:.2} s"
     );
 }
+
+/// The paper's showcase 2 (20 OVCs) at the bench, with whole travels: the arms' bodies
+/// crowd the small board, so the serial bound rules out every plan with both arms working
+/// (48.63 s against the 48.35 s one-arm plan), and what is left to prove is each arm alone.
+/// The branch and bound on each arm's own instance searches that out in about 17 000
+/// nodes; before, the search over both arms' branches could not, and the plan stopped
+/// 0.4 % above the one-arm Held–Karp bound. Work limits make the run the same on any
+/// machine; the plan passes the independent validator.
+#[test]
+fn the_paper_showcase_2_at_the_bench_is_proven_optimal_with_whole_travels() {
+    let c = cell("bench");
+    let problem = compile(&showcase(2)).unwrap();
+    let mut o = opts(600.0);
+    o.solve.move_limit = Some(2_000);
+    o.solve.node_limit = Some(50_000);
+    o.split_travels = false;
+    let p = plan(&problem, &c, &o, &mut |_| {}).unwrap();
+    validate_plan(&p, &problem, &c).unwrap();
+    assert!(
+        p.optimal,
+        "makespan {:.3} s, bound {:.3} s",
+        p.makespan, p.lower_bound
+    );
+    assert!((p.makespan - 48.349).abs() < 1e-3, "{:.3} s", p.makespan);
+}

@@ -173,6 +173,81 @@ fn lift(inst: &Instance, one: &Evaluation, best: &mut Evaluation) -> bool {
     }
 }
 
+/// What the branch and bound on each arm alone found ([`prove_alone`]).
+struct Alone {
+    /// The least of the arms' proven bounds (infinite when no arm can do everything).
+    lower_bound: f64,
+    /// Every arm's search finished.
+    complete: bool,
+    /// A search found a better plan than the incumbent.
+    improved: bool,
+    nodes: u64,
+}
+
+/// The branch and bound on each arm's one-arm instance (`ones`, of the `capable` arms)
+/// in turn, each with its own bounds and the time left shared out, from the incumbent
+/// `best` (which a better one-arm plan replaces); each search gets `opts.node_limit`.
+/// With the other arm at home for good, a clash is a fixed fact about a station or a
+/// travel rather than a question of timing, so the search's pruning rules are exact there.
+fn prove_alone(
+    inst: &Instance,
+    ones: &[Instance],
+    capable: &[ArmId],
+    best: &mut Evaluation,
+    (t0, deadline): (Instant, Instant),
+    opts: &SolveOptions,
+    progress: &mut dyn FnMut(&Progress),
+) -> Alone {
+    let mut out = Alone {
+        lower_bound: f64::INFINITY,
+        complete: true,
+        improved: false,
+        nodes: 0,
+    };
+    for (k, (one, &a)) in ones.iter().zip(capable).enumerate() {
+        let closed = one.metric_closure();
+        let bounds = Bounds::with_closure(one, &closed, Some(best.schedule.makespan));
+        let left = (ones.len() - k) as u32;
+        let share = deadline.saturating_duration_since(Instant::now()) / left;
+        let mut on = |ub: f64, l: f64| {
+            progress(&Progress {
+                incumbent: Some(ub),
+                lower_bound: l.min(ub),
+                elapsed: t0.elapsed().as_secs_f64(),
+            })
+        };
+        let r = branch_and_bound(
+            one,
+            &bounds,
+            Some(best.clone()),
+            Budget {
+                deadline: Instant::now() + share,
+                nodes: opts.node_limit,
+                workers: opts.workers,
+            },
+            &mut on,
+        );
+        out.nodes += r.nodes;
+        out.complete &= r.complete;
+        out.lower_bound = out.lower_bound.min(r.lower_bound);
+        if let Some(b) = r.best
+            && b.feasible()
+            && b.schedule.makespan < best.schedule.makespan - 1e-9
+            && lift(inst, &b, best)
+        {
+            out.improved = true;
+        }
+        tracing::debug!(
+            arm = a,
+            nodes = r.nodes,
+            complete = r.complete,
+            bound = r.lower_bound,
+            "one-arm branch and bound"
+        );
+    }
+    out
+}
+
 /// Solves `inst` for minimum makespan within `opts.time_limit`, reporting progress.
 pub fn solve(
     inst: &Instance,
@@ -402,7 +477,30 @@ pub fn solve(
     }
     let mut nodes = 0;
     let mut exact_complete = false;
-    if small && !(best.feasible() && best.schedule.makespan <= lb + 1e-6) {
+    // The serial bound may rule out plans with both arms only once the two-arm search has
+    // found a better plan (`one_arm_only` was decided before it).
+    let one_arm_only = one_arm_only || (!ones.is_empty() && beaten(&best));
+    if small && one_arm_only && !(best.feasible() && best.schedule.makespan <= lb + 1e-6) {
+        // No plan with both arms working beats the incumbent (the serial bound): what is
+        // left to prove is each arm alone, a search without the other arm's branches.
+        let alone = prove_alone(
+            inst,
+            &ones,
+            &capable,
+            &mut best,
+            (t0, deadline),
+            opts,
+            progress,
+        );
+        nodes = alone.nodes;
+        exact_complete = alone.complete;
+        if alone.improved {
+            method = Method::BranchAndBound;
+        }
+        if let Some(serial) = bounds.serial {
+            lb = lb.max(serial.min(alone.lower_bound));
+        }
+    } else if small && !(best.feasible() && best.schedule.makespan <= lb + 1e-6) {
         let mut on = |ub: f64, l: f64| {
             progress(&Progress {
                 incumbent: Some(ub),
