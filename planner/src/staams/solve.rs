@@ -34,7 +34,8 @@ pub struct SolveOptions {
     /// it runs on one). A fixed number, not the machine's cores, so that a solve under work
     /// limits gives the same plan everywhere.
     pub workers: usize,
-    /// Stop the branch and bound after this many nodes; `None`: time only. With both
+    /// Stop the branch and bound after this many nodes (where each arm alone is searched,
+    /// each of those searches); `None`: time only. With both
     /// limits set the clock is ignored and a solve is reproducible: the same instance and
     /// options give the same plan on any machine, however loaded.
     pub node_limit: Option<u64>,
