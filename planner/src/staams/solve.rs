@@ -185,17 +185,18 @@ struct Alone {
     nodes: u64,
 }
 
-/// The branch and bound on each arm's one-arm instance (`ones`, of the `capable` arms)
+/// The branch and bound on each arm's one-arm instance (`ones`)
 /// in turn, each with its own bounds and the time left shared out, from the incumbent
 /// `best` (which a better one-arm plan replaces); each search gets `opts.node_limit`.
+/// Progress shows the bound `known` before.
 /// With the other arm at home for good, a clash is a fixed fact about a station or a
 /// travel rather than a question of timing, so the search's pruning rules are exact there.
 fn prove_alone(
     inst: &Instance,
     ones: &[Instance],
-    capable: &[ArmId],
     best: &mut Evaluation,
     (t0, deadline): (Instant, Instant),
+    known: f64,
     opts: &SolveOptions,
     progress: &mut dyn FnMut(&Progress),
 ) -> Alone {
@@ -205,15 +206,17 @@ fn prove_alone(
         improved: false,
         nodes: 0,
     };
-    for (k, (one, &a)) in ones.iter().zip(capable).enumerate() {
+    for (k, one) in ones.iter().enumerate() {
         let closed = one.metric_closure();
         let bounds = Bounds::with_closure(one, &closed, Some(best.schedule.makespan));
         let left = (ones.len() - k) as u32;
         let share = deadline.saturating_duration_since(Instant::now()) / left;
-        let mut on = |ub: f64, l: f64| {
+        // One arm's bound is not the problem's until every case is settled: the bar shows
+        // the one known before.
+        let mut on = |ub: f64, _: f64| {
             progress(&Progress {
                 incumbent: Some(ub),
-                lower_bound: l.min(ub),
+                lower_bound: known.min(ub),
                 elapsed: t0.elapsed().as_secs_f64(),
             })
         };
@@ -238,8 +241,9 @@ fn prove_alone(
         {
             out.improved = true;
         }
+        let arm = (0..one.arms.len()).find(|&a| (0..one.tasks.len()).all(|t| one.can_do(t, a)));
         tracing::debug!(
-            arm = a,
+            arm = ?arm,
             nodes = r.nodes,
             complete = r.complete,
             bound = r.lower_bound,
@@ -484,15 +488,7 @@ pub fn solve(
     if small && one_arm_only && !(best.feasible() && best.schedule.makespan <= lb + 1e-6) {
         // No plan with both arms working beats the incumbent (the serial bound): what is
         // left to prove is each arm alone, a search without the other arm's branches.
-        let alone = prove_alone(
-            inst,
-            &ones,
-            &capable,
-            &mut best,
-            (t0, deadline),
-            opts,
-            progress,
-        );
+        let alone = prove_alone(inst, &ones, &mut best, (t0, deadline), lb, opts, progress);
         nodes = alone.nodes;
         exact_complete = alone.complete;
         if alone.improved {
