@@ -16,13 +16,6 @@ use super::clash::Occupancy;
 /// with it than without, 2^14 and 2^16 slots gave less and 2^20 no more.
 const MAX_BITS: u32 = 18;
 
-const FRONT_BITS: u32 = 12;
-
-thread_local! {
-    static FRONT: std::cell::RefCell<(usize, Box<[u64]>)> =
-        std::cell::RefCell::new((0, vec![0u64; 1 << FRONT_BITS].into_boxed_slice()));
-}
-
 /// The memo (see the module docs).
 pub(super) struct ClashMemo {
     slots: Box<[AtomicU64]>,
@@ -72,28 +65,7 @@ impl ClashMemo {
             return ask();
         };
         let key = ca << 31 | cb;
-        let h = key.wrapping_mul(0x9E37_79B9_7F4A_7C15);
-        let me = self as *const ClashMemo as usize;
-        let fi = (h >> (64 - FRONT_BITS)) as usize;
-        let front = FRONT.with(|f| {
-            let mut f = f.borrow_mut();
-            if f.0 != me {
-                f.0 = me;
-                f.1.fill(0);
-            }
-            let w = f.1[fi];
-            (w & 2 != 0 && w >> 2 == key).then_some(w & 1 != 0)
-        });
-        if let Some(answer) = front {
-            return answer;
-        }
-        let answer = self.shared(key, h, ask);
-        FRONT.with(|f| f.borrow_mut().1[fi] = key << 2 | 2 | u64::from(answer));
-        answer
-    }
-
-    fn shared(&self, key: u64, h: u64, ask: impl FnOnce() -> bool) -> bool {
-        let i = (h >> (64 - self.bits)) as usize;
+        let i = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> (64 - self.bits)) as usize;
         let Some(slot) = self.slots.get(i) else {
             return ask();
         };
