@@ -25,12 +25,7 @@ async fn fault_case(
         .await
         .unwrap(),
     );
-    let status = within(
-        TEST_TIMEOUT,
-        Subscriber::<ExecutionStatus>::declare(&client, Key::WorkcellStatus { cell: CELL.into() }),
-    )
-    .await
-    .unwrap();
+    let status = status_subscriber(&client).await;
     let _agent = start_agent(&net, cell.clone(), drivers).await;
     // let the agent see the planner's token before the plan
     tokio::time::sleep(Duration::from_millis(200)).await;

@@ -145,18 +145,23 @@ async fn final_status(
     }
 }
 
+/// A subscriber to the test cell's execution statuses.
+async fn status_subscriber(client: &Session) -> Subscriber<ExecutionStatus> {
+    within(
+        TEST_TIMEOUT,
+        Subscriber::<ExecutionStatus>::declare(client, Key::WorkcellStatus { cell: CELL.into() }),
+    )
+    .await
+    .unwrap()
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn two_arm_plan_runs_to_done_with_joint_states_over_100_hz() {
     let net = within(TEST_TIMEOUT, LocalNet::start()).await.unwrap();
     let cell = cell();
     let (drivers, controls) = sims(&cell);
     let client = within(TEST_TIMEOUT, net.join()).await.unwrap();
-    let status = within(
-        TEST_TIMEOUT,
-        Subscriber::<ExecutionStatus>::declare(&client, Key::WorkcellStatus { cell: CELL.into() }),
-    )
-    .await
-    .unwrap();
+    let status = status_subscriber(&client).await;
     let joints = within(
         TEST_TIMEOUT,
         Subscriber::<JointState>::declare(&client, patterns::workcell_joint_states(CELL)),
@@ -217,12 +222,7 @@ async fn a_plan_over_the_limits_is_rejected_without_moving() {
     let cell = cell();
     let (drivers, controls) = sims(&cell);
     let client = within(TEST_TIMEOUT, net.join()).await.unwrap();
-    let status = within(
-        TEST_TIMEOUT,
-        Subscriber::<ExecutionStatus>::declare(&client, Key::WorkcellStatus { cell: CELL.into() }),
-    )
-    .await
-    .unwrap();
+    let status = status_subscriber(&client).await;
     let _agent = start_agent(&net, cell.clone(), drivers).await;
     // a2 has limit 2.0 rad; home 0.3 + 1.9 = 2.2
     let parts = plan_parts(&cell, "p-limit", &[0.0, 1.9, 0.0], 6.0);
