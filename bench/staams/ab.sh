@@ -61,6 +61,13 @@ for s in $SEEDS; do
         STAAMS_WORKERS=1 STAAMS_SEED=$s pin $(((k + 1) % 2)) "$work/b" "$TASKS" "$board" "$SECS" \
             2>/dev/null | grep '^n=' > "$work/rb" &
         wait
+        for r in ra rb; do
+            if [ ! -s "$work/$r" ]; then
+                echo "ab.sh: build ${r#r} printed no result for board $board seed $s" \
+                    "($TASKS tasks, $SECS s)" >&2
+                exit 1
+            fi
+        done
         # fields of the probe's line: $3 makespan, $5 lower bound, $15 moves
         line="board $board seed $s $(awk '{print $3, $5, $15}' "$work/ra") $(awk '{print $3, $5, $15}' "$work/rb")"
         echo "$line"
