@@ -56,20 +56,23 @@ k=0
 for s in $SEEDS; do
     for board in $BOARDS; do
         k=$((k + 1))
-        STAAMS_WORKERS=1 STAAMS_SEED=$s pin $((k % 2)) "$work/a" "$TASKS" "$board" "$SECS" \
-            2>/dev/null | grep '^n=' > "$work/ra" &
-        STAAMS_WORKERS=1 STAAMS_SEED=$s pin $(((k + 1) % 2)) "$work/b" "$TASKS" "$board" "$SECS" \
-            2>/dev/null | grep '^n=' > "$work/rb" &
+        i=0
+        for x in a b; do
+            i=$((i + 1))
+            STAAMS_WORKERS=1 STAAMS_SEED=$s pin $(((k + i) % 2)) "$work/$x" "$TASKS" "$board" "$SECS" \
+                2>/dev/null | grep '^n=' > "$work/r$x" &
+        done
         wait
-        for r in ra rb; do
-            if [ ! -s "$work/$r" ]; then
-                echo "ab.sh: build ${r#r} printed no result for board $board seed $s" \
+        line="board $board seed $s"
+        for x in a b; do
+            if [ ! -s "$work/r$x" ]; then
+                echo "ab.sh: build $x printed no result for board $board seed $s" \
                     "($TASKS tasks, $SECS s)" >&2
                 exit 1
             fi
+            # fields of the probe's line: $3 makespan, $5 lower bound, $15 moves
+            line="$line $(awk '{print $3, $5, $15}' "$work/r$x")"
         done
-        # fields of the probe's line: $3 makespan, $5 lower bound, $15 moves
-        line="board $board seed $s $(awk '{print $3, $5, $15}' "$work/ra") $(awk '{print $3, $5, $15}' "$work/rb")"
         echo "$line"
         echo "$line" >> "$out"
     done
