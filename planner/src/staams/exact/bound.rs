@@ -4,6 +4,7 @@
 
 use super::super::heldkarp::nearest_outside;
 use super::super::instance::HOME;
+use super::split::{SPLIT_UP_TO, best_split};
 use super::{Child, EPS, Scratch, Search};
 
 impl Search<'_> {
@@ -26,8 +27,11 @@ impl Search<'_> {
             head,
             forced,
             capable,
+            split,
+            halves,
             ..
         } = &mut *sc;
+        split.clear();
         head.clear();
         head.resize(n, 0.0);
         forced.clear();
@@ -47,6 +51,7 @@ impl Search<'_> {
             // Least entry (from an arm's position or another remaining task) + processing.
             let mut c = f64::INFINITY;
             let mut c_only = f64::INFINITY;
+            let mut per = [f64::INFINITY; 2];
             for a in 0..na {
                 if !self.cando[t][a] {
                     continue;
@@ -68,7 +73,11 @@ impl Search<'_> {
                 }
                 c = c.min(ca);
                 c_only = ca;
+                if a < 2 {
+                    per[a] = ca;
+                }
             }
+            split.push(per);
             let mut h = reach.max(floor);
             for &p in inst.preds(t) {
                 h = h.max(if self.done[p] {
@@ -87,7 +96,18 @@ impl Search<'_> {
         if any {
             let mut sum = load;
             let mut k = 0;
+            let mut ready = [0.0; 2];
             for a in 0..na {
+                if a < 2 {
+                    let back = if self.station[a] == HOME {
+                        0.0
+                    } else {
+                        self.relax.arms[a]
+                            .travel(self.station[a], HOME)
+                            .min(self.b.ret_min[a])
+                    };
+                    ready[a] = self.time[a] + back;
+                }
                 if capable[a] {
                     k += 1;
                     // An arm away from home returns, after whatever else it does.
@@ -103,6 +123,9 @@ impl Search<'_> {
                         lb = lb.max(self.time[a] + forced[a] + self.b.ret_min[a]);
                     }
                 }
+            }
+            if na == 2 && split.len() <= SPLIT_UP_TO && lb < self.ub - EPS {
+                lb = lb.max(best_split(split, ready, halves));
             }
             if k > 0 {
                 lb = lb.max(sum / k as f64);

@@ -28,6 +28,7 @@
 
 mod bound;
 mod parallel;
+mod split;
 mod visited;
 
 use std::cell::RefCell;
@@ -130,6 +131,10 @@ struct Scratch {
     inside: Vec<bool>,
     key: Vec<u64>,
     times: Vec<f64>,
+    /// Per remaining task, its least entry plus processing on each of two arms.
+    split: Vec<[f64; 2]>,
+    /// [`split::best_split`]'s buffers.
+    halves: split::SplitScratch,
 }
 
 #[derive(Clone)]
