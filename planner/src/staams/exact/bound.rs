@@ -98,26 +98,19 @@ impl Search<'_> {
             let mut k = 0;
             let mut ready = [0.0; 2];
             for a in 0..na {
+                // An arm away from home returns, after whatever else it does.
+                let back = if self.station[a] == HOME {
+                    0.0
+                } else {
+                    self.relax.arms[a]
+                        .travel(self.station[a], HOME)
+                        .min(self.b.ret_min[a])
+                };
                 if a < 2 {
-                    let back = if self.station[a] == HOME {
-                        0.0
-                    } else {
-                        self.relax.arms[a]
-                            .travel(self.station[a], HOME)
-                            .min(self.b.ret_min[a])
-                    };
                     ready[a] = self.time[a] + back;
                 }
                 if capable[a] {
                     k += 1;
-                    // An arm away from home returns, after whatever else it does.
-                    let back = if self.station[a] == HOME {
-                        0.0
-                    } else {
-                        self.relax.arms[a]
-                            .travel(self.station[a], HOME)
-                            .min(self.b.ret_min[a])
-                    };
                     sum += self.time[a] + back;
                     if forced[a] > 0.0 {
                         lb = lb.max(self.time[a] + forced[a] + self.b.ret_min[a]);
