@@ -119,6 +119,9 @@ impl Search<'_> {
             }
             if na == 2 && split.len() <= SPLIT_UP_TO && lb < self.ub - EPS {
                 lb = lb.max(best_split(split, ready, halves));
+                if lb < self.ub - EPS && self.b.node_pi.len() == 2 * n {
+                    lb = lb.max(self.penalised_split(split, halves));
+                }
             }
             if k > 0 {
                 lb = lb.max(sum / k as f64);

@@ -1,8 +1,12 @@
 //! The integral split of a node's remaining tasks over two arms: the load bound's
-//! fractional split, made exact on each task's least entry plus processing per arm.
+//! fractional split, made exact on each task's least entry plus processing per arm (and
+//! again with the root's Held–Karp penalties, [`Search::penalised_split`]).
 //! On the 10-task boards it halves the branch and bound's nodes (seed 0: 119 270 to
 //! 7 573; all ten: 1.38 M to 0.68 M), as the fractional split's gap is the integrality
 //! of a few tasks of 2 to 4 s over two arms.
+
+use super::super::instance::HOME;
+use super::Search;
 
 /// Up to this many remaining tasks the node bound splits them over two arms exactly
 /// ([`best_split`]).
@@ -76,6 +80,56 @@ pub(super) fn best_split(cost: &[[f64; 2]], ready: [f64; 2], sc: &mut SplitScrat
     }
     // room for the rounding of the sums
     best - 1e-9
+}
+
+impl Search<'_> {
+    /// [`best_split`] with the root's Held–Karp exit penalties `π` ([`Bounds::node_pi`])
+    /// moved along each arm's chain: a task costs its least entry plus processing plus the
+    /// `π` of the task entered from, less its own `π`; an arm that takes tasks returns from
+    /// one of them, adding its `π`. Along a chain the penalties telescope, so any `π` gives
+    /// a valid bound; the root's lift exits many hops leave from, which the plain split
+    /// counts once per task entered from them. `costs` and `sc` are buffers.
+    ///
+    /// 10-task boards 0–9 (nodes, thousands, against the plain split alone): 7.4 → 6.5,
+    /// 32 → 27, 109 → 81, 51 → 27, 16 → 11, 6.3 → 4.9, 21 → 17, 185 → 159, 113 → 91,
+    /// 131 → 114.
+    ///
+    /// [`Bounds::node_pi`]: super::super::Bounds::node_pi
+    pub(super) fn penalised_split(&self, costs: &mut Vec<[f64; 2]>, sc: &mut SplitScratch) -> f64 {
+        let n = self.inst.tasks.len();
+        let px = |u: usize| self.b.node_pi[2 * u + 1];
+        let mut ready = [0.0; 2];
+        for (a, r) in ready.iter_mut().enumerate() {
+            let home = if self.station[a] == HOME {
+                0.0
+            } else {
+                self.relax.arms[a].travel(self.station[a], HOME)
+            };
+            let last = (0..n)
+                .filter(|&u| !self.done[u] && self.cando[u][a])
+                .map(|u| self.b.exit[u][a] + px(u))
+                .fold(f64::INFINITY, f64::min);
+            *r = self.time[a] + home.min(last);
+        }
+        costs.clear();
+        for t in (0..n).filter(|&t| !self.done[t]) {
+            let mut per = [f64::INFINITY; 2];
+            for (a, c) in per.iter_mut().enumerate() {
+                if !self.cando[t][a] {
+                    continue;
+                }
+                let mut m = self.go[a][self.station[a] * n + t].1;
+                for u in 0..n {
+                    if u != t && !self.done[u] {
+                        m = m.min(self.b.edge[a][u][t] + px(u));
+                    }
+                }
+                *c = m - px(t);
+            }
+            costs.push(per);
+        }
+        best_split(costs, ready, sc)
+    }
 }
 
 #[cfg(test)]
