@@ -1,9 +1,10 @@
 //! The integral split of a node's remaining tasks over two arms: the load bound's
 //! fractional split, made exact on each task's least entry plus processing per arm (and
 //! again with the root's Held–Karp penalties, [`Search::penalised_split`]).
-//! On the 10-task boards it halves the branch and bound's nodes (seed 0: 119 270 to
-//! 7 573; all ten: 1.38 M to 0.68 M), as the fractional split's gap is the integrality
-//! of a few tasks of 2 to 4 s over two arms.
+//! On the 10-task boards the two together cut the branch and bound's nodes by three
+//! fifths (seed 0: 119 k to 6.3 k; all ten: 1.38 M to 0.54 M; the plain split alone
+//! 0.68 M), as the fractional split's gap is the integrality of a few tasks of 2 to 4 s
+//! over two arms.
 
 use super::super::instance::HOME;
 use super::Search;
@@ -87,8 +88,9 @@ impl Search<'_> {
     /// moved along each arm's chain: a task costs its least entry plus processing plus the
     /// `π` of the task entered from, less its own `π`; an arm that takes tasks returns from
     /// one of them, adding its `π`. Along a chain the penalties telescope, so any `π` gives
-    /// a valid bound; the root's lift exits many hops leave from, which the plain split
-    /// counts once per task entered from them. `costs` and `sc` are buffers.
+    /// a valid bound. The root's penalties raise the exits that many hops would leave
+    /// from, which the plain split lets every task be entered from at once. `costs` and
+    /// `sc` are buffers.
     ///
     /// 10-task boards 0–9 (nodes, thousands, against the plain split alone): 7.4 → 6.5,
     /// 32 → 27, 109 → 81, 51 → 27, 16 → 11, 6.3 → 4.9, 21 → 17, 185 → 159, 113 → 91,
