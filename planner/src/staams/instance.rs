@@ -191,6 +191,10 @@ pub struct Instance {
     pub(super) clash: Arc<dyn ClashOracle>,
     /// Answers of `clash` already given (see [`ClashMemo`]).
     pub(super) memo: Arc<ClashMemo>,
+    /// Answers of [`Instance::clashes_surely`] already given: the leaf bound asks each
+    /// of its pairs of occupancies, leaf after leaf, and a split travel's answer takes
+    /// one oracle call per pair of parts.
+    pub(super) surely: Arc<ClashMemo>,
     /// `[task][arm][action]` → candidate stations (empty when the arm cannot do it).
     options: Vec<Vec<Vec<Vec<StationId>>>>,
     /// `[task]` → tasks that must end before it starts.
@@ -267,6 +271,7 @@ impl Instance {
         let mut inst = self.clone();
         inst.clash = clash;
         inst.memo = Arc::new(ClashMemo::new(stations_of(&self.arms)));
+        inst.surely = Arc::new(ClashMemo::new(stations_of(&self.arms)));
         inst
     }
 
@@ -527,6 +532,7 @@ impl InstanceBuilder {
             unreachable: BTreeMap::new(),
             clash,
             memo: Arc::new(ClashMemo::new(stations)),
+            surely: Arc::new(ClashMemo::new(stations)),
             options,
             preds,
         })

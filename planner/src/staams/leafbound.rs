@@ -16,8 +16,10 @@
 //! and takes at least the detour (the least time through some other station). Whatever
 //! else a route does in between is relaxed. The least makespan of that
 //! relaxation is found by branching on the clashing overlaps (either one first), with
-//! earliest times from a longest-path pass over the time lags; a positive cycle means no
-//! timing exists. The search stops at `cap` nodes, the bound then being the least value of
+//! earliest times from a longest-path pass over the time lags at the root; a branch's new
+//! lag raises only the times it moves (from the parent's, along the lags out of them), and
+//! a positive cycle, which means no timing exists, shows as the new lag's own tail being
+//! raised. The search stops at `cap` nodes, the bound then being the least value of
 //! its open nodes. Where a node's timing has no overlap left and no hop on another route,
 //! it may be a plan as it stands ([`super::leafplan`]).
 
@@ -135,8 +137,15 @@ enum Piece {
 
 struct Leaf {
     nodes: usize,
-    /// `t[v] >= t[u] + lag`.
+    /// `t[v] >= t[u] + lag`: the base lags of every node of the search.
     edges: Vec<(usize, usize, f64)>,
+    /// The base lags by their tail: `out[first[u]..first[u + 1]]` leave `u`.
+    first: Vec<usize>,
+    out: Vec<(usize, f64)>,
+    /// Per time point, the lags the current search node adds out of it.
+    extra: Vec<Vec<(usize, f64)>>,
+    /// Scratch for [`Leaf::add_lag`].
+    stack: Vec<usize>,
     /// Each arm's final arrival home.
     ends: Vec<usize>,
     ivs: Vec<Iv>,
@@ -156,12 +165,12 @@ struct Leaf {
 }
 
 impl Leaf {
-    /// Earliest times under `extra` lags, or `None` on a positive cycle.
-    fn times(&self, extra: &[(usize, usize, f64)]) -> Option<Vec<f64>> {
+    /// Earliest times of the base lags alone (from zero), or `None` on a positive cycle.
+    fn times(&self) -> Option<Vec<f64>> {
         let mut es = vec![0.0; self.nodes];
         for _round in 0..=self.nodes {
             let mut changed = false;
-            for &(u, v, lag) in self.edges.iter().chain(extra) {
+            for &(u, v, lag) in &self.edges {
                 if es[u] + lag > es[v] + EPS {
                     es[v] = es[u] + lag;
                     changed = true;
@@ -172,6 +181,84 @@ impl Leaf {
             }
         }
         None
+    }
+
+    /// Adds the lag `t[v] >= t[u] + lag` to the node's lags and raises `es` (the least
+    /// times of the lags before) to the least times with it, visiting only what it moves.
+    /// `false` on a positive cycle, which must run through the new lag: then `u` itself
+    /// is raised. The lag stays in `extra` either way; the caller pops it.
+    fn add_lag(&mut self, es: &mut [f64], (u, v, lag): (usize, usize, f64)) -> bool {
+        self.extra[u].push((v, lag));
+        if es[u] + lag <= es[v] + EPS {
+            return true;
+        }
+        es[v] = es[u] + lag;
+        let mut stack = std::mem::take(&mut self.stack);
+        stack.clear();
+        stack.push(v);
+        let mut feasible = true;
+        'walk: while let Some(x) = stack.pop() {
+            let (lo, hi) = (self.first[x], self.first[x + 1]);
+            for &(y, l) in self.out[lo..hi].iter().chain(&self.extra[x]) {
+                if es[x] + l > es[y] + EPS {
+                    if y == u {
+                        feasible = false;
+                        break 'walk;
+                    }
+                    es[y] = es[x] + l;
+                    stack.push(y);
+                }
+            }
+        }
+        self.stack = stack;
+        feasible
+    }
+
+    /// Removes the last lag added out of `u`.
+    fn pop_lag(&mut self, u: usize) {
+        self.extra[u].pop();
+    }
+
+    /// Searches the child with lags `lags` added to the node whose least times are `es`.
+    fn child(&mut self, es: &[f64], lags: &[(usize, usize, f64)], ub: f64) -> f64 {
+        let mut es = es.to_vec();
+        let mut added = 0;
+        let mut feasible = true;
+        for &lag in lags {
+            added += 1;
+            if !self.add_lag(&mut es, lag) {
+                feasible = false;
+                break;
+            }
+        }
+        let value = if feasible {
+            self.search(es, ub)
+        } else {
+            self.searched += 1;
+            f64::INFINITY
+        };
+        for &(u, _, _) in lags[..added].iter().rev() {
+            self.pop_lag(u);
+        }
+        value
+    }
+
+    /// Indexes the base lags by their tail ([`Leaf::out`]).
+    fn index_lags(&mut self) {
+        self.first = vec![0; self.nodes + 1];
+        for &(u, _, _) in &self.edges {
+            self.first[u + 1] += 1;
+        }
+        for u in 0..self.nodes {
+            self.first[u + 1] += self.first[u];
+        }
+        let mut next = self.first.clone();
+        self.out = vec![(0, 0.0); self.edges.len()];
+        for &(u, v, lag) in &self.edges {
+            self.out[next[u]] = (v, lag);
+            next[u] += 1;
+        }
+        self.extra = vec![Vec::new(); self.nodes];
     }
 
     fn makespan(&self, es: &[f64]) -> f64 {
@@ -198,11 +285,9 @@ impl Leaf {
         (Self::at(es, iv.from), Self::at(es, iv.to))
     }
 
-    fn search(&mut self, extra: &mut Vec<(usize, usize, f64)>, ub: f64) -> f64 {
+    /// Searches the node whose least times are `es`.
+    fn search(&mut self, es: Vec<f64>, ub: f64) -> f64 {
         self.searched += 1;
-        let Some(es) = self.times(extra) else {
-            return f64::INFINITY;
-        };
         let value = self.makespan(&es);
         if value >= ub - EPS || self.searched >= self.cap {
             return value;
@@ -217,9 +302,8 @@ impl Leaf {
             for (a, b) in [(i, j), (j, i)] {
                 // a ends before b starts: t[b.from] + off >= t[a.to] + off'.
                 let (x, y) = (&self.ivs[a], &self.ivs[b]);
-                extra.push((x.to.0, y.from.0, x.to.1 - y.from.1));
-                best = best.min(self.search(extra, ub.min(best)));
-                extra.pop();
+                let lag = (x.to.0, y.from.0, x.to.1 - y.from.1);
+                best = best.min(self.child(&es, &[lag], ub.min(best)));
             }
             return best.max(value);
         }
@@ -262,16 +346,11 @@ impl Leaf {
         };
         let mut best = f64::INFINITY;
         self.routes[h] = Route::Direct;
-        extra.push((dep, arr, direct));
-        extra.push((arr, dep, -direct));
-        best = best.min(self.search(extra, ub.min(best)));
-        extra.pop();
-        extra.pop();
+        let lags = [(dep, arr, direct), (arr, dep, -direct)];
+        best = best.min(self.child(&es, &lags, ub.min(best)));
         if detour.is_finite() {
             self.routes[h] = Route::Other;
-            extra.push((dep, arr, detour));
-            best = best.min(self.search(extra, ub.min(best)));
-            extra.pop();
+            best = best.min(self.child(&es, &[(dep, arr, detour)], ub.min(best)));
         }
         self.routes[h] = Route::Open;
         best.max(value)
@@ -294,6 +373,10 @@ pub(super) fn leaf_bound(
     let mut leaf = Leaf {
         nodes: 0,
         edges: Vec::new(),
+        first: Vec::new(),
+        out: Vec::new(),
+        extra: Vec::new(),
+        stack: Vec::new(),
         ends: Vec::new(),
         ivs: Vec::new(),
         clashing: Vec::new(),
@@ -457,7 +540,11 @@ pub(super) fn leaf_bound(
         }
     }
     leaf.routes = vec![Route::Open; leaf.hops.len()];
-    let bound = leaf.search(&mut Vec::new(), ub);
+    leaf.index_lags();
+    let bound = match leaf.times() {
+        Some(es) => leaf.search(es, ub),
+        None => f64::INFINITY,
+    };
     let mut terminals = std::mem::take(&mut leaf.terminals);
     terminals.sort_by(|x, y| x.0.total_cmp(&y.0));
     let plan = terminals
@@ -555,4 +642,92 @@ fn add_hop(
         direct,
         detour: legs.detour[a][p * legs.n[a] + q],
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+
+    /// A leaf with base lags `edges` over `nodes` time points and nothing else.
+    fn graph(nodes: usize, edges: Vec<(usize, usize, f64)>) -> Leaf {
+        let mut leaf = Leaf {
+            nodes,
+            edges,
+            first: Vec::new(),
+            out: Vec::new(),
+            extra: Vec::new(),
+            stack: Vec::new(),
+            ends: Vec::new(),
+            ivs: Vec::new(),
+            clashing: Vec::new(),
+            hops: Vec::new(),
+            routes: Vec::new(),
+            searched: 0,
+            cap: 0,
+            terminals: Vec::new(),
+            steps: Vec::new(),
+        };
+        leaf.index_lags();
+        leaf
+    }
+
+    /// Lags added one at a time ([`Leaf::add_lag`]) give the least times that
+    /// Bellman–Ford from zero gives for all of them together, and a positive cycle exactly
+    /// when it finds one; popping them restores the base.
+    #[test]
+    fn added_lags_give_the_least_times_of_all_lags() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let (mut cycles, mut checked) = (0, 0);
+        for _case in 0..400 {
+            let n = rng.random_range(2..12);
+            // A chain-like base (forward lags, some backward caps as max_gaps make).
+            let mut base = Vec::new();
+            for v in 1..n {
+                base.push((rng.random_range(0..v), v, rng.random_range(0.0..3.0)));
+            }
+            for _ in 0..rng.random_range(0..3) {
+                let (u, v) = (rng.random_range(0..n), rng.random_range(0..n));
+                if u > v {
+                    base.push((u, v, -rng.random_range(2.0..9.0)));
+                }
+            }
+            let mut leaf = graph(n, base.clone());
+            let Some(start) = leaf.times() else { continue };
+            let mut es = start.clone();
+            let mut all = base.clone();
+            let mut added = Vec::new();
+            for _ in 0..rng.random_range(1..6) {
+                let (u, v) = (rng.random_range(0..n), rng.random_range(0..n));
+                if u == v {
+                    continue;
+                }
+                let lag = (u, v, rng.random_range(-2.0..4.0));
+                all.push(lag);
+                added.push(u);
+                let feasible = leaf.add_lag(&mut es, lag);
+                let reference = graph(n, all.clone()).times();
+                assert_eq!(feasible, reference.is_some(), "lags {all:?}");
+                checked += 1;
+                let Some(want) = reference else {
+                    cycles += 1;
+                    break;
+                };
+                for (x, (&got, &want)) in es.iter().zip(&want).enumerate() {
+                    assert!((got - want).abs() < 1e-6, "t[{x}] {got} against {want}");
+                }
+            }
+            for &u in added.iter().rev() {
+                leaf.pop_lag(u);
+            }
+            assert!(leaf.extra.iter().all(Vec::is_empty));
+            assert_eq!(leaf.times(), Some(start));
+        }
+        assert!(
+            cycles >= 20 && checked >= 600,
+            "{cycles} cycles, {checked} checks"
+        );
+    }
 }

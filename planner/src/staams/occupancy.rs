@@ -62,14 +62,20 @@ impl Instance {
     /// with every part of the other. The bounds use this; the decoder may overlap a split
     /// travel with an occupancy that only some of its parts clash with.
     pub fn clashes_surely(&self, arm_a: ArmId, a: Occupancy, b: Occupancy) -> bool {
-        if !self.clashes(arm_a, a, b) {
+        if self.arms.len() < 2 {
             return false;
         }
-        let count = |arm: ArmId, o| match o {
-            Occupancy::Travel(f, t) => self.clash.travel_parts(arm, f, t).len().max(1),
-            Occupancy::Dwell(_) => 1,
-        };
-        let (na, nb) = (count(arm_a, a), count(1 - arm_a, b));
-        (0..na).all(|ka| (0..nb).all(|kb| self.clashes_part(arm_a, a, ka, b, kb)))
+        let (a0, a1) = if arm_a == 0 { (a, b) } else { (b, a) };
+        self.surely.clash(a0, a1, || {
+            if !self.clashes(0, a0, a1) {
+                return false;
+            }
+            let count = |arm: ArmId, o| match o {
+                Occupancy::Travel(f, t) => self.clash.travel_parts(arm, f, t).len().max(1),
+                Occupancy::Dwell(_) => 1,
+            };
+            let (n0, n1) = (count(0, a0), count(1, a1));
+            (0..n0).all(|k0| (0..n1).all(|k1| self.clashes_part(0, a0, k0, a1, k1)))
+        })
     }
 }

@@ -8,10 +8,11 @@
 //! pruned when its bound reaches the incumbent: the arms' return home, the critical path of
 //! the remaining tasks (which all start no earlier than the last appended one), and the
 //! remaining load split over the arms that can take it. A leaf's relaxed makespan bounds
-//! every real timing of its sequences; the decoder times it for real, and when that is
-//! slower the leaf's clash-aware bound ([`super::leafbound`]: clashing stays never
-//! overlap, nor a stay and a travel that surely clashes with it; single-task `max_gap`s
-//! hold) stays in the proven bound.
+//! every real timing of its sequences; its clash-aware bound ([`super::leafbound`]:
+//! clashing stays never overlap, nor a stay and a travel that surely clashes with it;
+//! single-task `max_gap`s hold) bounds them tighter, and where that reaches the incumbent
+//! the leaf is done. Else the decoder times it for real, and the bound stays in the proven
+//! bound unless a plan reaches it.
 //!
 //! The tree is cut, level by level, into subtrees that are searched least bound first on
 //! the solver's workers ([`parallel`]).
@@ -212,33 +213,36 @@ impl Search<'_> {
         if relaxed >= self.ub - EPS {
             return;
         }
-        // When the decoder's timing is slower than the relaxed one, the clash-aware leaf
-        // bound says how much of the difference any timing must pay, and its best timing
-        // may be a better plan than the decoder's.
-        let resolve = |s: &mut Self, ub: f64| {
-            let (v, plan) = leaf_bound(s.inst, s.relax, s.legs.as_ref(), &s.seqs, ub, LEAF_CAP);
-            s.unresolved = s.unresolved.min(v.max(relaxed));
-            if let Some(p) = plan {
-                s.improve(Evaluation {
-                    schedule: p,
-                    violation: 0.0,
-                    unusable_travels: 0,
-                });
-            }
-        };
-        match evaluate(self.inst, &self.seqs) {
-            Ok(ev) if ev.feasible() => {
-                let m = ev.schedule.makespan;
-                if m > relaxed + 1e-7 {
-                    resolve(self, self.ub.min(m));
-                }
-                self.improve(ev);
-            }
-            _ => {
-                let ub = self.ub;
-                resolve(self, ub);
-            }
+        // The clash-aware leaf bound first: where it reaches the incumbent, no timing of
+        // these sequences can beat it and the decoder need not run. Else the decoder's
+        // timing, and the bound's best timing, may be better plans.
+        let ub = self.ub;
+        let (v, plan) = leaf_bound(
+            self.inst,
+            self.relax,
+            self.legs.as_ref(),
+            &self.seqs,
+            ub,
+            LEAF_CAP,
+        );
+        if v >= ub - EPS {
+            return;
         }
+        if let Some(p) = plan {
+            self.improve(Evaluation {
+                schedule: p,
+                violation: 0.0,
+                unusable_travels: 0,
+            });
+        }
+        if let Ok(ev) = evaluate(self.inst, &self.seqs)
+            && ev.feasible()
+        {
+            self.improve(ev);
+        }
+        // Any timing of these sequences is at least `v`: the leaf stays open at `v`
+        // (the proof's bound is the least of that and the incumbent).
+        self.unresolved = self.unresolved.min(v.max(relaxed));
     }
 
     /// Keeps `ev` (feasible) if it beats the incumbent.
