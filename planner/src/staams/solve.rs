@@ -16,6 +16,9 @@ use super::schedule::Schedule;
 
 /// Up to this many tasks the branch and bound usually completes within a second.
 const EXACT_FAST: usize = 12;
+/// The local search's time before the branch and bound, up to [`EXACT_FAST`] tasks (see
+/// [`solve`]).
+const LOCAL_FIRST: Duration = Duration::from_millis(50);
 
 /// Solver settings.
 #[derive(Debug, Clone)]
@@ -321,11 +324,15 @@ pub fn solve(
         progress,
     );
     let small = inst.tasks.len() <= opts.exact_up_to;
-    // The branch and bound proves small instances fast (the local search finds their
-    // incumbent within ~10 ms, so it gets 30 ms at most); from a dozen tasks on it rarely
-    // finishes, and the local search's incumbent is what the user gets, so it gets half.
+    // The branch and bound proves small instances fast, the faster the better its first
+    // incumbent: the local search gets 50 ms from its own start (at most 5 % of the time).
+    // It had 30 ms from the solve's start, most of which the set-up above takes (60-90 ms
+    // on 10-task boards), so it made ~64 moves and the branch and bound started 10-20 %
+    // above the optimum: seed 7 then took 1.6 s, against 0.65 s (`staams_probe 10 7 10`).
+    // From a dozen tasks on the branch and bound rarely finishes, and the local search's
+    // incumbent is what the user gets, so it gets half of the time.
     let ls_deadline = if small && inst.tasks.len() <= EXACT_FAST {
-        (t0 + opts.time_limit.mul_f64(0.05).min(Duration::from_millis(30))).min(deadline)
+        (Instant::now() + opts.time_limit.mul_f64(0.05).min(LOCAL_FIRST)).min(deadline)
     } else if small {
         (t0 + opts.time_limit.mul_f64(0.5)).min(deadline)
     } else {
