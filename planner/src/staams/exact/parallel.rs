@@ -1,8 +1,10 @@
 //! The branch and bound on several threads.
 //!
 //! The tree is cut into *jobs* (the paths of appends that reach the nodes of one depth),
-//! level by level on this thread, until there are enough of them or they are
-//! [`SPLIT_DEPTH`] deep; a node the bound prunes makes none. The jobs are searched least
+//! level by level, until there are enough of them or they are [`SPLIT_DEPTH`] deep; a node
+//! the bound prunes makes none. The levels above the last are cut on this thread; the last,
+//! much the largest, on every thread at once (10-task boards: 0.1-0.26 s of a 0.6-0.8 s
+//! search when one thread cut it, the other idle), in the same order as one thread would. The jobs are searched least
 //! bound first: the plans that prune best are found sooner than in depth-first order (on
 //! one thread too, which is how a node-limited, reproducible search runs). The threads take
 //! jobs from that list in turn, each with its own [`Search`] (its own buffers), and share
@@ -16,8 +18,8 @@
 //! order in which the memo sees states, so a complete run's plan and node count may vary
 //! from run to run (the node-limited, reproducible search stays on one thread).
 
-use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::sync::{Arc, mpsc};
 
 use super::super::bounds::Bounds;
 use super::super::decode::Evaluation;
@@ -37,12 +39,23 @@ const JOBS: usize = 20_000;
 
 /// A node where the tree is cut: the appends that reach it, and what its search starts
 /// from.
+#[derive(Clone)]
 pub(super) struct Job {
     path: Vec<Child>,
     remaining: usize,
     last: (f64, ArmId),
     /// The node's full bound when it was cut.
     lb: f64,
+    /// The position of the job it was cut from in its level (ties of `lb` keep that order,
+    /// whichever thread cut them).
+    origin: usize,
+}
+
+/// Least bound first, ties in the order of the jobs they were cut from (a stable sort:
+/// one job's cuts stay in the order of the search), so the order is the same whether one
+/// thread cut them or several.
+fn sort(jobs: &mut [Job]) {
+    jobs.sort_by(|a, b| a.lb.total_cmp(&b.lb).then(a.origin.cmp(&b.origin)));
 }
 
 /// What one thread's search leaves.
@@ -77,6 +90,7 @@ impl Search<'_> {
                 remaining,
                 last: (k.start, k.arm),
                 lb,
+                origin: 0,
             });
         } else {
             self.dfs(remaining, (k.start, k.arm));
@@ -84,36 +98,49 @@ impl Search<'_> {
         self.path.pop();
     }
 
-    /// Cuts the tree into jobs, one level at a time: every job of a level is expanded into
-    /// its children (the ones its bound does not prune) until there are [`JOBS`] or the
-    /// jobs are [`SPLIT_DEPTH`] deep; least bound first (a stable sort: ties in the order
-    /// of the search). At the deadline the jobs not yet expanded stay jobs.
-    fn cut(&mut self) -> Vec<Job> {
+    /// Cuts the tree into jobs, one level at a time, `levels` deep at most: every job of a
+    /// level is expanded into its children (the ones its bound does not prune) until there
+    /// are [`JOBS`] or the jobs are `levels` deep; least bound first (a stable sort: ties in
+    /// the order of the search). At the deadline the jobs not yet expanded stay jobs. Also
+    /// the depth of the jobs.
+    fn cut(&mut self, levels: usize) -> (Vec<Job>, usize) {
         let mut jobs = vec![Job {
             path: Vec::new(),
             remaining: self.inst.tasks.len(),
             last: (0.0, 0),
             lb: f64::NEG_INFINITY,
+            origin: 0,
         }];
-        for depth in 1..=SPLIT_DEPTH {
-            if jobs.len() >= JOBS || self.timed_out {
-                break;
-            }
-            self.split = Some(depth);
-            for job in std::mem::take(&mut jobs) {
-                if self.timed_out {
-                    self.jobs.push(job);
-                    continue;
-                }
+        let mut depth = 0;
+        while depth < levels && jobs.len() < JOBS && !self.timed_out {
+            depth += 1;
+            jobs = self.expand(&jobs, &AtomicUsize::new(0), depth);
+            sort(&mut jobs);
+        }
+        (jobs, depth)
+    }
+
+    /// Expands the jobs of `level` that `next` hands out into their children at `depth`
+    /// (unsorted); at the deadline the jobs not yet expanded stay as they are.
+    fn expand(&mut self, level: &[Job], next: &AtomicUsize, depth: usize) -> Vec<Job> {
+        self.split = Some(depth);
+        loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            let Some(job) = level.get(i) else { break };
+            let from = self.jobs.len();
+            if self.timed_out {
+                self.jobs.push(job.clone());
+            } else {
                 self.path.clone_from(&job.path);
-                self.search_job(&job);
+                self.search_job(job);
                 self.path.clear();
             }
-            jobs = std::mem::take(&mut self.jobs);
-            jobs.sort_by(|a, b| a.lb.total_cmp(&b.lb));
+            for cut in &mut self.jobs[from..] {
+                cut.origin = i;
+            }
         }
         self.split = None;
-        jobs
+        std::mem::take(&mut self.jobs)
     }
 
     /// Searches the jobs `next` hands out until none is left or the deadline passes.
@@ -167,26 +194,74 @@ pub(super) fn run(
     let mut s = Search::new(inst, closed, bounds, incumbent, budget, progress);
     ub.store(s.ub.to_bits(), Ordering::Relaxed);
     s.shared_ub = Some(&ub);
-    let jobs = s.cut();
+    // The levels above the last on this thread; the last, the largest, on every thread.
+    let parallel = workers > 1 && SPLIT_DEPTH > 1;
+    let (mut jobs, depth) = s.cut(if parallel {
+        SPLIT_DEPTH - 1
+    } else {
+        SPLIT_DEPTH
+    });
+    let last = parallel && depth == SPLIT_DEPTH - 1 && jobs.len() < JOBS && !s.timed_out;
+    let level = if last {
+        std::mem::take(&mut jobs)
+    } else {
+        Vec::new()
+    };
     let memo = Arc::clone(&s.seen);
-    let (mut shares, lost) = std::thread::scope(|scope| {
+    let level_next = AtomicUsize::new(0);
+    let (mut shares, lost, jobs) = std::thread::scope(|scope| {
+        // Each thread sends the jobs it cut, and gets every thread's, sorted, back.
+        let (cut_tx, cut_rx) = mpsc::channel::<Vec<Job>>();
+        let mut all_tx = Vec::new();
         let others: Vec<_> = (1..workers)
             .map(|_| {
-                let (jobs, next, ub, memo) = (&jobs, &next, &ub, &memo);
+                let (tx, all_rx) = mpsc::channel::<Arc<Vec<Job>>>();
+                all_tx.push(tx);
+                let cut_tx = cut_tx.clone();
+                let (level, level_next, next, ub, memo) = (&level, &level_next, &next, &ub, &memo);
                 scope.spawn(move || {
                     let mut quiet = |_: f64, _: f64| {};
                     let mut w = Search::new(inst, closed, bounds, None, budget, &mut quiet);
                     w.shared_ub = Some(ub);
                     w.seen = Arc::clone(memo);
                     w.sync();
-                    w.run_jobs(jobs, next);
+                    // A send or a receive fails only when the other thread is gone.
+                    if last
+                        && cut_tx
+                            .send(w.expand(level, level_next, SPLIT_DEPTH))
+                            .is_err()
+                    {
+                        return w.share();
+                    }
+                    drop(cut_tx);
+                    if let Ok(jobs) = all_rx.recv() {
+                        w.run_jobs(&jobs, next);
+                    }
                     w.share()
                 })
             })
             .collect();
+        drop(cut_tx);
+        let mut lost = false;
+        if last {
+            let mut cut = s.expand(&level, &level_next, SPLIT_DEPTH);
+            for _ in 1..workers {
+                match cut_rx.recv() {
+                    Ok(more) => cut.extend(more),
+                    // A thread that panicked before it sent took jobs with it: no proof.
+                    Err(_) => lost = true,
+                }
+            }
+            sort(&mut cut);
+            jobs = cut;
+        }
+        let jobs = Arc::new(jobs);
+        for tx in &all_tx {
+            // A thread that is gone has panicked: counted below.
+            let _ = tx.send(Arc::clone(&jobs));
+        }
         s.run_jobs(&jobs, &next);
         let mut all = vec![s.share()];
-        let mut lost = false;
         for h in others {
             match h.join() {
                 Ok(r) => all.push(r),
@@ -194,7 +269,7 @@ pub(super) fn run(
                 Err(_) => lost = true,
             }
         }
-        (all, lost)
+        (all, lost, jobs)
     });
     // Jobs no thread took (the deadline passed first) stay open.
     let taken = next.load(Ordering::Relaxed).min(jobs.len());
