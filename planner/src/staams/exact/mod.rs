@@ -46,7 +46,7 @@ use visited::{Memo, push_bits};
 
 const EPS: f64 = 1e-9;
 /// Search nodes of one clash-aware leaf bound.
-const LEAF_CAP: usize = 256;
+const LEAF_CAP: usize = 1024;
 
 /// What the branch and bound achieved.
 #[derive(Debug, Clone)]

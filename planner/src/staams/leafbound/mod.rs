@@ -12,9 +12,11 @@
 //! a hop's first (last) travel when *every* travel out of (into) that station clashes with
 //! the dwell. A hop's route is branched on when its direct travel would clash: either it
 //! is direct (the arm is on that travel from departure to arrival, which then clash with
-//! the other arm's stays and direct travels as the oracle says), or it is any other route
-//! and takes at least the detour (the least time through some other station). Whatever
-//! else a route does in between is relaxed. The least makespan of that
+//! the other arm's stays and direct travels as the oracle says), or it goes to another
+//! station first: to the nearest one by the time through it ([`search::VIA`] of them, each a
+//! branch: the direct travel there, a stay, and a hop of its own from there on), or to any
+//! other, and then takes at least the time through the next nearest. Whatever else a
+//! route does in between is relaxed. The least makespan of that
 //! relaxation is found by branching on the clashing overlaps (either one first), with
 //! earliest times from a longest-path pass over the time lags at the root; a branch's new
 //! lag raises only the times it moves (from the parent's, along the lags out of them), and
@@ -28,6 +30,8 @@ use super::instance::{ArmId, HOME, Instance, StationId};
 use super::leafplan::{Step, realize};
 use super::schedule::{Schedule, Sequences};
 
+mod search;
+
 const EPS: f64 = 1e-9;
 
 /// Per arm, which stations' travels out of (into) them all clash with a dwell of the
@@ -39,9 +43,6 @@ pub(super) struct LegTables {
     into: [Vec<bool>; 2],
     out_min: [Vec<f64>; 2],
     in_min: [Vec<f64>; 2],
-    /// `detour[a][p * n + q]`: the least time from `p` to `q` by any route but the direct
-    /// travel (through at least one other station).
-    detour: [Vec<f64>; 2],
     n: [usize; 2],
 }
 
@@ -57,13 +58,8 @@ impl LegTables {
             into: [vec![false; n[0] * n[1]], vec![false; n[1] * n[0]]],
             out_min: [vec![f64::INFINITY; n[0]], vec![f64::INFINITY; n[1]]],
             in_min: [vec![f64::INFINITY; n[0]], vec![f64::INFINITY; n[1]]],
-            detour: [
-                vec![f64::INFINITY; n[0] * n[0]],
-                vec![f64::INFINITY; n[1] * n[1]],
-            ],
             n,
         };
-        let closed = inst.metric_closure();
         for a in 0..2 {
             let (na, nb) = (n[a], n[1 - a]);
             let arm = &inst.arms[a];
@@ -71,12 +67,6 @@ impl LegTables {
                 for x in (0..na).filter(|&x| x != p) {
                     t.out_min[a][p] = t.out_min[a][p].min(arm.travel(p, x));
                     t.in_min[a][p] = t.in_min[a][p].min(arm.travel(x, p));
-                }
-                for q in (0..na).filter(|&q| q != p) {
-                    t.detour[a][p * na + q] = (0..na)
-                        .filter(|&x| x != p && x != q)
-                        .map(|x| arm.travel(p, x) + closed.arms[a].travel(x, q))
-                        .fold(f64::INFINITY, f64::min);
                 }
                 for r in 1..nb {
                     let dwell = Occupancy::Dwell(r);
@@ -109,10 +99,12 @@ struct Iv {
 /// A hop between two stays: departure and arrival nodes, its direct travel time and the
 /// least time of any other route.
 struct Hop {
+    arm: ArmId,
+    from: StationId,
+    to: StationId,
     dep: usize,
     arr: usize,
     direct: f64,
-    detour: f64,
 }
 
 /// What a hop's route is known to be.
@@ -120,6 +112,8 @@ struct Hop {
 enum Route {
     Open,
     Direct,
+    /// Through a given first station on the way (the rest of the way is a hop of its own).
+    Via,
     Other,
 }
 
@@ -135,8 +129,20 @@ enum Piece {
     Travel(StationId, StationId),
 }
 
-struct Leaf {
+/// What a leaf's search needs of the instance to branch on routes.
+#[derive(Clone, Copy)]
+struct Cx<'a> {
+    inst: &'a Instance,
+    relax: &'a Instance,
+    legs: Option<&'a LegTables>,
+}
+
+struct Leaf<'a> {
+    cx: Option<Cx<'a>>,
     nodes: usize,
+    /// The time points the base lags are indexed for (those a route branch adds come
+    /// after).
+    base: usize,
     /// `t[v] >= t[u] + lag`: the base lags of every node of the search.
     edges: Vec<(usize, usize, f64)>,
     /// The base lags by their tail: `out[first[u]..first[u + 1]]` leave `u`.
@@ -164,199 +170,6 @@ struct Leaf {
     steps: Vec<Vec<Step>>,
 }
 
-impl Leaf {
-    /// Earliest times of the base lags alone (from zero), or `None` on a positive cycle.
-    fn times(&self) -> Option<Vec<f64>> {
-        let mut es = vec![0.0; self.nodes];
-        for _round in 0..=self.nodes {
-            let mut changed = false;
-            for &(u, v, lag) in &self.edges {
-                if es[u] + lag > es[v] + EPS {
-                    es[v] = es[u] + lag;
-                    changed = true;
-                }
-            }
-            if !changed {
-                return Some(es);
-            }
-        }
-        None
-    }
-
-    /// Adds the lag `t[v] >= t[u] + lag` to the node's lags and raises `es` (the least
-    /// times of the lags before) to the least times with it, visiting only what it moves.
-    /// `false` on a positive cycle, which must run through the new lag: then `u` itself
-    /// is raised. The lag stays in `extra` either way; the caller pops it.
-    fn add_lag(&mut self, es: &mut [f64], (u, v, lag): (usize, usize, f64)) -> bool {
-        self.extra[u].push((v, lag));
-        if es[u] + lag <= es[v] + EPS {
-            return true;
-        }
-        es[v] = es[u] + lag;
-        let mut stack = std::mem::take(&mut self.stack);
-        stack.clear();
-        stack.push(v);
-        let mut feasible = true;
-        'walk: while let Some(x) = stack.pop() {
-            let (lo, hi) = (self.first[x], self.first[x + 1]);
-            for &(y, l) in self.out[lo..hi].iter().chain(&self.extra[x]) {
-                if es[x] + l > es[y] + EPS {
-                    if y == u {
-                        feasible = false;
-                        break 'walk;
-                    }
-                    es[y] = es[x] + l;
-                    stack.push(y);
-                }
-            }
-        }
-        self.stack = stack;
-        feasible
-    }
-
-    /// Removes the last lag added out of `u`.
-    fn pop_lag(&mut self, u: usize) {
-        self.extra[u].pop();
-    }
-
-    /// Searches the child with lags `lags` added to the node whose least times are `es`.
-    fn child(&mut self, es: &[f64], lags: &[(usize, usize, f64)], ub: f64) -> f64 {
-        let mut es = es.to_vec();
-        let mut added = 0;
-        let mut feasible = true;
-        for &lag in lags {
-            added += 1;
-            if !self.add_lag(&mut es, lag) {
-                feasible = false;
-                break;
-            }
-        }
-        let value = if feasible {
-            self.search(es, ub)
-        } else {
-            self.searched += 1;
-            f64::INFINITY
-        };
-        for &(u, _, _) in lags[..added].iter().rev() {
-            self.pop_lag(u);
-        }
-        value
-    }
-
-    /// Indexes the base lags by their tail ([`Leaf::out`]).
-    fn index_lags(&mut self) {
-        self.first = vec![0; self.nodes + 1];
-        for &(u, _, _) in &self.edges {
-            self.first[u + 1] += 1;
-        }
-        for u in 0..self.nodes {
-            self.first[u + 1] += self.first[u];
-        }
-        let mut next = self.first.clone();
-        self.out = vec![(0, 0.0); self.edges.len()];
-        for &(u, v, lag) in &self.edges {
-            self.out[next[u]] = (v, lag);
-            next[u] += 1;
-        }
-        self.extra = vec![Vec::new(); self.nodes];
-    }
-
-    fn makespan(&self, es: &[f64]) -> f64 {
-        self.ends.iter().map(|&e| es[e]).fold(0.0, f64::max)
-    }
-
-    fn at(es: &[f64], p: At) -> f64 {
-        es[p.0] + p.1
-    }
-
-    /// Whether interval `i` exists in the current node (a direct travel only once its hop
-    /// is known to be direct).
-    fn live(&self, i: usize) -> bool {
-        self.ivs[i]
-            .hop
-            .is_none_or(|h| self.routes[h] == Route::Direct)
-    }
-
-    fn overlaps(x: (f64, f64), y: (f64, f64)) -> bool {
-        x.0 < y.1 - EPS && y.0 < x.1 - EPS
-    }
-
-    fn span(es: &[f64], iv: &Iv) -> (f64, f64) {
-        (Self::at(es, iv.from), Self::at(es, iv.to))
-    }
-
-    /// Searches the node whose least times are `es`.
-    fn search(&mut self, es: Vec<f64>, ub: f64) -> f64 {
-        self.searched += 1;
-        let value = self.makespan(&es);
-        if value >= ub - EPS || self.searched >= self.cap {
-            return value;
-        }
-        let overlap = self.clashing.iter().find(|&&(i, j)| {
-            self.live(i)
-                && self.live(j)
-                && Self::overlaps(Self::span(&es, &self.ivs[i]), Self::span(&es, &self.ivs[j]))
-        });
-        if let Some(&(i, j)) = overlap {
-            let mut best = f64::INFINITY;
-            for (a, b) in [(i, j), (j, i)] {
-                // a ends before b starts: t[b.from] + off >= t[a.to] + off'.
-                let (x, y) = (&self.ivs[a], &self.ivs[b]);
-                let lag = (x.to.0, y.from.0, x.to.1 - y.from.1);
-                best = best.min(self.child(&es, &[lag], ub.min(best)));
-            }
-            return best.max(value);
-        }
-        // An open hop whose direct travel, left at its departure now, would clash: it is
-        // either direct (arrival exactly one direct travel after departure) or another route
-        // (at least the detour's time).
-        // The other side may be an open hop's direct travel too (where it would be now).
-        let candidate = |i: usize| -> Option<(f64, f64)> {
-            match self.ivs[i].hop {
-                Some(h) if self.routes[h] == Route::Open => {
-                    let d = es[self.hops[h].dep];
-                    Some((d, d + self.hops[h].direct))
-                }
-                _ => self.live(i).then(|| Self::span(&es, &self.ivs[i])),
-            }
-        };
-        let open = self.clashing.iter().find_map(|&(i, j)| {
-            for (m, o) in [(i, j), (j, i)] {
-                let Some(h) = self.ivs[m].hop else { continue };
-                if self.routes[h] != Route::Open {
-                    continue;
-                }
-                if let (Some(x), Some(y)) = (candidate(m), candidate(o))
-                    && Self::overlaps(x, y)
-                {
-                    return Some(h);
-                }
-            }
-            None
-        });
-        let Some(h) = open else {
-            if !self.routes.contains(&Route::Other) {
-                self.terminals.push((value, es));
-            }
-            return value;
-        };
-        let (dep, arr, direct, detour) = {
-            let hop = &self.hops[h];
-            (hop.dep, hop.arr, hop.direct, hop.detour)
-        };
-        let mut best = f64::INFINITY;
-        self.routes[h] = Route::Direct;
-        let lags = [(dep, arr, direct), (arr, dep, -direct)];
-        best = best.min(self.child(&es, &lags, ub.min(best)));
-        if detour.is_finite() {
-            self.routes[h] = Route::Other;
-            best = best.min(self.child(&es, &[(dep, arr, detour)], ub.min(best)));
-        }
-        self.routes[h] = Route::Open;
-        best.max(value)
-    }
-}
-
 /// A lower bound on the makespan of every timing of `seqs` (see the module doc); `relax` is
 /// `inst` with closed travel times, `legs` its [`LegTables`]. Values at or above `ub` are
 /// not refined further. Also the best plan among the searched timings that are plans as
@@ -371,7 +184,9 @@ pub(super) fn leaf_bound(
 ) -> (f64, Option<Schedule>) {
     let n = inst.tasks.len();
     let mut leaf = Leaf {
+        cx: Some(Cx { inst, relax, legs }),
         nodes: 0,
+        base: 0,
         edges: Vec::new(),
         first: Vec::new(),
         out: Vec::new(),
@@ -498,39 +313,7 @@ pub(super) fn leaf_bound(
         }
     }
     if inst.arms.len() == 2 {
-        let clash = |x: &Iv, y: &Iv| -> bool {
-            match (x.what, y.what) {
-                (Piece::Stay(p), Piece::Stay(r)) => {
-                    inst.clashes_surely(x.arm, Occupancy::Dwell(p), Occupancy::Dwell(r))
-                }
-                (Piece::Stay(r), Piece::Out(p)) | (Piece::Out(p), Piece::Stay(r)) => {
-                    let (mover, other) = if matches!(x.what, Piece::Out(_)) {
-                        (x.arm, y.arm)
-                    } else {
-                        (y.arm, x.arm)
-                    };
-                    legs.is_some_and(|l| r != HOME && l.out[mover][p * l.n[other] + r])
-                }
-                (Piece::Stay(r), Piece::In(p)) | (Piece::In(p), Piece::Stay(r)) => {
-                    let (mover, other) = if matches!(x.what, Piece::In(_)) {
-                        (x.arm, y.arm)
-                    } else {
-                        (y.arm, x.arm)
-                    };
-                    legs.is_some_and(|l| r != HOME && l.into[mover][p * l.n[other] + r])
-                }
-                (Piece::Travel(f, t), Piece::Stay(r)) if r != HOME => {
-                    inst.clashes_surely(x.arm, Occupancy::Travel(f, t), Occupancy::Dwell(r))
-                }
-                (Piece::Stay(r), Piece::Travel(f, t)) if r != HOME => {
-                    inst.clashes_surely(x.arm, Occupancy::Dwell(r), Occupancy::Travel(f, t))
-                }
-                (Piece::Travel(f, t), Piece::Travel(g, u)) => {
-                    inst.clashes_surely(x.arm, Occupancy::Travel(f, t), Occupancy::Travel(g, u))
-                }
-                _ => false,
-            }
-        };
+        let clash = |x: &Iv, y: &Iv| surely_apart(inst, legs, x, y);
         for (i, x) in leaf.ivs.iter().enumerate().filter(|(_, x)| x.arm == 0) {
             for (j, y) in leaf.ivs.iter().enumerate().filter(|(_, y)| y.arm == 1) {
                 if clash(x, y) {
@@ -553,6 +336,42 @@ pub(super) fn leaf_bound(
         .find_map(|(_, es)| realize(inst, seqs, &leaf.steps, es))
         .filter(|p| p.makespan < ub - EPS);
     (bound, plan)
+}
+
+/// Whether intervals `x` and `y` of the two arms surely cannot overlap (see the module
+/// doc).
+fn surely_apart(inst: &Instance, legs: Option<&LegTables>, x: &Iv, y: &Iv) -> bool {
+    match (x.what, y.what) {
+        (Piece::Stay(p), Piece::Stay(r)) => {
+            inst.clashes_surely(x.arm, Occupancy::Dwell(p), Occupancy::Dwell(r))
+        }
+        (Piece::Stay(r), Piece::Out(p)) | (Piece::Out(p), Piece::Stay(r)) => {
+            let (mover, other) = if matches!(x.what, Piece::Out(_)) {
+                (x.arm, y.arm)
+            } else {
+                (y.arm, x.arm)
+            };
+            legs.is_some_and(|l| r != HOME && l.out[mover][p * l.n[other] + r])
+        }
+        (Piece::Stay(r), Piece::In(p)) | (Piece::In(p), Piece::Stay(r)) => {
+            let (mover, other) = if matches!(x.what, Piece::In(_)) {
+                (x.arm, y.arm)
+            } else {
+                (y.arm, x.arm)
+            };
+            legs.is_some_and(|l| r != HOME && l.into[mover][p * l.n[other] + r])
+        }
+        (Piece::Travel(f, t), Piece::Stay(r)) if r != HOME => {
+            inst.clashes_surely(x.arm, Occupancy::Travel(f, t), Occupancy::Dwell(r))
+        }
+        (Piece::Stay(r), Piece::Travel(f, t)) if r != HOME => {
+            inst.clashes_surely(x.arm, Occupancy::Dwell(r), Occupancy::Travel(f, t))
+        }
+        (Piece::Travel(f, t), Piece::Travel(g, u)) => {
+            inst.clashes_surely(x.arm, Occupancy::Travel(f, t), Occupancy::Travel(g, u))
+        }
+        _ => false,
+    }
 }
 
 /// Adds arm `a`'s hop `from → to` leaving at node `depart`: the departure after the last
@@ -593,7 +412,7 @@ fn hop(
     leaf.edges
         .push((depart, arrive, relax.arms[a].travel(from, to)));
     if let Some(l) = legs {
-        add_hop(leaf, l, inst, a, from, to, depart, arrive);
+        add_hop(leaf, inst, a, (from, to), depart, arrive);
         leaf.ivs.push(Iv {
             arm: a,
             from: (depart, 0.0),
@@ -614,14 +433,11 @@ fn hop(
 
 /// Registers the hop of arm `a` from `p` (departure node `dep`) to `q` (arrival `arr`):
 /// its direct travel as an interval that exists once the hop is known to be direct.
-#[allow(clippy::too_many_arguments)]
 fn add_hop(
     leaf: &mut Leaf,
-    legs: &LegTables,
     inst: &Instance,
     a: ArmId,
-    p: StationId,
-    q: StationId,
+    (p, q): (StationId, StationId),
     dep: usize,
     arr: usize,
 ) {
@@ -637,97 +453,11 @@ fn add_hop(
         hop: Some(leaf.hops.len()),
     });
     leaf.hops.push(Hop {
+        arm: a,
+        from: p,
+        to: q,
         dep,
         arr,
         direct,
-        detour: legs.detour[a][p * legs.n[a] + q],
     });
-}
-
-#[cfg(test)]
-mod tests {
-    use rand::{Rng, SeedableRng};
-    use rand_chacha::ChaCha8Rng;
-
-    use super::*;
-
-    /// A leaf with base lags `edges` over `nodes` time points and nothing else.
-    fn graph(nodes: usize, edges: Vec<(usize, usize, f64)>) -> Leaf {
-        let mut leaf = Leaf {
-            nodes,
-            edges,
-            first: Vec::new(),
-            out: Vec::new(),
-            extra: Vec::new(),
-            stack: Vec::new(),
-            ends: Vec::new(),
-            ivs: Vec::new(),
-            clashing: Vec::new(),
-            hops: Vec::new(),
-            routes: Vec::new(),
-            searched: 0,
-            cap: 0,
-            terminals: Vec::new(),
-            steps: Vec::new(),
-        };
-        leaf.index_lags();
-        leaf
-    }
-
-    /// Lags added one at a time ([`Leaf::add_lag`]) give the least times that
-    /// Bellman–Ford from zero gives for all of them together, and a positive cycle exactly
-    /// when it finds one; popping them restores the base.
-    #[test]
-    fn added_lags_give_the_least_times_of_all_lags() {
-        let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let (mut cycles, mut checked) = (0, 0);
-        for _case in 0..400 {
-            let n = rng.random_range(2..12);
-            // A chain-like base (forward lags, some backward caps as max_gaps make).
-            let mut base = Vec::new();
-            for v in 1..n {
-                base.push((rng.random_range(0..v), v, rng.random_range(0.0..3.0)));
-            }
-            for _ in 0..rng.random_range(0..3) {
-                let (u, v) = (rng.random_range(0..n), rng.random_range(0..n));
-                if u > v {
-                    base.push((u, v, -rng.random_range(2.0..9.0)));
-                }
-            }
-            let mut leaf = graph(n, base.clone());
-            let Some(start) = leaf.times() else { continue };
-            let mut es = start.clone();
-            let mut all = base.clone();
-            let mut added = Vec::new();
-            for _ in 0..rng.random_range(1..6) {
-                let (u, v) = (rng.random_range(0..n), rng.random_range(0..n));
-                if u == v {
-                    continue;
-                }
-                let lag = (u, v, rng.random_range(-2.0..4.0));
-                all.push(lag);
-                added.push(u);
-                let feasible = leaf.add_lag(&mut es, lag);
-                let reference = graph(n, all.clone()).times();
-                assert_eq!(feasible, reference.is_some(), "lags {all:?}");
-                checked += 1;
-                let Some(want) = reference else {
-                    cycles += 1;
-                    break;
-                };
-                for (x, (&got, &want)) in es.iter().zip(&want).enumerate() {
-                    assert!((got - want).abs() < 1e-6, "t[{x}] {got} against {want}");
-                }
-            }
-            for &u in added.iter().rev() {
-                leaf.pop_lag(u);
-            }
-            assert!(leaf.extra.iter().all(Vec::is_empty));
-            assert_eq!(leaf.times(), Some(start));
-        }
-        assert!(
-            cycles >= 20 && checked >= 600,
-            "{cycles} cycles, {checked} checks"
-        );
-    }
 }
