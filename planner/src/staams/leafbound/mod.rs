@@ -170,6 +170,31 @@ struct Leaf<'a> {
     steps: Vec<Vec<Step>>,
 }
 
+impl<'a> Leaf<'a> {
+    /// A relaxation with no time points yet, for `arms` arms.
+    fn new(cx: Option<Cx<'a>>, cap: usize, arms: usize) -> Self {
+        Leaf {
+            cx,
+            nodes: 0,
+            base: 0,
+            edges: Vec::new(),
+            first: Vec::new(),
+            out: Vec::new(),
+            extra: Vec::new(),
+            stack: Vec::new(),
+            ends: Vec::new(),
+            ivs: Vec::new(),
+            clashing: Vec::new(),
+            hops: Vec::new(),
+            routes: Vec::new(),
+            searched: 0,
+            cap,
+            terminals: Vec::new(),
+            steps: vec![Vec::new(); arms],
+        }
+    }
+}
+
 /// A lower bound on the makespan of every timing of `seqs` (see the module doc); `relax` is
 /// `inst` with closed travel times, `legs` its [`LegTables`]. Values at or above `ub` are
 /// not refined further. Also the best plan among the searched timings that are plans as
@@ -183,25 +208,7 @@ pub(super) fn leaf_bound(
     cap: usize,
 ) -> (f64, Option<Schedule>) {
     let n = inst.tasks.len();
-    let mut leaf = Leaf {
-        cx: Some(Cx { inst, relax, legs }),
-        nodes: 0,
-        base: 0,
-        edges: Vec::new(),
-        first: Vec::new(),
-        out: Vec::new(),
-        extra: Vec::new(),
-        stack: Vec::new(),
-        ends: Vec::new(),
-        ivs: Vec::new(),
-        clashing: Vec::new(),
-        hops: Vec::new(),
-        routes: Vec::new(),
-        searched: 0,
-        cap,
-        terminals: Vec::new(),
-        steps: vec![Vec::new(); seqs.arms.len()],
-    };
+    let mut leaf = Leaf::new(Some(Cx { inst, relax, legs }), cap, seqs.arms.len());
     let node = |leaf: &mut Leaf| {
         leaf.nodes += 1;
         leaf.nodes - 1

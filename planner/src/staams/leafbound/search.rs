@@ -419,25 +419,9 @@ mod tests {
 
     /// A leaf with base lags `edges` over `nodes` time points and nothing else.
     fn graph(nodes: usize, edges: Vec<(usize, usize, f64)>) -> Leaf<'static> {
-        let mut leaf = Leaf {
-            cx: None,
-            nodes,
-            base: 0,
-            edges,
-            first: Vec::new(),
-            out: Vec::new(),
-            extra: Vec::new(),
-            stack: Vec::new(),
-            ends: Vec::new(),
-            ivs: Vec::new(),
-            clashing: Vec::new(),
-            hops: Vec::new(),
-            routes: Vec::new(),
-            searched: 0,
-            cap: 0,
-            terminals: Vec::new(),
-            steps: Vec::new(),
-        };
+        let mut leaf = Leaf::new(None, 0, 0);
+        leaf.nodes = nodes;
+        leaf.edges = edges;
         leaf.index_lags();
         leaf
     }
