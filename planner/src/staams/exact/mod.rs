@@ -45,7 +45,10 @@ use super::schedule::{Sequences, Stations, Visit};
 use visited::{Memo, push_bits};
 
 const EPS: f64 = 1e-9;
-/// Search nodes of one clash-aware leaf bound.
+/// Search nodes of one clash-aware leaf bound. A hop's route branches three ways since
+/// session 19 (direct, through the nearest station, through another), and at 256 nodes the
+/// crowded cells' bound came within 20 % of the optimum on 12 of 24 boards (16 or more at
+/// 1024; `serial_bound_holds_against_brute_force_on_crowded_cells`).
 const LEAF_CAP: usize = 1024;
 
 /// What the branch and bound achieved.
