@@ -4,10 +4,10 @@
 //! level by level, until there are enough of them or they are [`SPLIT_DEPTH`] deep; a node
 //! the bound prunes makes none. The levels above the last are cut on this thread; the last,
 //! much the largest, on every thread at once (10-task boards: 0.1-0.26 s of a 0.6-0.8 s
-//! search when one thread cut it, the other idle), in the same order as one thread would. The jobs are searched least
-//! bound first: the plans that prune best are found sooner than in depth-first order (on
-//! one thread too, which is how a node-limited, reproducible search runs). The threads take
-//! jobs from that list in turn, each with its own [`Search`] (its own buffers), and share
+//! search when one thread cut it, the other idle), in the same order as one thread would.
+//! The jobs are searched least bound first: the plans that prune best are found sooner than
+//! in depth-first order (on one thread too, which is how a node-limited, reproducible search
+//! runs). The threads take jobs from that list in turn, each with its own [`Search`] (its own buffers), and share
 //! two things: the memo of visited states (in locked shards), and the incumbent's makespan:
 //! a thread that finds a better plan lowers it, and every node reads it before it expands.
 //! Whatever the timing, every job is either searched to the end, pruned by an incumbent
@@ -100,9 +100,8 @@ impl Search<'_> {
 
     /// Cuts the tree into jobs, one level at a time, `levels` deep at most: every job of a
     /// level is expanded into its children (the ones its bound does not prune) until there
-    /// are [`JOBS`] or the jobs are `levels` deep; least bound first (a stable sort: ties in
-    /// the order of the search). At the deadline the jobs not yet expanded stay jobs. Also
-    /// the depth of the jobs.
+    /// are [`JOBS`] or the jobs are `levels` deep; least bound first ([`sort`]). At the
+    /// deadline the jobs not yet expanded stay jobs. Also the depth of the jobs.
     fn cut(&mut self, levels: usize) -> (Vec<Job>, usize) {
         let mut jobs = vec![Job {
             path: Vec::new(),
