@@ -320,14 +320,12 @@ pub(super) fn leaf_bound(
         }
     }
     if inst.arms.len() == 2 {
-        let clash = |x: &Iv, y: &Iv| surely_apart(inst, legs, x, y);
-        for (i, x) in leaf.ivs.iter().enumerate().filter(|(_, x)| x.arm == 0) {
-            for (j, y) in leaf.ivs.iter().enumerate().filter(|(_, y)| y.arm == 1) {
-                if clash(x, y) {
-                    leaf.clashing.push((i, j));
-                }
-            }
+        for i in 0..leaf.ivs.len() {
+            leaf.pair_with_earlier(i);
         }
+        // In the order of arm 0's intervals, then arm 1's: the order the search meets
+        // overlaps in.
+        leaf.clashing.sort_unstable();
     }
     leaf.routes = vec![Route::Open; leaf.hops.len()];
     leaf.index_lags();

@@ -247,17 +247,22 @@ impl Leaf<'_> {
     /// Adds an interval, and the pairs it makes with the other arm's intervals that cannot
     /// overlap.
     fn push_iv(&mut self, iv: Iv) {
+        self.ivs.push(iv);
+        self.pair_with_earlier(self.ivs.len() - 1);
+    }
+
+    /// Adds the pairs (arm 0's interval, arm 1's) that interval `i` makes with the other
+    /// arm's intervals before it and that cannot overlap.
+    pub(super) fn pair_with_earlier(&mut self, i: usize) {
         let Some(cx) = self.cx else {
             return;
         };
-        let i = self.ivs.len();
-        for (j, y) in self.ivs.iter().enumerate() {
-            if y.arm != iv.arm && surely_apart(cx.inst, cx.legs, &iv, y) {
-                self.clashing
-                    .push(if iv.arm == 0 { (i, j) } else { (j, i) });
+        let x = &self.ivs[i];
+        for (j, y) in self.ivs[..i].iter().enumerate() {
+            if y.arm != x.arm && surely_apart(cx.inst, cx.legs, x, y) {
+                self.clashing.push(if x.arm == 0 { (i, j) } else { (j, i) });
             }
         }
-        self.ivs.push(iv);
     }
 
     /// Searches the node whose least times are `es`.
