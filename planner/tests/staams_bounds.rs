@@ -132,11 +132,8 @@ fn clash_aware_leaf_bound_holds_against_brute_force() {
                 "seed {seed} clearance {clearance}: bound {} > optimum {bf}",
                 out.lower_bound
             );
-            // (no check of the plan against the brute force: the brute force times each
-            // decision with the decoder, and the leaf bound's timing of the same decisions,
-            // validated, may be faster; the branch and bound's dominance rule works on
-            // relaxed timings, so it may also miss the best decoder-timed plan: one seed-3
-            // board gives 15.20 s against 14.98 s, with the bound at 13.78 s)
+            // (the plan against the brute force: in
+            // `a_finished_search_on_crowded_boards_finds_the_best_decoded_plan`)
         }
     }
     assert!(seen >= 6, "only {seen} boards solved");
@@ -296,7 +293,8 @@ fn crowded_bounds(seed: u64, p: f64, calm_storage: bool) -> Option<(f64, f64, f6
 /// The serial bound (arms whose clashes leave little room to work at once add their
 /// loads) stays below the brute-force optimum when nearly everything clashes (90, 97 and
 /// 100 % of occupancy pairs). When everything clashes it is within 15 % of the optimum
-/// (the parallel bound: about half of it), and at 97 % it still lifts most boards. The
+/// (the parallel bound: about half of it), and at 97 % it still lifts most boards above
+/// the parallel bound. The
 /// solver's proven bound (its leaves' clash-aware bound included) holds too, within 20 %
 /// of the optimum on most boards.
 #[test]
@@ -326,15 +324,17 @@ fn serial_bound_holds_against_brute_force_on_crowded_cells() {
                     "seed {seed}, all clashing: bound {lb}, parallel {parallel}, optimum {bf}"
                 );
             }
-            if lb > 1.05 * parallel {
+            if p >= 0.97 && lb > 1.05 * parallel {
                 lifted += 1;
             }
         }
     }
     assert!(seen >= 20, "only {seen} boards solved");
+    // (Measured: 14 of 16 at 97 and 100 %; at 90 % none, where the parallel bound's
+    // exact tours of each arm are already the stronger.)
     assert!(
-        lifted >= 15,
-        "the serial bound lifted only {lifted} of {seen} boards"
+        lifted >= 12,
+        "the serial bound lifted only {lifted} of the boards at 97 and 100 %"
     );
     assert!(
         leaves >= 16,
@@ -415,10 +415,8 @@ fn a_leaf_bound_timing_that_is_a_plan_closes_the_gap() {
     assert!((makespan - 16.731).abs() < 1e-3, "{makespan}");
 }
 
-/// Optimality claims on crowded boards, where the search's dominance rules compare relaxed
-/// timings only (see `staams::exact`): whenever the solver says optimal, no decision timed
-/// by the decoder beats its plan. (It may miss such a plan without claiming: 13 boards
-/// with 80 seeds.)
+/// Optimality claims on crowded boards: whenever the solver says optimal, no decision
+/// timed by the decoder beats its plan.
 #[test]
 fn optimality_claims_on_crowded_boards_hold_against_brute_force() {
     let (mut claims, mut boards) = (0, 0);
@@ -442,6 +440,39 @@ fn optimality_claims_on_crowded_boards_hold_against_brute_force() {
     assert!(
         claims >= 8 && boards >= 50,
         "{claims} claims on {boards} boards"
+    );
+}
+
+/// A search that finished has seen every arm sequence it did not bound away, so on
+/// crowded boards its plan is at least as good as the best decoder-timed one. It used to
+/// drop a partial plan where another with the same tasks done, at the same stations, had
+/// been earlier on relaxed timing: without clashes the later one can do nothing the
+/// earlier cannot, with clashes it can (a seed-3 board gave 15.20 s against 14.98 s; the
+/// generated 14-task board of seed 0 claimed a bound of 24.045 s where a 24.001 s plan
+/// exists). That rule now holds only for arms that never clash.
+#[test]
+fn a_finished_search_on_crowded_boards_finds_the_best_decoded_plan() {
+    let (mut finished, mut boards) = (0, 0);
+    for seed in 0..24 {
+        for (clearance, max_gap) in [(0.25, 3.0), (0.4, 10.0), (0.15, 10.0)] {
+            let Some((_, bf, out)) = crowded_board(seed, clearance, max_gap) else {
+                continue;
+            };
+            boards += 1;
+            if out.exact_complete {
+                finished += 1;
+                assert!(
+                    out.makespan <= bf + 1e-6,
+                    "seed {seed} clearance {clearance}: finished at {} but {bf} exists",
+                    out.makespan
+                );
+            }
+        }
+    }
+    // (measured: 60 of 65 boards finished)
+    assert!(
+        finished >= 50 && boards >= 50,
+        "{finished} finished searches on {boards} boards"
     );
 }
 

@@ -51,6 +51,13 @@ pub trait ClashOracle: Send + Sync {
     fn clash_part(&self, arm0: Occupancy, _k0: usize, arm1: Occupancy, _k1: usize) -> bool {
         self.clash(arm0, arm1)
     }
+
+    /// True when no two occupancies ever clash (the default: false). Searches use rules
+    /// that hold only without clashes where this is true (the branch and bound's
+    /// dominance of one partial plan by an earlier one).
+    fn never(&self) -> bool {
+        false
+    }
 }
 
 /// Arms that never collide (also the oracle of single-arm instances).
@@ -60,6 +67,10 @@ pub struct NoClash;
 impl ClashOracle for NoClash {
     fn clash(&self, _: Occupancy, _: Occupancy) -> bool {
         false
+    }
+
+    fn never(&self) -> bool {
+        true
     }
 }
 

@@ -14,11 +14,17 @@ use super::instance::{ArmId, Instance};
 use super::local::{Search, improve_all};
 use super::schedule::Schedule;
 
-/// Up to this many tasks the branch and bound usually completes within a second.
-const EXACT_FAST: usize = 12;
+/// Up to this many tasks the branch and bound often completes within a second (its node
+/// bound has the arms' exact tours up to [`super::bounds`]' 16 tasks).
+const EXACT_FAST: usize = 16;
 /// The local search's time before the branch and bound, up to [`EXACT_FAST`] tasks (see
 /// [`solve`]).
 const LOCAL_FIRST: Duration = Duration::from_millis(50);
+/// Beyond this many tasks (up to [`EXACT_FAST`]) the local search before the branch and
+/// bound gets [`LOCAL_LONGER`] instead (see [`solve`]).
+const LOCAL_LONGER_FROM: usize = 12;
+/// The local search's time before the branch and bound on 13 to 16 tasks.
+const LOCAL_LONGER: Duration = Duration::from_millis(500);
 
 /// Solver settings.
 #[derive(Debug, Clone)]
@@ -329,10 +335,20 @@ pub fn solve(
     // It had 30 ms from the solve's start, most of which the set-up above takes (60-90 ms
     // on 10-task boards), so it made ~64 moves and the branch and bound started 10-20 %
     // above the optimum: seed 7 then took 1.6 s, against 0.65 s (`staams_probe 10 7 10`).
-    // From a dozen tasks on the branch and bound rarely finishes, and the local search's
-    // incumbent is what the user gets, so it gets half of the time.
+    // From 13 tasks on it gets up to 0.5 s: the branch and bound prunes against its plan,
+    // and one a few percent worse leaves it searching subtrees whose leaves all clash
+    // (14-task boards 0-7 at 10 s, one run each: five proven with 0.5 s, four with 50 ms,
+    // seeds 0 and 3 left at 2.2 and 6.1 %).
+    // Beyond 16 tasks the branch and bound rarely finishes (its node bound has no exact
+    // tours there), and the local search's incumbent is what the user gets, so it gets
+    // half of the time.
     let ls_deadline = if small && inst.tasks.len() <= EXACT_FAST {
-        (Instant::now() + opts.time_limit.mul_f64(0.05).min(LOCAL_FIRST)).min(deadline)
+        let first = if inst.tasks.len() > LOCAL_LONGER_FROM {
+            LOCAL_LONGER
+        } else {
+            LOCAL_FIRST
+        };
+        (Instant::now() + opts.time_limit.mul_f64(0.05).min(first)).min(deadline)
     } else if small {
         (t0 + opts.time_limit.mul_f64(0.5)).min(deadline)
     } else {

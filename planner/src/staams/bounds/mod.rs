@@ -9,13 +9,19 @@
 //!   station), so the arms' total busy time is at least the sum over tasks of the least
 //!   entry-travel-plus-processing, plus one return home; the makespan is at least that
 //!   divided by the number of arms, and at least each arm's forced work.
+//! - *Tours* (up to 16 tasks, [`tours`]): each arm's exact tour through every set of tasks
+//!   (its own precedences kept), and the least over the sets of the later arm's return.
 
 mod slots;
+mod tours;
 mod travel;
+
+use std::sync::Arc;
 
 use super::explain::topo_order;
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use slots::slot_excess;
+pub(in crate::staams) use tours::Tours;
 pub(in crate::staams) use travel::{hk_graph, never_next, two_arm_travel};
 
 /// Precomputed per-task quantities and the static bound.
@@ -58,6 +64,9 @@ pub struct Bounds {
     /// (`2t`) and exit (`2t + 1`) node; empty unless both arms work. Any penalties give a
     /// valid bound, so the branch and bound reuses these on the tasks left at a node.
     pub node_pi: Vec<f64>,
+    /// Both arms' exact tours over every set of tasks, on instances of up to
+    /// [`tours::TOURS_UP_TO`] tasks with two arms that both work ([`Tours`]).
+    pub(in crate::staams) tours: Option<Arc<Tours>>,
 }
 
 /// Per last station of task `t` on arm `a`: the least `entry(first station)` plus the
@@ -280,6 +289,7 @@ impl Bounds {
         let mut single = inf;
         let mut slots = 0.0;
         let mut node_pi = Vec::new();
+        let mut tours_table = None;
         if n > 0 {
             let home_in = |t: TaskId, a: ArmId| {
                 let arm = &inst.arms[a];
@@ -380,6 +390,12 @@ impl Bounds {
                     lb = lb.max(v.min(single));
                 }
             }
+            if both_work {
+                tours_table = Tours::new(inst).map(Arc::new);
+                if let Some(t) = &tours_table {
+                    lb = lb.max(t.root());
+                }
+            }
             if cases.is_finite() {
                 lb = lb.max(cases);
             }
@@ -404,6 +420,7 @@ impl Bounds {
             single_arm: single,
             slot_excess: slots,
             node_pi,
+            tours: tours_table,
         }
     }
 }

@@ -142,10 +142,37 @@ impl Search<'_> {
         }
         // Where an arm can take none of the remaining tasks, the forest's load is split
         // over fewer arms than the penalised one (which counts every arm's time).
-        if self.b.node_pi.is_empty() || k.arms < self.inst.arms.len() {
-            return k.lb.max((k.base + self.forest()) / k.arms as f64);
+        let lb = if self.b.node_pi.is_empty() || k.arms < self.inst.arms.len() {
+            k.lb.max((k.base + self.forest()) / k.arms as f64)
+        } else {
+            k.lb.max(self.penalised_load())
+        };
+        if lb >= self.ub - EPS {
+            return lb;
         }
-        k.lb.max(self.penalised_load())
+        lb.max(self.tours_bound(k.start, lb))
+    }
+
+    /// The arms' exact tours through the remaining tasks (none starting before `floor`),
+    /// split over the two at best ([`super::super::bounds::Tours::split`]); at most `stop`
+    /// where it cannot beat it.
+    pub(super) fn tours_bound(&self, floor: f64, stop: f64) -> f64 {
+        let Some(tours) = &self.b.tours else {
+            return f64::NEG_INFINITY;
+        };
+        let rest = self
+            .done
+            .iter()
+            .enumerate()
+            .filter(|d| !*d.1)
+            .fold(0usize, |m, (t, _)| m | 1 << t);
+        tours.split(
+            rest,
+            [self.station[0], self.station[1]],
+            [self.time[0], self.time[1]],
+            floor,
+            stop,
+        )
     }
 
     /// The arms' total time, split over all arms: what they have done, the least

@@ -6,8 +6,9 @@
 //! never appended, as no timing can make that feasible). Every pair of arm
 //! sequences has exactly one such append order, so the tree holds each leaf once. A node is
 //! pruned when its bound reaches the incumbent: the arms' return home, the critical path of
-//! the remaining tasks (which all start no earlier than the last appended one), and the
-//! remaining load split over the arms that can take it. A leaf's relaxed makespan bounds
+//! the remaining tasks (which all start no earlier than the last appended one), the
+//! remaining load split over the arms that can take it, and up to 16 tasks the arms' exact
+//! tours through the remaining tasks at the best split ([`super::bounds::Tours`]). A leaf's relaxed makespan bounds
 //! every real timing of its sequences; its clash-aware bound ([`super::leafbound`]:
 //! clashing stays never overlap, nor a stay and a travel that surely clashes with it;
 //! single-task `max_gap`s hold) bounds them tighter, and where that reaches the incumbent
@@ -20,13 +21,13 @@
 //! Two pruning rules compare on relaxed timing only: a state no earlier than one already
 //! visited with the same tasks done, stations and storage slots (`dominated`), and a
 //! storage-free station chain that ends where another ends sooner. Without clashes they
-//! lose nothing. With clashes a pruned prefix could combine with the rest better than the
-//! kept one, so there they are a rule of the search, not a theorem: counting the pruned
-//! nodes' bounds instead proves none of the generated 10-task boards. The claims are
-//! checked against brute force on crowded 5-task boards (`staams_bounds.rs`; measured on
-//! 80 seeds at three clearances: 40 claims, none wrong; the search missed a better plan on
-//! 13 boards, without claiming).
-
+//! lose nothing. With clashes a pruned prefix can combine with the rest better than the
+//! kept one (the generated 14-task board of seed 0 finished claiming 24.045 s where a
+//! 24.001 s plan exists; `staams_bounds.rs` has a 5-task case), so they are used only
+//! where the arms never clash ([`super::ClashOracle::never`]) or one arm does everything
+//! (the other parked at home, a clash is static). Every claim is then a theorem of the
+//! bounds alone.
+//!
 mod bound;
 mod parallel;
 mod split;
@@ -119,6 +120,10 @@ struct Search<'a> {
     /// While splitting a parallel run: the depth at which nodes become jobs instead of
     /// being searched, the path to the current node, and the jobs so far.
     split: Option<usize>,
+    /// The instance's arms never clash ([`super::ClashOracle::never`]) or only one arm
+    /// works: only then are the two dominance rules (a visited state no later, a
+    /// storage-free chain ending sooner) theorems, so only then are they used.
+    dominance: bool,
     path: Vec<Child>,
     jobs: Vec<parallel::Job>,
 }
@@ -294,7 +299,7 @@ impl Search<'_> {
 
     fn dfs(&mut self, remaining: usize, last: (f64, ArmId)) {
         self.sync();
-        if remaining > 0 && !self.seen.full() && self.dominated(last) {
+        if remaining > 0 && self.dominance && !self.seen.full() && self.dominated(last) {
             return;
         }
         self.nodes += 1;
@@ -334,7 +339,7 @@ impl Search<'_> {
                             .is_none_or(|l| inst.locations[l].storage.is_none())
                     });
                     let lastst = *chain.last().unwrap_or(&HOME);
-                    if free {
+                    if free && self.dominance {
                         if let Some(p) = seen.iter_mut().find(|p| p.0 == lastst) {
                             if p.1 <= e {
                                 continue;
@@ -375,6 +380,7 @@ impl Search<'_> {
             }
             let undo = self.apply(k);
             let fb = self.forest_bound(k);
+
             if fb < self.ub - EPS {
                 if self.split.is_some() {
                     self.split_at(k, fb, remaining - 1);
@@ -573,6 +579,13 @@ impl<'a> Search<'a> {
             scratch: RefCell::default(),
             shared_ub: None,
             split: None,
+            // one working arm: the other stays home, so a clash is static and the relaxed
+            // timings are the real ones
+            dominance: inst.clash_oracle().never()
+                || (0..na)
+                    .filter(|&a| (0..n).any(|t| inst.can_do(t, a)))
+                    .count()
+                    <= 1,
             path: Vec::new(),
             jobs: Vec::new(),
             into: (0..na)
