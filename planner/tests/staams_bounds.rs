@@ -415,11 +415,17 @@ fn a_leaf_bound_timing_that_is_a_plan_closes_the_gap() {
     assert!((makespan - 16.731).abs() < 1e-3, "{makespan}");
 }
 
-/// Optimality claims on crowded boards: whenever the solver says optimal, no decision
-/// timed by the decoder beats its plan.
+/// On crowded boards, whenever the solver says optimal, no decision timed by the decoder
+/// beats its plan; and a search that finished has seen every arm sequence it did not bound
+/// away, so its plan is at least as good as the best decoder-timed one. The search used to
+/// drop a partial plan where another with the same tasks done, at the same stations, had
+/// been earlier on relaxed timing: without clashes the later one can do nothing the
+/// earlier cannot, with clashes it can (a seed-3 board finished at 16.63 s beside a 14.98 s
+/// plan; the generated 14-task board of seed 0 claimed a bound of 24.045 s where a 24.001 s
+/// plan exists). That rule now holds only for arms that never clash.
 #[test]
-fn optimality_claims_on_crowded_boards_hold_against_brute_force() {
-    let (mut claims, mut boards) = (0, 0);
+fn a_finished_search_on_crowded_boards_finds_the_best_decoded_plan() {
+    let (mut claims, mut finished, mut boards) = (0, 0, 0);
     for seed in 0..24 {
         for (clearance, max_gap) in [(0.25, 3.0), (0.4, 10.0), (0.15, 10.0)] {
             let Some((_, bf, out)) = crowded_board(seed, clearance, max_gap) else {
@@ -434,31 +440,6 @@ fn optimality_claims_on_crowded_boards_hold_against_brute_force() {
                     out.makespan
                 );
             }
-        }
-    }
-    // (24 seeds here, 11 claims on 65 boards; 80 seeds: 40 claims, none wrong)
-    assert!(
-        claims >= 8 && boards >= 50,
-        "{claims} claims on {boards} boards"
-    );
-}
-
-/// A search that finished has seen every arm sequence it did not bound away, so on
-/// crowded boards its plan is at least as good as the best decoder-timed one. It used to
-/// drop a partial plan where another with the same tasks done, at the same stations, had
-/// been earlier on relaxed timing: without clashes the later one can do nothing the
-/// earlier cannot, with clashes it can (a seed-3 board gave 15.20 s against 14.98 s; the
-/// generated 14-task board of seed 0 claimed a bound of 24.045 s where a 24.001 s plan
-/// exists). That rule now holds only for arms that never clash.
-#[test]
-fn a_finished_search_on_crowded_boards_finds_the_best_decoded_plan() {
-    let (mut finished, mut boards) = (0, 0);
-    for seed in 0..24 {
-        for (clearance, max_gap) in [(0.25, 3.0), (0.4, 10.0), (0.15, 10.0)] {
-            let Some((_, bf, out)) = crowded_board(seed, clearance, max_gap) else {
-                continue;
-            };
-            boards += 1;
             if out.exact_complete {
                 finished += 1;
                 assert!(
@@ -469,10 +450,10 @@ fn a_finished_search_on_crowded_boards_finds_the_best_decoded_plan() {
             }
         }
     }
-    // (measured: 60 of 65 boards finished)
+    // (measured: 11 claims and 60 finished searches on 65 boards)
     assert!(
-        finished >= 50 && boards >= 50,
-        "{finished} finished searches on {boards} boards"
+        claims >= 8 && finished >= 50 && boards >= 50,
+        "{claims} claims and {finished} finished searches on {boards} boards"
     );
 }
 
