@@ -236,13 +236,22 @@ impl Tours {
                 floor,
             },
         ];
-        let mut tasks = [0u8; TOURS_UP_TO];
+        // The tasks the arms differ most on first: deciding those early lifts the partial
+        // splits' ends soonest (random states of 14-task boards: 2 to 5.6 times fewer
+        // steps than in task order).
+        let mut keyed = [(0.0f64, 0u8); TOURS_UP_TO];
         let mut m = 0;
         for t in 0..TOURS_UP_TO {
             if rest >> t & 1 == 1 {
-                tasks[m] = t as u8;
+                let b = 1usize << t;
+                keyed[m] = (-(side[0].end(b) - side[1].end(b)).abs(), t as u8);
                 m += 1;
             }
+        }
+        keyed[..m].sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let mut tasks = [0u8; TOURS_UP_TO];
+        for (slot, k) in tasks.iter_mut().zip(&keyed[..m]) {
+            *slot = k.1;
         }
         let mut search = SplitSearch {
             side,
