@@ -432,20 +432,16 @@ fn a_finished_search_on_crowded_boards_finds_the_best_decoded_plan() {
                 continue;
             };
             boards += 1;
-            if out.optimal {
-                claims += 1;
+            claims += usize::from(out.optimal);
+            finished += usize::from(out.exact_complete);
+            if out.optimal || out.exact_complete {
                 assert!(
                     out.makespan <= bf + 1e-6,
-                    "seed {seed} clearance {clearance}: claimed optimal at {} but {bf} exists",
-                    out.makespan
-                );
-            }
-            if out.exact_complete {
-                finished += 1;
-                assert!(
-                    out.makespan <= bf + 1e-6,
-                    "seed {seed} clearance {clearance}: finished at {} but {bf} exists",
-                    out.makespan
+                    "seed {seed} clearance {clearance}: {} (optimal {}, finished {}) but {bf} \
+                     exists",
+                    out.makespan,
+                    out.optimal,
+                    out.exact_complete
                 );
             }
         }

@@ -8,11 +8,12 @@
 //! left, `min over X ⊆ R of max(τ_0 + g_0[X][s_0], τ_1 + g_1[R \ X][s_1])` bounds the
 //! makespan ([`Tours::split`]). At the root that is the optimum of the problem without
 //! those, where the load bound of [`super::Bounds`] only has the average of the arms' loads
-//! and a spanning-tree bound on their travel (14-task boards: 21.2–23.3 s against
-//! 22.0–24.0 s for the best plans found, where the load bound said 20.3–21.2 s).
+//! and a spanning-tree bound on their travel (14-task boards 0–3: 21.2–24.0 s against
+//! 22.6–24.0 s for the best plans known, where the load bound said 20.3–21.2 s).
 //!
 //! Size: `2^n` sets times the stations a task can end at, per arm, so it runs up to
-//! [`TOURS_UP_TO`] tasks (16 tasks: 2 × 17 MB, 0.1 s).
+//! [`TOURS_UP_TO`] tasks (16 tasks: 2 × 17 MB kept, twice that while a table is built,
+//! 0.13 s).
 
 use super::super::instance::{ArmId, HOME, Instance, StationId};
 use super::chain_with;
