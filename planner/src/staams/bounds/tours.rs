@@ -168,13 +168,17 @@ impl ArmTours {
         }
     }
 
+    /// The column of station `s`: `g[X]` from there for every set `X` (`None` where `s`
+    /// is neither home nor a station a task ends at).
+    fn column(&self, s: StationId) -> Option<&[f64]> {
+        let c = *self.col.get(s)? as usize;
+        (c != u32::MAX as usize).then(|| &self.g[c * self.sets..(c + 1) * self.sets])
+    }
+
     /// `g[X]` from station `s` (infinite where `s` is not a column).
     #[cfg(test)]
     fn from(&self, x: usize, s: StationId) -> f64 {
-        match self.col.get(s) {
-            Some(&c) if c != u32::MAX => self.g[c as usize * self.sets + x],
-            _ => f64::INFINITY,
-        }
+        self.column(s).map_or(f64::INFINITY, |g| g[x])
     }
 }
 
@@ -182,8 +186,6 @@ impl ArmTours {
 #[derive(Debug, Clone)]
 pub(in crate::staams) struct Tours {
     arms: [ArmTours; 2],
-    /// Every task's bit.
-    all: usize,
 }
 
 impl Tours {
@@ -195,10 +197,7 @@ impl Tours {
         }
         let pred = predecessors(inst);
         let arms = [ArmTours::new(inst, 0, &pred), ArmTours::new(inst, 1, &pred)];
-        Some(Tours {
-            arms,
-            all: (1usize << n) - 1,
-        })
+        Some(Tours { arms })
     }
 
     /// The least over the splits of `rest` (bit `t`: task `t` left) of the later arm's
@@ -215,14 +214,9 @@ impl Tours {
         stop: f64,
     ) -> f64 {
         let [a0, a1] = &self.arms;
-        let (Some(&c0), Some(&c1)) = (a0.col.get(at[0]), a1.col.get(at[1])) else {
+        let (Some(g0), Some(g1)) = (a0.column(at[0]), a1.column(at[1])) else {
             return f64::NEG_INFINITY;
         };
-        if c0 == u32::MAX || c1 == u32::MAX {
-            return f64::NEG_INFINITY;
-        }
-        let g0 = &a0.g[c0 as usize * a0.sets..(c0 as usize + 1) * a0.sets];
-        let g1 = &a1.g[c1 as usize * a1.sets..(c1 as usize + 1) * a1.sets];
         let side = [
             Side {
                 g: g0,
@@ -266,7 +260,9 @@ impl Tours {
 
     /// The bound at the root: both arms at home at time 0, every task left.
     pub(in crate::staams) fn root(&self) -> f64 {
-        self.split(self.all, [HOME, HOME], [0.0, 0.0], 0.0, f64::NEG_INFINITY)
+        // every task left: the sets run from 0 to all tasks' bits
+        let all = self.arms[0].sets - 1;
+        self.split(all, [HOME, HOME], [0.0, 0.0], 0.0, f64::NEG_INFINITY)
     }
 
     /// One arm's tour from `s` through the tasks of `x`, and from the start of its
