@@ -314,7 +314,7 @@ pub fn solve(
     // The local searches' travel-only bounds use the closure too; the one-arm instances
     // below have the same arms and durations.
     let closed = inst.metric_closure();
-    let bounds = Bounds::with_closure(inst, &closed, Some(best.schedule.makespan));
+    let mut bounds = Bounds::with_closure(inst, &closed, Some(best.schedule.makespan));
     let mut lb = bounds.lower_bound;
     let mut method = Method::Constructive;
     let report = |inc: Option<f64>, lb: f64, progress: &mut dyn FnMut(&Progress)| {
@@ -339,9 +339,11 @@ pub fn solve(
     // and one a few percent worse leaves it searching subtrees whose leaves all clash
     // (14-task boards 0-7 at 10 s, one run each: five proven with 0.5 s, four with 50 ms,
     // seeds 0 and 3 left at 2.2 and 6.1 %).
-    // Beyond 16 tasks the branch and bound rarely finishes (its node bound has no exact
-    // tours there), and the local search's incumbent is what the user gets, so it gets
-    // half of the time.
+    // Beyond 16 tasks the branch and bound rarely finishes (its tours there are relaxed
+    // ones, up to 18 tasks, or none), and the local search's incumbent is what the user
+    // gets, so it gets half of the time. On 17-task boards 0-5 at 10 s, 0.5 s instead lost
+    // more than it gained: board 2's proof was lost to a worse plan, board 5's took 350
+    // times the nodes.
     let ls_deadline = if small && inst.tasks.len() <= EXACT_FAST {
         let first = if inst.tasks.len() > LOCAL_LONGER_FROM {
             LOCAL_LONGER
@@ -521,6 +523,10 @@ pub fn solve(
             lb = lb.max(serial.min(alone.lower_bound));
         }
     } else if small && !(best.feasible() && best.schedule.makespan <= lb + 1e-6) {
+        // Beyond one table's width the tour tables are built only now, after the local
+        // search (20 tasks: 0.25 s, half of a 0.5 s local search).
+        bounds.add_tours(&closed);
+        lb = lb.max(bounds.lower_bound);
         let mut on = |ub: f64, l: f64| {
             progress(&Progress {
                 incumbent: Some(ub),

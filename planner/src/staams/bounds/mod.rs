@@ -9,8 +9,9 @@
 //!   station), so the arms' total busy time is at least the sum over tasks of the least
 //!   entry-travel-plus-processing, plus one return home; the makespan is at least that
 //!   divided by the number of arms, and at least each arm's forced work.
-//! - *Tours* (up to 16 tasks, [`tours`]): each arm's exact tour through every set of tasks
-//!   (its own precedences kept), and the least over the sets of the later arm's return.
+//! - *Tours* (up to 18 tasks, [`tours`]): each arm's exact tour through every set of tasks
+//!   (its own precedences kept; beyond 16 tasks, through the 16 likeliest on its side, the
+//!   others relaxed), and the least over the sets of the later arm's return.
 
 mod slots;
 mod tours;
@@ -122,6 +123,22 @@ impl Bounds {
     /// [`Bounds::new`], steering the Held–Karp ascent with a known plan's makespan.
     pub fn with_upper(orig: &Instance, upper: Option<f64>) -> Bounds {
         Self::with_closure(orig, &orig.metric_closure(), upper)
+    }
+
+    /// Builds the arms' tour tables where [`Bounds::with_closure`] left them out (more
+    /// tasks than one table holds, up to [`tours::TOURS_UP_TO`]) and lifts the bound to
+    /// their root bound; `closed`: the metric closure the bounds were built on.
+    pub(in crate::staams) fn add_tours(&mut self, closed: &Instance) {
+        let n = closed.tasks.len();
+        let both_work =
+            closed.arms.len() == 2 && n >= 2 && (0..2).all(|a| (0..n).any(|t| closed.can_do(t, a)));
+        if self.tours.is_some() || !both_work {
+            return;
+        }
+        if let Some(t) = Tours::new(closed) {
+            self.lower_bound = self.lower_bound.max(t.root());
+            self.tours = Some(Arc::new(t));
+        }
     }
 
     /// [`Bounds::with_upper`] on `closed`, the metric closure of `orig`
@@ -390,7 +407,9 @@ impl Bounds {
                     lb = lb.max(v.min(single));
                 }
             }
-            if both_work {
+            // Beyond one table's width the tables cost more than the local search can
+            // spare; the caller adds them where it needs them ([`Bounds::add_tours`]).
+            if both_work && n <= tours::TABLE_WIDTH {
                 tours_table = Tours::new(inst).map(Arc::new);
                 if let Some(t) = &tours_table {
                     lb = lb.max(t.root());

@@ -11,15 +11,25 @@
 //! and a spanning-tree bound on their travel (14-task boards 0–3: 21.2–24.0 s against
 //! 22.6–24.0 s for the best plans known, where the load bound said 20.3–21.2 s).
 //!
-//! Size: `2^n` sets times the stations a task can end at, per arm, so it runs up to
-//! [`TOURS_UP_TO`] tasks (16 tasks: 2 × 17 MB kept, twice that while a table is built,
-//! 0.13 s).
+//! Size: `2^n` sets times the stations a task can end at, per arm. Beyond [`TABLE_WIDTH`]
+//! tasks (up to [`TOURS_UP_TO`]) each arm's table covers only the [`TABLE_WIDTH`] tasks
+//! likeliest on its side (nearest its home against the other arm's); a task it leaves out
+//! counts, on that arm, only what it must add to any tour: its processing less the
+//! straight travel between its first and last stations (on metric travel, a tour through
+//! `X` is at least the tour through the tabled part of `X` plus that for each other task).
+//! 16 tasks in a table: 2 × 17 MB kept, twice that while a table is built, 0.13 s.
 
-use super::super::instance::{ArmId, HOME, Instance, StationId};
+use super::super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use super::chain_with;
 
+/// At most this many tasks in one arm's table.
+pub(in crate::staams) const TABLE_WIDTH: usize = 16;
 /// Up to this many tasks [`Tours::new`] runs.
-pub(in crate::staams) const TOURS_UP_TO: usize = 16;
+pub(in crate::staams) const TOURS_UP_TO: usize = 18;
+
+/// At most this many steps in one [`Tours::split`] (14-task boards take 20-30 on average;
+/// on 18 tasks, where the narrower tables leave many near ties, the budget often ends it).
+const SPLIT_STEPS: u32 = 1 << 14;
 
 /// One way a task ends: the column of its last station, and per entry station the least
 /// processing from there to that last station.
@@ -31,8 +41,13 @@ struct ArmTours {
     /// `col[s]`: the column of station `s` (home and every station a task can end at), or
     /// `u32::MAX`.
     col: Vec<u32>,
-    /// Sets per column (`2^n`).
+    /// Sets per column (`2^m` for the `m` tasks of the table).
     sets: usize,
+    /// `bit[t]`: task `t`'s bit in the table's sets (0 where the table leaves it out).
+    bit: Vec<usize>,
+    /// `extra[t]`: what a task the table leaves out adds at least to any of the arm's tours
+    /// (0 for a tabled task, infinite where the arm cannot do it).
+    extra: Vec<f64>,
     /// `g[c * sets + X]`: least time from column `c`'s station through exactly the tasks
     /// of `X` and home (infinite where the arm cannot do one of them, or its precedences
     /// allow no order). Column by column: a node's bound reads one column per arm.
@@ -43,10 +58,10 @@ struct ArmTours {
 }
 
 impl ArmTours {
-    /// The tour table of arm `a`; `pred[t]`: the tasks that must (transitively) end
-    /// before `t` starts.
+    /// The tour table of arm `a` over the tasks of `tabled`; `pred[t]`: the tasks that
+    /// must (transitively) end before `t` starts.
     #[allow(clippy::needless_range_loop)]
-    fn new(inst: &Instance, a: ArmId, pred: &[u32]) -> ArmTours {
+    fn new(inst: &Instance, a: ArmId, pred: &[u32], tabled: &[TaskId]) -> ArmTours {
         let n = inst.tasks.len();
         let inf = f64::INFINITY;
         let arm = &inst.arms[a];
@@ -87,15 +102,45 @@ impl ArmTours {
             }
         }
         let cols = station_of.len();
-        // into[c][t]: per exit of t, the least travel from column c's station into t plus
-        // its processing to that exit
+        // The table's own numbering of its tasks, and what each task left out adds: on
+        // metric travel, taking task t (entered at e, left at x after processing p) out of
+        // a tour saves at least p - travel(e, x).
+        let mut bit = vec![0usize; n];
+        for (i, &t) in tabled.iter().enumerate() {
+            bit[t] = 1 << i;
+        }
+        let extra: Vec<f64> = (0..n)
+            .map(|t| {
+                if bit[t] != 0 {
+                    return 0.0;
+                }
+                exits[t]
+                    .iter()
+                    .flat_map(|(x, from)| {
+                        from.iter()
+                            .map(|&(e, p)| (p - arm.travel(e, station_of[*x])).max(0.0))
+                    })
+                    .fold(inf, f64::min)
+            })
+            .collect();
+        let local_pred: Vec<usize> = tabled
+            .iter()
+            .map(|&t| {
+                (0..n)
+                    .filter(|&u| pred[t] >> u & 1 == 1)
+                    .fold(0, |m, u| m | bit[u])
+            })
+            .collect();
+        // into[c][j]: per exit of tabled task j, the least travel from column c's station
+        // into it plus its processing to that exit
         let into: Vec<Vec<Vec<(usize, f64)>>> = station_of
             .iter()
             .map(|&s| {
-                exits
+                tabled
                     .iter()
-                    .map(|xs| {
-                        xs.iter()
+                    .map(|&t| {
+                        exits[t]
+                            .iter()
                             .map(|(x, from)| {
                                 let c = from
                                     .iter()
@@ -108,12 +153,14 @@ impl ArmTours {
                     .collect()
             })
             .collect();
-        let full = 1usize << n;
-        // per task, the least processing to each exit column, from any entry
-        let own: Vec<Vec<(usize, f64)>> = exits
+        let m = tabled.len();
+        let full = 1usize << m;
+        // per tabled task, the least processing to each exit column, from any entry
+        let own: Vec<Vec<(usize, f64)>> = tabled
             .iter()
-            .map(|xs| {
-                xs.iter()
+            .map(|&t| {
+                exits[t]
+                    .iter()
                     .map(|(x, from)| (*x, from.iter().map(|e| e.1).fold(inf, f64::min)))
                     .collect()
             })
@@ -124,17 +171,17 @@ impl ArmTours {
         for c in 0..cols {
             g[c] = arm.travel(station_of[c], HOME);
         }
-        let doable: u32 = (0..n)
-            .filter(|&t| !exits[t].is_empty())
-            .fold(0, |m, t| m | 1 << t);
+        let doable: usize = (0..m)
+            .filter(|&j| !exits[tabled[j]].is_empty())
+            .fold(0, |s, j| s | 1 << j);
         for x in 1..full {
-            if x as u32 & !doable != 0 {
+            if x & !doable != 0 {
                 continue;
             }
             // the first task j of X: none of X must come before it
-            for j in 0..n {
+            for j in 0..m {
                 let bit = 1usize << j;
-                if x & bit == 0 || pred[j] as usize & x != 0 {
+                if x & bit == 0 || local_pred[j] & x != 0 {
                     continue;
                 }
                 let rest = (x ^ bit) * cols;
@@ -163,6 +210,8 @@ impl ArmTours {
         ArmTours {
             col,
             sets: full,
+            bit,
+            extra,
             g: by_col,
             h,
         }
@@ -175,10 +224,28 @@ impl ArmTours {
         (c != u32::MAX as usize).then(|| &self.g[c * self.sets..(c + 1) * self.sets])
     }
 
-    /// `g[X]` from station `s` (infinite where `s` is not a column).
+    /// The least time from `s` through the tasks of `x` (bit `t`: task `t`) and home: the
+    /// table's entry for its tasks plus what each task it leaves out adds (infinite where
+    /// `s` is not a column).
     #[cfg(test)]
     fn from(&self, x: usize, s: StationId) -> f64 {
-        self.column(s).map_or(f64::INFINITY, |g| g[x])
+        let (local, extra) = self.local(x);
+        self.column(s).map_or(f64::INFINITY, |g| g[local] + extra)
+    }
+
+    /// The same from the start of the first task of `x`.
+    #[cfg(test)]
+    fn first_on(&self, x: usize) -> f64 {
+        let (local, extra) = self.local(x);
+        self.h[local] + extra
+    }
+
+    /// The table's set for the tasks of `x`, and what those it leaves out add.
+    #[cfg(test)]
+    fn local(&self, x: usize) -> (usize, f64) {
+        (0..self.bit.len())
+            .filter(|&t| x >> t & 1 == 1)
+            .fold((0, 0.0), |(l, e), t| (l | self.bit[t], e + self.extra[t]))
     }
 }
 
@@ -186,18 +253,46 @@ impl ArmTours {
 #[derive(Debug, Clone)]
 pub(in crate::staams) struct Tours {
     arms: [ArmTours; 2],
+    /// Per task, its bits in the two tables and what it adds where left out.
+    places: Vec<Place>,
+    /// Every task's bit.
+    all: usize,
 }
 
 impl Tours {
     /// The tables of a two-arm instance of at most [`TOURS_UP_TO`] tasks (else `None`).
     pub(in crate::staams) fn new(inst: &Instance) -> Option<Tours> {
+        Tours::with_width(inst, TABLE_WIDTH)
+    }
+
+    /// [`Tours::new`] with at most `width` tasks in one arm's table.
+    fn with_width(inst: &Instance, width: usize) -> Option<Tours> {
         let n = inst.tasks.len();
         if inst.arms.len() != 2 || n > TOURS_UP_TO || n == 0 {
             return None;
         }
+        Some(Tours::with_tabled(
+            inst,
+            [0, 1].map(|a| likeliest(inst, a, width)),
+        ))
+    }
+
+    /// The tables of arm `a` over the tasks of `tabled[a]`.
+    fn with_tabled(inst: &Instance, tabled: [Vec<TaskId>; 2]) -> Tours {
+        let n = inst.tasks.len();
         let pred = predecessors(inst);
-        let arms = [ArmTours::new(inst, 0, &pred), ArmTours::new(inst, 1, &pred)];
-        Some(Tours { arms })
+        let arms = [0, 1].map(|a| ArmTours::new(inst, a, &pred, &tabled[a]));
+        let places = (0..n)
+            .map(|t| Place {
+                bit: [arms[0].bit[t], arms[1].bit[t]],
+                extra: [arms[0].extra[t], arms[1].extra[t]],
+            })
+            .collect();
+        Tours {
+            arms,
+            places,
+            all: (1 << n) - 1,
+        }
     }
 
     /// The least over the splits of `rest` (bit `t`: task `t` left) of the later arm's
@@ -212,6 +307,20 @@ impl Tours {
         time: [f64; 2],
         floor: f64,
         stop: f64,
+    ) -> f64 {
+        self.split_within(rest, at, time, floor, stop, SPLIT_STEPS)
+    }
+
+    /// [`Tours::split`] in at most `steps` steps: the splits not searched by then count
+    /// with their partial ends, so the result is still a bound.
+    fn split_within(
+        &self,
+        rest: usize,
+        at: [StationId; 2],
+        time: [f64; 2],
+        floor: f64,
+        stop: f64,
+        steps: u32,
     ) -> f64 {
         let [a0, a1] = &self.arms;
         let (Some(g0), Some(g1)) = (a0.column(at[0]), a1.column(at[1])) else {
@@ -238,39 +347,79 @@ impl Tours {
         let mut m = 0;
         for t in 0..TOURS_UP_TO {
             if rest >> t & 1 == 1 {
-                let b = 1usize << t;
-                keyed[m] = (-(side[0].end(b) - side[1].end(b)).abs(), t as u8);
+                let one = |a: usize| side[a].end(Part::EMPTY.with(&self.places[t], a));
+                keyed[m] = (-(one(0) - one(1)).abs(), t as u8);
                 m += 1;
             }
         }
         keyed[..m].sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
-        let mut tasks = [0u8; TOURS_UP_TO];
+        let mut tasks = [Place::default(); TOURS_UP_TO];
         for (slot, k) in tasks.iter_mut().zip(&keyed[..m]) {
-            *slot = k.1;
+            *slot = self.places[k.1 as usize];
         }
         let mut search = SplitSearch {
             side,
             tasks: &tasks[..m],
             best: f64::INFINITY,
             stop,
+            steps,
+            open: f64::INFINITY,
         };
-        search.go(0, [0, 0]);
-        search.best
+        search.go(0, [Part::EMPTY; 2]);
+        search.best.min(search.open)
     }
 
     /// The bound at the root: both arms at home at time 0, every task left.
     pub(in crate::staams) fn root(&self) -> f64 {
-        // every task left: the sets run from 0 to all tasks' bits
-        let all = self.arms[0].sets - 1;
-        self.split(all, [HOME, HOME], [0.0, 0.0], 0.0, f64::NEG_INFINITY)
+        self.split(self.all, [HOME, HOME], [0.0, 0.0], 0.0, f64::NEG_INFINITY)
     }
 
     /// One arm's tour from `s` through the tasks of `x`, and from the start of its
     /// first task (for tests).
     #[cfg(test)]
     fn arm(&self, a: ArmId, x: usize, s: StationId) -> (f64, f64) {
-        (self.arms[a].from(x, s), self.arms[a].h[x])
+        (self.arms[a].from(x, s), self.arms[a].first_on(x))
     }
+}
+
+/// The (at most) `width` tasks likeliest on arm `a`'s side, in task order: those the
+/// other arm cannot do, then those whose round trip from `a`'s home is shortest against
+/// the other arm's (the tasks `a` cannot do are never taken).
+fn likeliest(inst: &Instance, a: ArmId, width: usize) -> Vec<TaskId> {
+    let n = inst.tasks.len();
+    if n <= width {
+        return (0..n).collect();
+    }
+    // the travel from home to the task's first stations and from its last ones back
+    let round = |t: TaskId, b: ArmId| {
+        if !inst.can_do(t, b) || inst.tasks[t].actions.is_empty() {
+            return f64::INFINITY;
+        }
+        let arm = &inst.arms[b];
+        let last = inst.tasks[t].actions.len() - 1;
+        let go = inst.stations(t, b, 0).iter().map(|&s| arm.travel(HOME, s));
+        let back = inst
+            .stations(t, b, last)
+            .iter()
+            .map(|&s| arm.travel(s, HOME));
+        go.fold(f64::INFINITY, f64::min) + back.fold(f64::INFINITY, f64::min)
+    };
+    let mut key: Vec<(f64, TaskId)> = (0..n)
+        .filter(|&t| inst.can_do(t, a))
+        .map(|t| {
+            let (own, other) = (round(t, a), round(t, 1 - a));
+            let k = if other.is_finite() {
+                own - other
+            } else {
+                f64::NEG_INFINITY
+            };
+            (k, t)
+        })
+        .collect();
+    key.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    let mut out: Vec<TaskId> = key.iter().take(width).map(|k| k.1).collect();
+    out.sort_unstable();
+    out
 }
 
 /// `pred[t]`: bit `u` set where `u` must (transitively) end before `t` starts.
@@ -298,6 +447,40 @@ fn predecessors(inst: &Instance) -> Vec<u32> {
     }
 }
 
+/// One task as the split sees it: its bit in each arm's table, and what it adds on an arm
+/// whose table leaves it out.
+#[derive(Debug, Clone, Copy, Default)]
+struct Place {
+    bit: [usize; 2],
+    extra: [f64; 2],
+}
+
+/// One arm's part of a split: its table's set, what its tasks outside the table add, and
+/// whether it has any task.
+#[derive(Debug, Clone, Copy)]
+struct Part {
+    set: usize,
+    extra: f64,
+    any: bool,
+}
+
+impl Part {
+    const EMPTY: Part = Part {
+        set: 0,
+        extra: 0.0,
+        any: false,
+    };
+
+    /// This part with task `p` on arm `a`.
+    fn with(self, p: &Place, a: usize) -> Part {
+        Part {
+            set: self.set | p.bit[a],
+            extra: self.extra + p.extra[a],
+            any: true,
+        }
+    }
+}
+
 /// One arm's side of [`Tours::split`]: its tour column, its tours from the first task's
 /// start, when it is free, and the time before which no task starts.
 struct Side<'a> {
@@ -308,13 +491,13 @@ struct Side<'a> {
 }
 
 impl Side<'_> {
-    /// The arm's least end with the tasks of `x`.
-    fn end(&self, x: usize) -> f64 {
-        let v = self.time + self.g[x];
-        if x == 0 {
-            v
+    /// The arm's least end with the tasks of `p`.
+    fn end(&self, p: Part) -> f64 {
+        let v = self.time + self.g[p.set];
+        if p.any {
+            v.max(self.floor + self.h[p.set]) + p.extra
         } else {
-            v.max(self.floor + self.h[x])
+            v
         }
     }
 }
@@ -325,23 +508,26 @@ impl Side<'_> {
 /// split that completes it.
 struct SplitSearch<'a> {
     side: [Side<'a>; 2],
-    tasks: &'a [u8],
+    tasks: &'a [Place],
     best: f64,
     stop: f64,
+    /// Steps left; once none are, the partial splits not yet searched count with their
+    /// own ends (`open`: the least of those), so the result stays a bound.
+    steps: u32,
+    open: f64,
 }
 
 impl SplitSearch<'_> {
-    /// Tasks from `i` on still to place; `sets[a]`: arm `a`'s so far.
-    fn go(&mut self, i: usize, sets: [usize; 2]) {
-        let Some(&t) = self.tasks.get(i) else {
-            let v = self.side[0].end(sets[0]).max(self.side[1].end(sets[1]));
+    /// Tasks from `i` on still to place; `parts[a]`: arm `a`'s so far.
+    fn go(&mut self, i: usize, parts: [Part; 2]) {
+        let Some(p) = self.tasks.get(i) else {
+            let v = self.side[0].end(parts[0]).max(self.side[1].end(parts[1]));
             self.best = self.best.min(v);
             return;
         };
-        let bit = 1usize << t;
-        let to0 = [sets[0] | bit, sets[1]];
-        let to1 = [sets[0], sets[1] | bit];
-        let low = |s: [usize; 2]| self.side[0].end(s[0]).max(self.side[1].end(s[1]));
+        let to0 = [parts[0].with(p, 0), parts[1]];
+        let to1 = [parts[0], parts[1].with(p, 1)];
+        let low = |s: [Part; 2]| self.side[0].end(s[0]).max(self.side[1].end(s[1]));
         let (l0, l1) = (low(to0), low(to1));
         let order = if l0 <= l1 {
             [(l0, to0), (l1, to1)]
@@ -350,7 +536,12 @@ impl SplitSearch<'_> {
         };
         for (l, s) in order {
             if l < self.best && self.best > self.stop {
-                self.go(i + 1, s);
+                if self.steps == 0 {
+                    self.open = self.open.min(l);
+                } else {
+                    self.steps -= 1;
+                    self.go(i + 1, s);
+                }
             }
         }
     }
@@ -363,7 +554,7 @@ mod tests {
     use rand_chacha::ChaCha8Rng;
 
     use super::super::super::instance::{ArmId, HOME, Instance, StationId};
-    use super::{Tours, predecessors};
+    use super::{Tours, likeliest, predecessors};
     use crate::staams::{GeneratorConfig, generate};
 
     /// Every station chain of `t` on arm `a` with its time from its first station to its
@@ -487,6 +678,98 @@ mod tests {
             );
         }
         assert!(checked >= 2000, "{checked} entries");
+    }
+
+    /// Every station an arm can start a split from: home and each task's last stations.
+    fn ends(inst: &Instance, a: ArmId) -> Vec<StationId> {
+        let mut v = vec![HOME];
+        for t in 0..inst.tasks.len() {
+            if inst.can_do(t, a) {
+                v.extend_from_slice(inst.stations(t, a, inst.tasks[t].actions.len() - 1));
+            }
+        }
+        v
+    }
+
+    /// Tables narrower than the board: every entry is at most the exact tour (checked
+    /// against enumeration above) and equal to it on the sets of tabled tasks only, and
+    /// every split from random states, searched out or cut short by its step budget, is at
+    /// most the exact tables' split.
+    #[test]
+    fn narrow_tables_bound_the_exact_tours() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let (mut equal, mut below, mut cut) = (0, 0, 0);
+        for seed in 0..4u64 {
+            let g = generate(&GeneratorConfig {
+                tasks: 8,
+                seed,
+                ..GeneratorConfig::default()
+            })
+            .unwrap();
+            let inst = g.instance.metric_closure();
+            let n = inst.tasks.len();
+            let exact = Tours::new(&inst).unwrap();
+            // the tasks likeliest on each arm's side, and every other task: a task left
+            // out then lies among the tabled ones
+            let likely = [0, 1].map(|a| likeliest(&inst, a, 5));
+            for (a, tabled) in likely.iter().enumerate() {
+                let doable = (0..n).filter(|&t| inst.can_do(t, a)).count();
+                assert_eq!(tabled.len(), doable.min(5), "seed {seed} arm {a}");
+            }
+            let odd = [0, 1].map(|a| (a..n).step_by(2).collect::<Vec<_>>());
+            for (way, tabled) in [likely, odd].into_iter().enumerate() {
+                let narrow = Tours::with_tabled(&inst, tabled.clone());
+                for (a, own) in tabled.iter().enumerate() {
+                    let inside = own.iter().fold(0usize, |m, &t| m | 1 << t);
+                    for x in 0..1usize << n {
+                        for &s in &ends(&inst, a) {
+                            let (g, h) = narrow.arm(a, x, s);
+                            let (eg, eh) = exact.arm(a, x, s);
+                            assert!(
+                                g <= eg + 1e-9 && h <= eh + 1e-9,
+                                "seed {seed} way {way} arm {a} set {x:b} from {s}: {g}, {h} above {eg}, {eh}"
+                            );
+                            if x & !inside == 0 {
+                                assert!(
+                                    (g == eg || (g - eg).abs() < 1e-9)
+                                        && (h == eh || (h - eh).abs() < 1e-9),
+                                    "seed {seed} arm {a} set {x:b}: {g}, {h} against {eg}, {eh}"
+                                );
+                                equal += 1;
+                            } else if g < eg - 1e-9 {
+                                below += 1;
+                            }
+                        }
+                    }
+                }
+                for _ in 0..200 {
+                    let rest = rng.random_range(0..1usize << n);
+                    let at = [0, 1].map(|a| {
+                        let e = ends(&inst, a);
+                        e[rng.random_range(0..e.len())]
+                    });
+                    let time = [rng.random_range(0.0..8.0), rng.random_range(0.0..8.0)];
+                    let floor = rng.random_range(0.0..10.0);
+                    let want = exact.split(rest, at, time, floor, f64::NEG_INFINITY);
+                    let got = narrow.split(rest, at, time, floor, f64::NEG_INFINITY);
+                    assert!(
+                        got <= want + 1e-9,
+                        "seed {seed} way {way} set {rest:b}: {got} above {want}"
+                    );
+                    let short = exact.split_within(rest, at, time, floor, f64::NEG_INFINITY, 3);
+                    assert!(
+                        short <= want + 1e-9,
+                        "seed {seed} set {rest:b}: cut short {short} above {want}"
+                    );
+                    if short < want - 1e-9 {
+                        cut += 1;
+                    }
+                }
+            }
+        }
+        // the narrow tables do leave something out, and the budget does cut searches short
+        assert!(equal > 1000 && below > 1000, "{equal} equal, {below} below");
+        assert!(cut > 50, "{cut} cut short");
     }
 
     /// At random arm positions, times, floors and task sets, the split's branch and bound
