@@ -1,0 +1,173 @@
+//! Exact one-arm tours over every subset of the tasks, and the two-arm bound they give.
+//!
+//! For each arm, a dynamic program over (set of tasks still to do, station the arm is at)
+//! gives `g[X][s]`: the least time for that arm alone to go from station `s` through exactly
+//! the tasks of `X` (each at its best stations, in an order its own precedences allow) and
+//! home. Clashes, `max_gap`s, the precedences between the two arms' tasks and the one pick
+//! per storage slot are relaxed, so from arm positions `s_a` free at `τ_a` with tasks `R`
+//! left, `min over X ⊆ R of max(τ_0 + g_0[X][s_0], τ_1 + g_1[R \ X][s_1])` bounds the
+//! makespan ([`Tours::split`]). At the root that is the optimum of the problem without
+//! those, where the load bound of [`super::Bounds`] only has the average of the arms' loads
+//! and a spanning-tree bound on their travel (14-task boards 0–3: 21.2–24.0 s against
+//! 22.6–24.0 s for the best plans known, where the load bound said 20.3–21.2 s).
+//!
+//! Size: `2^n` sets times the stations a task can end at, per arm. Beyond [`TABLE_WIDTH`]
+//! tasks (up to [`TOURS_UP_TO`]) each arm's table covers only the [`TABLE_WIDTH`] tasks
+//! likeliest on its side (nearest its home against the other arm's); a task it leaves out
+//! counts, on that arm, only what it must add to any tour: its processing less the
+//! straight travel between its first and last stations (on metric travel, a tour through
+//! `X` is at least the tour through the tabled part of `X` plus that for each other task).
+//! 16 tasks in a table: 2 × 17 MB kept, twice that while a table is built, 0.13 s.
+
+mod split;
+mod table;
+#[cfg(test)]
+mod tests;
+
+#[cfg(test)]
+use super::super::instance::ArmId;
+use super::super::instance::{HOME, Instance, StationId, TaskId};
+use split::{Part, Place, Side, SplitSearch};
+use table::{ArmTours, likeliest, predecessors};
+
+/// At most this many tasks in one arm's table.
+pub(in crate::staams) const TABLE_WIDTH: usize = 16;
+/// Up to this many tasks [`Tours::new`] runs.
+pub(in crate::staams) const TOURS_UP_TO: usize = 18;
+
+/// At most this many steps in one [`Tours::split`] (14-task boards take 20-30 on average;
+/// on 18 tasks, where the narrower tables leave many near ties, the budget often ends it).
+const SPLIT_STEPS: u32 = 1 << 14;
+
+/// Both arms' tour tables (see the module doc).
+#[derive(Debug, Clone)]
+pub(in crate::staams) struct Tours {
+    arms: [ArmTours; 2],
+    /// Per task, its bits in the two tables and what it adds where left out.
+    places: Vec<Place>,
+    /// Every task's bit.
+    all: usize,
+}
+
+impl Tours {
+    /// The tables of a two-arm instance of at most [`TOURS_UP_TO`] tasks (else `None`).
+    pub(in crate::staams) fn new(inst: &Instance) -> Option<Tours> {
+        Tours::with_width(inst, TABLE_WIDTH)
+    }
+
+    /// [`Tours::new`] with at most `width` tasks in one arm's table.
+    fn with_width(inst: &Instance, width: usize) -> Option<Tours> {
+        let n = inst.tasks.len();
+        if inst.arms.len() != 2 || n > TOURS_UP_TO || n == 0 {
+            return None;
+        }
+        Some(Tours::with_tabled(
+            inst,
+            [0, 1].map(|a| likeliest(inst, a, width)),
+        ))
+    }
+
+    /// The tables of arm `a` over the tasks of `tabled[a]`.
+    fn with_tabled(inst: &Instance, tabled: [Vec<TaskId>; 2]) -> Tours {
+        let n = inst.tasks.len();
+        let pred = predecessors(inst);
+        let arms = [0, 1].map(|a| ArmTours::new(inst, a, &pred, &tabled[a]));
+        let places = (0..n)
+            .map(|t| Place {
+                bit: [arms[0].bit[t], arms[1].bit[t]],
+                extra: [arms[0].extra[t], arms[1].extra[t]],
+            })
+            .collect();
+        Tours {
+            arms,
+            places,
+            all: (1 << n) - 1,
+        }
+    }
+
+    /// The least over the splits of `rest` (bit `t`: task `t` left) of the later arm's
+    /// end, each arm `a` leaving station `at[a]` at `time[a]` through its part and home,
+    /// where no task of `rest` starts before `floor`; `stop`: a value at which the caller's
+    /// bound stands anyway, so the search of the splits ends as soon as one comes to it
+    /// (the result is then at most `stop`).
+    pub(in crate::staams) fn split(
+        &self,
+        rest: usize,
+        at: [StationId; 2],
+        time: [f64; 2],
+        floor: f64,
+        stop: f64,
+    ) -> f64 {
+        self.split_within(rest, at, time, floor, stop, SPLIT_STEPS)
+    }
+
+    /// [`Tours::split`] in at most `steps` steps: the splits not searched by then count
+    /// with their partial ends, so the result is still a bound.
+    fn split_within(
+        &self,
+        rest: usize,
+        at: [StationId; 2],
+        time: [f64; 2],
+        floor: f64,
+        stop: f64,
+        steps: u32,
+    ) -> f64 {
+        let [a0, a1] = &self.arms;
+        let (Some(g0), Some(g1)) = (a0.column(at[0]), a1.column(at[1])) else {
+            return f64::NEG_INFINITY;
+        };
+        let side = [
+            Side {
+                g: g0,
+                h: &a0.h,
+                time: time[0],
+                floor,
+            },
+            Side {
+                g: g1,
+                h: &a1.h,
+                time: time[1],
+                floor,
+            },
+        ];
+        // The tasks the arms differ most on first: deciding those early lifts the partial
+        // splits' ends soonest (random states of 14-task boards: 2 to 5.6 times fewer
+        // steps than in task order).
+        let mut keyed = [(0.0f64, 0u8); TOURS_UP_TO];
+        let mut m = 0;
+        for t in 0..TOURS_UP_TO {
+            if rest >> t & 1 == 1 {
+                let one = |a: usize| side[a].end(Part::EMPTY.with(&self.places[t], a));
+                keyed[m] = (-(one(0) - one(1)).abs(), t as u8);
+                m += 1;
+            }
+        }
+        keyed[..m].sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let mut tasks = [Place::default(); TOURS_UP_TO];
+        for (slot, k) in tasks.iter_mut().zip(&keyed[..m]) {
+            *slot = self.places[k.1 as usize];
+        }
+        let mut search = SplitSearch {
+            side,
+            tasks: &tasks[..m],
+            best: f64::INFINITY,
+            stop,
+            steps,
+            open: f64::INFINITY,
+        };
+        search.go(0, [Part::EMPTY; 2]);
+        search.best.min(search.open)
+    }
+
+    /// The bound at the root: both arms at home at time 0, every task left.
+    pub(in crate::staams) fn root(&self) -> f64 {
+        self.split(self.all, [HOME, HOME], [0.0, 0.0], 0.0, f64::NEG_INFINITY)
+    }
+
+    /// One arm's tour from `s` through the tasks of `x`, and from the start of its
+    /// first task (for tests).
+    #[cfg(test)]
+    fn arm(&self, a: ArmId, x: usize, s: StationId) -> (f64, f64) {
+        (self.arms[a].from(x, s), self.arms[a].first_on(x))
+    }
+}

@@ -1,0 +1,288 @@
+//! One arm's table of exact tours over the sets of its tasks, and the choice of the
+//! tasks it covers.
+
+use super::super::super::instance::{ArmId, HOME, Instance, StationId, TaskId};
+use super::super::chain_with;
+
+/// One way a task ends: the column of its last station, and per entry station the least
+/// processing from there to that last station.
+type Exit = (usize, Vec<(StationId, f64)>);
+
+/// One arm's tour table.
+#[derive(Debug, Clone)]
+pub(super) struct ArmTours {
+    /// `col[s]`: the column of station `s` (home and every station a task can end at), or
+    /// `u32::MAX`.
+    pub(super) col: Vec<u32>,
+    /// Sets per column (`2^m` for the `m` tasks of the table).
+    pub(super) sets: usize,
+    /// `bit[t]`: task `t`'s bit in the table's sets (0 where the table leaves it out).
+    pub(super) bit: Vec<usize>,
+    /// `extra[t]`: what a task the table leaves out adds at least to any of the arm's tours
+    /// (0 for a tabled task, infinite where the arm cannot do it).
+    pub(super) extra: Vec<f64>,
+    /// `g[c * sets + X]`: least time from column `c`'s station through exactly the tasks
+    /// of `X` and home (infinite where the arm cannot do one of them, or its precedences
+    /// allow no order). Column by column: a node's bound reads one column per arm.
+    pub(super) g: Vec<f64>,
+    /// `h[X]`: the same from the start of the first task of `X` (its entry travel left
+    /// out), for an arm whose next task cannot start before a given time.
+    pub(super) h: Vec<f64>,
+}
+
+impl ArmTours {
+    /// The tour table of arm `a` over the tasks of `tabled`; `pred[t]`: the tasks that
+    /// must (transitively) end before `t` starts.
+    #[allow(clippy::needless_range_loop)]
+    pub(super) fn new(inst: &Instance, a: ArmId, pred: &[u32], tabled: &[TaskId]) -> ArmTours {
+        let n = inst.tasks.len();
+        let inf = f64::INFINITY;
+        let arm = &inst.arms[a];
+        // Columns: home first, then each station some task ends at.
+        let mut col = vec![u32::MAX; arm.stations.len()];
+        let mut station_of: Vec<StationId> = vec![HOME];
+        col[HOME] = 0;
+        // Per task: its exits (column, and per entry station the least processing from it).
+        let mut exits: Vec<Vec<Exit>> = vec![Vec::new(); n];
+        for t in 0..n {
+            if !inst.can_do(t, a) || inst.tasks[t].actions.is_empty() {
+                continue;
+            }
+            let entries = inst.stations(t, a, 0);
+            // per entry, the least processing to each last station
+            let per_entry: Vec<Vec<(StationId, f64)>> = entries
+                .iter()
+                .map(|&e| {
+                    let only = |s| if s == e { 0.0 } else { inf };
+                    chain_with(inst, t, a, &only, &|p, q| arm.travel(p, q), &|k, _| {
+                        inst.duration(t, k)
+                    })
+                })
+                .collect();
+            let k = inst.tasks[t].actions.len() - 1;
+            for (xi, &x) in inst.stations(t, a, k).iter().enumerate() {
+                if col[x] == u32::MAX {
+                    col[x] = station_of.len() as u32;
+                    station_of.push(x);
+                }
+                let from = entries
+                    .iter()
+                    .zip(&per_entry)
+                    .map(|(&e, ends)| (e, ends.get(xi).map_or(inf, |c| c.1)))
+                    .filter(|c| c.1.is_finite())
+                    .collect();
+                exits[t].push((col[x] as usize, from));
+            }
+        }
+        let cols = station_of.len();
+        // The table's own numbering of its tasks, and what each task left out adds: on
+        // metric travel, taking task t (entered at e, left at x after processing p) out of
+        // a tour saves at least p - travel(e, x).
+        let mut bit = vec![0usize; n];
+        for (i, &t) in tabled.iter().enumerate() {
+            bit[t] = 1 << i;
+        }
+        let extra: Vec<f64> = (0..n)
+            .map(|t| {
+                if bit[t] != 0 {
+                    return 0.0;
+                }
+                exits[t]
+                    .iter()
+                    .flat_map(|(x, from)| {
+                        from.iter()
+                            .map(|&(e, p)| (p - arm.travel(e, station_of[*x])).max(0.0))
+                    })
+                    .fold(inf, f64::min)
+            })
+            .collect();
+        let local_pred: Vec<usize> = tabled
+            .iter()
+            .map(|&t| {
+                (0..n)
+                    .filter(|&u| pred[t] >> u & 1 == 1)
+                    .fold(0, |m, u| m | bit[u])
+            })
+            .collect();
+        // into[c][j]: per exit of tabled task j, the least travel from column c's station
+        // into it plus its processing to that exit
+        let into: Vec<Vec<Vec<(usize, f64)>>> = station_of
+            .iter()
+            .map(|&s| {
+                tabled
+                    .iter()
+                    .map(|&t| {
+                        exits[t]
+                            .iter()
+                            .map(|(x, from)| {
+                                let c = from
+                                    .iter()
+                                    .map(|&(e, p)| arm.travel(s, e) + p)
+                                    .fold(inf, f64::min);
+                                (*x, c)
+                            })
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect();
+        let m = tabled.len();
+        let full = 1usize << m;
+        // per tabled task, the least processing to each exit column, from any entry
+        let own: Vec<Vec<(usize, f64)>> = tabled
+            .iter()
+            .map(|&t| {
+                exits[t]
+                    .iter()
+                    .map(|(x, from)| (*x, from.iter().map(|e| e.1).fold(inf, f64::min)))
+                    .collect()
+            })
+            .collect();
+        let mut g = vec![inf; full * cols];
+        let mut h = vec![inf; full];
+        h[0] = 0.0;
+        for c in 0..cols {
+            g[c] = arm.travel(station_of[c], HOME);
+        }
+        let doable: usize = (0..m)
+            .filter(|&j| !exits[tabled[j]].is_empty())
+            .fold(0, |s, j| s | 1 << j);
+        for x in 1..full {
+            if x & !doable != 0 {
+                continue;
+            }
+            // the first task j of X: none of X must come before it
+            for j in 0..m {
+                let bit = 1usize << j;
+                if x & bit == 0 || local_pred[j] & x != 0 {
+                    continue;
+                }
+                let rest = (x ^ bit) * cols;
+                for &(xc, p) in &own[j] {
+                    h[x] = h[x].min(p + g[rest + xc]);
+                }
+                for c in 0..cols {
+                    let mut best = g[x * cols + c];
+                    for &(xc, v) in &into[c][j] {
+                        let total = v + g[rest + xc];
+                        if total < best {
+                            best = total;
+                        }
+                    }
+                    g[x * cols + c] = best;
+                }
+            }
+        }
+        // built set by set (a set's row reads the rows of smaller sets), read column by column
+        let mut by_col = vec![inf; full * cols];
+        for (x, row) in g.chunks_exact(cols).enumerate() {
+            for (c, &v) in row.iter().enumerate() {
+                by_col[c * full + x] = v;
+            }
+        }
+        ArmTours {
+            col,
+            sets: full,
+            bit,
+            extra,
+            g: by_col,
+            h,
+        }
+    }
+
+    /// The column of station `s`: `g[X]` from there for every set `X` (`None` where `s`
+    /// is neither home nor a station a task ends at).
+    pub(super) fn column(&self, s: StationId) -> Option<&[f64]> {
+        let c = *self.col.get(s)? as usize;
+        (c != u32::MAX as usize).then(|| &self.g[c * self.sets..(c + 1) * self.sets])
+    }
+
+    /// The least time from `s` through the tasks of `x` (bit `t`: task `t`) and home: the
+    /// table's entry for its tasks plus what each task it leaves out adds (infinite where
+    /// `s` is not a column).
+    #[cfg(test)]
+    pub(super) fn from(&self, x: usize, s: StationId) -> f64 {
+        let (local, extra) = self.local(x);
+        self.column(s).map_or(f64::INFINITY, |g| g[local] + extra)
+    }
+
+    /// The same from the start of the first task of `x`.
+    #[cfg(test)]
+    pub(super) fn first_on(&self, x: usize) -> f64 {
+        let (local, extra) = self.local(x);
+        self.h[local] + extra
+    }
+
+    /// The table's set for the tasks of `x`, and what those it leaves out add.
+    #[cfg(test)]
+    fn local(&self, x: usize) -> (usize, f64) {
+        (0..self.bit.len())
+            .filter(|&t| x >> t & 1 == 1)
+            .fold((0, 0.0), |(l, e), t| (l | self.bit[t], e + self.extra[t]))
+    }
+}
+
+/// The (at most) `width` tasks likeliest on arm `a`'s side, in task order: those the
+/// other arm cannot do, then those whose round trip from `a`'s home is shortest against
+/// the other arm's (the tasks `a` cannot do are never taken).
+pub(super) fn likeliest(inst: &Instance, a: ArmId, width: usize) -> Vec<TaskId> {
+    let n = inst.tasks.len();
+    if n <= width {
+        return (0..n).collect();
+    }
+    // the travel from home to the task's first stations and from its last ones back
+    let round = |t: TaskId, b: ArmId| {
+        if !inst.can_do(t, b) || inst.tasks[t].actions.is_empty() {
+            return f64::INFINITY;
+        }
+        let arm = &inst.arms[b];
+        let last = inst.tasks[t].actions.len() - 1;
+        let go = inst.stations(t, b, 0).iter().map(|&s| arm.travel(HOME, s));
+        let back = inst
+            .stations(t, b, last)
+            .iter()
+            .map(|&s| arm.travel(s, HOME));
+        go.fold(f64::INFINITY, f64::min) + back.fold(f64::INFINITY, f64::min)
+    };
+    let mut key: Vec<(f64, TaskId)> = (0..n)
+        .filter(|&t| inst.can_do(t, a))
+        .map(|t| {
+            let (own, other) = (round(t, a), round(t, 1 - a));
+            let k = if other.is_finite() {
+                own - other
+            } else {
+                f64::NEG_INFINITY
+            };
+            (k, t)
+        })
+        .collect();
+    key.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+    let mut out: Vec<TaskId> = key.iter().take(width).map(|k| k.1).collect();
+    out.sort_unstable();
+    out
+}
+
+/// `pred[t]`: bit `u` set where `u` must (transitively) end before `t` starts.
+pub(super) fn predecessors(inst: &Instance) -> Vec<u32> {
+    let n = inst.tasks.len();
+    let mut pred = vec![0u32; n];
+    // until nothing changes (n is at most TOURS_UP_TO)
+    loop {
+        let mut changed = false;
+        for t in 0..n {
+            let mut m = pred[t];
+            for &p in inst.preds(t) {
+                if p < n && p != t {
+                    m |= (1u32 << p) | pred[p];
+                }
+            }
+            if m != pred[t] {
+                pred[t] = m;
+                changed = true;
+            }
+        }
+        if !changed {
+            return pred;
+        }
+    }
+}

@@ -1,0 +1,286 @@
+//! The tables against brute force, and the split against every split.
+
+#![allow(clippy::unwrap_used)]
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::super::super::instance::{ArmId, HOME, Instance, StationId};
+use super::{Tours, likeliest, predecessors};
+use crate::staams::{GeneratorConfig, generate};
+
+/// Every station chain of `t` on arm `a` with its time from its first station to its
+/// last (the actions' durations and the travels between them).
+fn chains(inst: &Instance, t: usize, a: ArmId) -> Vec<(StationId, StationId, f64)> {
+    let arm = &inst.arms[a];
+    let mut out = vec![(usize::MAX, usize::MAX, 0.0)];
+    for k in 0..inst.tasks[t].actions.len() {
+        let mut next = Vec::new();
+        for &(first, last, c) in &out {
+            for &s in inst.stations(t, a, k) {
+                let hop = if last == usize::MAX {
+                    0.0
+                } else {
+                    arm.travel(last, s)
+                };
+                let first = if first == usize::MAX { s } else { first };
+                next.push((first, s, c + hop + inst.duration(t, k)));
+            }
+        }
+        out = next;
+    }
+    out
+}
+
+/// The least time from `at` through the tasks of `left` and home, over every order
+/// the precedences allow and every station chain, tried one by one; with `entry`
+/// false the first task's entry travel is left out.
+fn brute(inst: &Instance, a: ArmId, pred: &[u32], at: StationId, left: u32, entry: bool) -> f64 {
+    let arm = &inst.arms[a];
+    if left == 0 {
+        return arm.travel(at, HOME);
+    }
+    let mut best = f64::INFINITY;
+    for t in 0..inst.tasks.len() {
+        if left >> t & 1 == 0 || pred[t] & left != 0 {
+            continue;
+        }
+        if !inst.can_do(t, a) {
+            return f64::INFINITY;
+        }
+        for (first, last, c) in chains(inst, t, a) {
+            let go = if entry { arm.travel(at, first) } else { 0.0 };
+            best = best.min(go + c + brute(inst, a, pred, last, left & !(1 << t), true));
+        }
+    }
+    best
+}
+
+/// On small generated boards (glue points, bolts from storages, orderings), every
+/// entry of both arms' tables is the least over every order and station chain, from
+/// home and from every station a task ends at; and the root bound is the least split.
+#[test]
+fn the_tables_are_the_least_tours_over_every_order() {
+    let mut checked = 0;
+    for seed in 0..6u64 {
+        let g = generate(&GeneratorConfig {
+            tasks: 5,
+            seed,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let inst = g.instance.metric_closure();
+        let tours = Tours::new(&inst).unwrap();
+        let pred = predecessors(&inst);
+        let n = inst.tasks.len();
+        for a in 0..2 {
+            let mut from: Vec<StationId> = vec![HOME];
+            for t in 0..n {
+                if inst.can_do(t, a) {
+                    let k = inst.tasks[t].actions.len() - 1;
+                    from.extend_from_slice(inst.stations(t, a, k));
+                }
+            }
+            for x in 0..1u32 << n {
+                for &s in &from {
+                    let (g, _) = tours.arm(a, x as usize, s);
+                    let want = brute(&inst, a, &pred, s, x, true);
+                    assert!(
+                        (g - want).abs() < 1e-9 || g == want,
+                        "seed {seed} arm {a} set {x:b} from {s}: {g} against {want}"
+                    );
+                    checked += 1;
+                }
+                let (_, h) = tours.arm(a, x as usize, HOME);
+                let want = if x == 0 {
+                    0.0
+                } else {
+                    brute(&inst, a, &pred, HOME, x, false)
+                };
+                assert!(
+                    (h - want).abs() < 1e-9 || h == want,
+                    "seed {seed} arm {a} set {x:b} from its first task: {h} against {want}"
+                );
+            }
+        }
+        let full = (1u32 << n) - 1;
+        let root = (0..=full)
+            .map(|x| {
+                brute(&inst, 0, &pred, HOME, x, true).max(brute(
+                    &inst,
+                    1,
+                    &pred,
+                    HOME,
+                    full & !x,
+                    true,
+                ))
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            (tours.root() - root).abs() < 1e-9,
+            "seed {seed}: root {} against {root}",
+            tours.root()
+        );
+    }
+    assert!(checked >= 2000, "{checked} entries");
+}
+
+/// Every station an arm can start a split from: home and each task's last stations.
+fn ends(inst: &Instance, a: ArmId) -> Vec<StationId> {
+    let mut v = vec![HOME];
+    for t in 0..inst.tasks.len() {
+        if inst.can_do(t, a) {
+            v.extend_from_slice(inst.stations(t, a, inst.tasks[t].actions.len() - 1));
+        }
+    }
+    v
+}
+
+/// Tables narrower than the board: every entry is at most the exact tour (checked
+/// against enumeration above) and equal to it on the sets of tabled tasks only, and
+/// every split from random states, searched out or cut short by its step budget, is at
+/// most the exact tables' split.
+#[test]
+fn narrow_tables_bound_the_exact_tours() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let (mut equal, mut below, mut cut) = (0, 0, 0);
+    for seed in 0..4u64 {
+        let g = generate(&GeneratorConfig {
+            tasks: 8,
+            seed,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let inst = g.instance.metric_closure();
+        let n = inst.tasks.len();
+        let exact = Tours::new(&inst).unwrap();
+        // the tasks likeliest on each arm's side, and every other task: a task left
+        // out then lies among the tabled ones
+        let likely = [0, 1].map(|a| likeliest(&inst, a, 5));
+        for (a, tabled) in likely.iter().enumerate() {
+            let doable = (0..n).filter(|&t| inst.can_do(t, a)).count();
+            assert_eq!(tabled.len(), doable.min(5), "seed {seed} arm {a}");
+        }
+        let odd = [0, 1].map(|a| (a..n).step_by(2).collect::<Vec<_>>());
+        for (way, tabled) in [likely, odd].into_iter().enumerate() {
+            let narrow = Tours::with_tabled(&inst, tabled.clone());
+            for (a, own) in tabled.iter().enumerate() {
+                let inside = own.iter().fold(0usize, |m, &t| m | 1 << t);
+                for x in 0..1usize << n {
+                    for &s in &ends(&inst, a) {
+                        let (g, h) = narrow.arm(a, x, s);
+                        let (eg, eh) = exact.arm(a, x, s);
+                        assert!(
+                            g <= eg + 1e-9 && h <= eh + 1e-9,
+                            "seed {seed} way {way} arm {a} set {x:b} from {s}: {g}, {h} above {eg}, {eh}"
+                        );
+                        if x & !inside == 0 {
+                            assert!(
+                                (g == eg || (g - eg).abs() < 1e-9)
+                                    && (h == eh || (h - eh).abs() < 1e-9),
+                                "seed {seed} arm {a} set {x:b}: {g}, {h} against {eg}, {eh}"
+                            );
+                            equal += 1;
+                        } else if g < eg - 1e-9 {
+                            below += 1;
+                        }
+                    }
+                }
+            }
+            for _ in 0..200 {
+                let rest = rng.random_range(0..1usize << n);
+                let at = [0, 1].map(|a| {
+                    let e = ends(&inst, a);
+                    e[rng.random_range(0..e.len())]
+                });
+                let time = [rng.random_range(0.0..8.0), rng.random_range(0.0..8.0)];
+                let floor = rng.random_range(0.0..10.0);
+                let want = exact.split(rest, at, time, floor, f64::NEG_INFINITY);
+                let got = narrow.split(rest, at, time, floor, f64::NEG_INFINITY);
+                assert!(
+                    got <= want + 1e-9,
+                    "seed {seed} way {way} set {rest:b}: {got} above {want}"
+                );
+                let short = exact.split_within(rest, at, time, floor, f64::NEG_INFINITY, 3);
+                assert!(
+                    short <= want + 1e-9,
+                    "seed {seed} set {rest:b}: cut short {short} above {want}"
+                );
+                if short < want - 1e-9 {
+                    cut += 1;
+                }
+            }
+        }
+    }
+    // the narrow tables do leave something out, and the budget does cut searches short
+    assert!(equal > 1000 && below > 1000, "{equal} equal, {below} below");
+    assert!(cut > 50, "{cut} cut short");
+}
+
+/// At random arm positions, times, floors and task sets, the split's branch and bound
+/// gives the least over every split tried one by one, and with a `stop` it ends at or
+/// below `stop` only where the least is there too.
+#[test]
+fn the_split_is_the_least_over_every_split() {
+    let g = generate(&GeneratorConfig {
+        tasks: 9,
+        seed: 3,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let inst = g.instance.metric_closure();
+    let tours = Tours::new(&inst).unwrap();
+    let n = inst.tasks.len();
+    let ends: Vec<Vec<StationId>> = (0..2)
+        .map(|a| {
+            let mut v = vec![HOME];
+            for t in 0..n {
+                if inst.can_do(t, a) {
+                    v.extend_from_slice(inst.stations(t, a, inst.tasks[t].actions.len() - 1));
+                }
+            }
+            v
+        })
+        .collect();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    for _ in 0..300 {
+        let rest = rng.random_range(0..1usize << n);
+        let at = [0, 1].map(|a| ends[a][rng.random_range(0..ends[a].len())]);
+        let time = [rng.random_range(0.0..8.0), rng.random_range(0.0..8.0)];
+        let floor = rng.random_range(0.0..10.0);
+        let end = |a: usize, x: usize| {
+            let (g, h) = tours.arm(a, x, at[a]);
+            if x == 0 {
+                time[a] + g
+            } else {
+                (time[a] + g).max(floor + h)
+            }
+        };
+        let mut want = f64::INFINITY;
+        let mut x = rest;
+        loop {
+            want = want.min(end(0, x).max(end(1, rest ^ x)));
+            if x == 0 {
+                break;
+            }
+            x = (x - 1) & rest;
+        }
+        let got = tours.split(rest, at, time, floor, f64::NEG_INFINITY);
+        assert!(
+            (got - want).abs() < 1e-9,
+            "set {rest:b}: {got} against {want}"
+        );
+        let stop = want + rng.random_range(-2.0..2.0);
+        let early = tours.split(rest, at, time, floor, stop);
+        assert!(
+            early >= want - 1e-9,
+            "set {rest:b}: {early} below the least {want}"
+        );
+        if early > stop + 1e-9 {
+            assert!(
+                (early - want).abs() < 1e-9,
+                "set {rest:b}: {early} against {want}"
+            );
+        }
+    }
+}
