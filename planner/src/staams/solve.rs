@@ -523,9 +523,14 @@ pub fn solve(
             lb = lb.max(serial.min(alone.lower_bound));
         }
     } else if small && !(best.feasible() && best.schedule.makespan <= lb + 1e-6) {
-        // Beyond one table's width the tour tables are built only now, after the local
-        // search (20 tasks: 0.25 s, half of a 0.5 s local search).
-        bounds.add_tours(&closed);
+        // Beyond `tours::EAGER_UP_TO` tasks the tour tables are built only now, after the
+        // local search, and only where they fit the time left (17-20 tasks: 0.2-0.45 s).
+        bounds.add_tours(
+            &closed,
+            deadline
+                .saturating_duration_since(Instant::now())
+                .as_secs_f64(),
+        );
         lb = lb.max(bounds.lower_bound);
         let mut on = |ub: f64, l: f64| {
             progress(&Progress {

@@ -126,13 +126,17 @@ impl Bounds {
     }
 
     /// Builds the arms' tour tables where [`Bounds::with_closure`] left them out (more
-    /// tasks than one table holds, up to [`tours::TOURS_UP_TO`]) and lifts the bound to
-    /// their root bound; `closed`: the metric closure the bounds were built on.
-    pub(in crate::staams) fn add_tours(&mut self, closed: &Instance) {
+    /// than [`tours::EAGER_UP_TO`] tasks, up to [`tours::TOURS_UP_TO`]) and lifts the bound
+    /// to their root bound, if their estimated build time is at most half of `seconds`;
+    /// `closed`: the metric closure the bounds were built on.
+    pub(in crate::staams) fn add_tours(&mut self, closed: &Instance, seconds: f64) {
         let n = closed.tasks.len();
         let both_work =
             closed.arms.len() == 2 && n >= 2 && (0..2).all(|a| (0..n).any(|t| closed.can_do(t, a)));
         if self.tours.is_some() || !both_work {
+            return;
+        }
+        if Tours::build_seconds(closed).is_none_or(|s| s > seconds / 2.0) {
             return;
         }
         if let Some(t) = Tours::new(closed) {
@@ -409,7 +413,7 @@ impl Bounds {
             }
             // Beyond one table's width the tables cost more than the local search can
             // spare; the caller adds them where it needs them ([`Bounds::add_tours`]).
-            if both_work && n <= tours::TABLE_WIDTH {
+            if both_work && n <= tours::EAGER_UP_TO {
                 tours_table = Tours::new(inst).map(Arc::new);
                 if let Some(t) = &tours_table {
                     lb = lb.max(t.root());

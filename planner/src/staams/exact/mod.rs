@@ -306,8 +306,9 @@ impl Search<'_> {
         self.nodes += 1;
         let out = match self.node_limit {
             Some(limit) => self.nodes >= limit,
-            // every 32 nodes: on 17-18 tasks a node's tour splits can take milliseconds
-            None => self.nodes % 32 == 0 && Instant::now() >= self.deadline,
+            // at every node: on 17-20 tasks a node's bound can take milliseconds, and a
+            // clock read (~25 ns) is a small part of the cheapest node (~10 µs)
+            None => Instant::now() >= self.deadline,
         };
         if out {
             self.timed_out = true;

@@ -31,9 +31,17 @@ use split::{Part, Place, Side, SplitSearch};
 use table::{ArmTours, likeliest, predecessors};
 
 /// At most this many tasks in one arm's table.
-pub(in crate::staams) const TABLE_WIDTH: usize = 16;
+pub(in crate::staams) const TABLE_WIDTH: usize = 18;
 /// Up to this many tasks [`Tours::new`] runs.
-pub(in crate::staams) const TOURS_UP_TO: usize = 18;
+pub(in crate::staams) const TOURS_UP_TO: usize = 20;
+/// Up to this many tasks the tables are built with the other bounds, before the local
+/// search (16 tasks: 0.13 s); beyond, only once it is done and where they fit the time
+/// left ([`Tours::build_seconds`]).
+pub(in crate::staams) const EAGER_UP_TO: usize = 16;
+/// Seconds per unit of [`Tours::build_seconds`]'s work: measured 2.5-3.4 ns on 17-20-task
+/// boards in a release build, rounded up; an unoptimised build (the test suite's) takes
+/// about 3.5 times as long, and counts 8 times.
+const SECONDS_PER_STEP: f64 = if cfg!(debug_assertions) { 3.2e-8 } else { 4e-9 };
 
 /// At most this many steps in one [`Tours::split`] (14-task boards take 20-30 on average;
 /// on 18 tasks, where the narrower tables leave many near ties, the budget often ends it).
@@ -53,6 +61,33 @@ impl Tours {
     /// The tables of a two-arm instance of at most [`TOURS_UP_TO`] tasks (else `None`).
     pub(in crate::staams) fn new(inst: &Instance) -> Option<Tours> {
         Tours::with_width(inst, TABLE_WIDTH)
+    }
+
+    /// About how long [`Tours::new`] takes on `inst` (`None` where it builds nothing): per
+    /// arm, its sets times its columns times its tasks, the loops of the dynamic program.
+    pub(in crate::staams) fn build_seconds(inst: &Instance) -> Option<f64> {
+        let n = inst.tasks.len();
+        if inst.arms.len() != 2 || n > TOURS_UP_TO || n == 0 {
+            return None;
+        }
+        let steps: f64 = (0..2)
+            .map(|a| {
+                let tabled = likeliest(inst, a, TABLE_WIDTH);
+                let mut ends: Vec<StationId> = tabled
+                    .iter()
+                    .filter(|&&t| !inst.tasks[t].actions.is_empty())
+                    .flat_map(|&t| {
+                        let k = inst.tasks[t].actions.len() - 1;
+                        inst.stations(t, a, k).iter().copied()
+                    })
+                    .collect();
+                ends.sort_unstable();
+                ends.dedup();
+                let m = tabled.len();
+                (1u64 << m) as f64 * (ends.len() + 1) as f64 * m.max(1) as f64
+            })
+            .sum();
+        Some(steps * SECONDS_PER_STEP)
     }
 
     /// [`Tours::new`] with at most `width` tasks in one arm's table.

@@ -6,7 +6,8 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::super::super::instance::{ArmId, HOME, Instance, StationId};
-use super::{Tours, likeliest, predecessors};
+use super::super::Bounds;
+use super::{EAGER_UP_TO, TOURS_UP_TO, Tours, likeliest, predecessors};
 use crate::staams::{GeneratorConfig, generate};
 
 /// Every station chain of `t` on arm `a` with its time from its first station to its
@@ -283,4 +284,44 @@ fn the_split_is_the_least_over_every_split() {
             );
         }
     }
+}
+
+/// Beyond [`EAGER_UP_TO`] tasks the bounds leave the tables out, and
+/// [`Bounds::add_tours`] builds them only where their estimated time fits half of what is
+/// left: then the bound rises to their root.
+#[test]
+fn tables_beyond_the_eager_width_come_only_where_their_time_fits() {
+    let g = generate(&GeneratorConfig {
+        tasks: EAGER_UP_TO + 1,
+        seed: 2,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let closed = g.instance.metric_closure();
+    let mut bounds = Bounds::with_closure(&g.instance, &closed, None);
+    assert!(bounds.tours.is_none());
+    let before = bounds.lower_bound;
+    let need = Tours::build_seconds(&closed).unwrap();
+    assert!(need > 0.0 && need < 1.0, "{need} s");
+    bounds.add_tours(&closed, 1.9 * need);
+    assert!(
+        bounds.tours.is_none(),
+        "built in less than twice its estimate"
+    );
+    assert_eq!(bounds.lower_bound, before);
+    bounds.add_tours(&closed, 2.1 * need);
+    let root = Tours::new(&closed).unwrap().root();
+    assert!(bounds.tours.is_some());
+    assert_eq!(bounds.lower_bound, before.max(root));
+    assert!(
+        root > before,
+        "{root} against {before}: the tables lift this board's bound"
+    );
+    let mut more = g.instance.clone();
+    more.tasks
+        .extend(more.tasks[..TOURS_UP_TO + 1 - more.tasks.len()].to_vec());
+    assert!(
+        Tours::build_seconds(&more).is_none(),
+        "beyond {TOURS_UP_TO} tasks"
+    );
 }
