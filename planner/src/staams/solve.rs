@@ -356,6 +356,17 @@ pub fn solve(
     } else {
         deadline
     };
+    // Beyond `tours::EAGER_UP_TO` tasks the tour tables (17-20 tasks: 0.1-0.8 s) are
+    // built on a thread of their own beside the local search, where the solve has a second
+    // worker and their estimated time fits the time left; else after it (below). The
+    // branch and bound waits for them until the deadline: at 19-20 tasks it searches
+    // a few hundred nodes a second, and without them its bound seldom rises.
+    let tour_build = if small && opts.workers > 1 {
+        let span = deadline.saturating_duration_since(Instant::now());
+        bounds.start_tours(&closed, span.as_secs_f64())
+    } else {
+        None
+    };
     let mut moves = 0;
     // Where one arm can do everything, each such arm alone gets an eighth of the local
     // search (a quarter where the serial bound says a second arm gains little: its
@@ -510,6 +521,9 @@ pub fn solve(
     // The serial bound may rule out plans with both arms only once the two-arm search has
     // found a better plan (`one_arm_only` was decided before it).
     let one_arm_only = one_arm_only || (!ones.is_empty() && beaten(&best));
+    // The tables serve only the two-arm branch and bound: else their build stops here.
+    let tour_build = tour_build
+        .filter(|_| !(one_arm_only || best.feasible() && best.schedule.makespan <= lb + 1e-6));
     if small && one_arm_only && !(best.feasible() && best.schedule.makespan <= lb + 1e-6) {
         // No plan with both arms working beats the incumbent (the serial bound): what is
         // left to prove is each arm alone, a search without the other arm's branches.
@@ -523,14 +537,17 @@ pub fn solve(
             lb = lb.max(serial.min(alone.lower_bound));
         }
     } else if small && !(best.feasible() && best.schedule.makespan <= lb + 1e-6) {
-        // Beyond `tours::EAGER_UP_TO` tasks the tour tables are built only now, after the
-        // local search, and only where they fit the time left (17-20 tasks: 0.2-0.45 s).
-        bounds.add_tours(
-            &closed,
-            deadline
-                .saturating_duration_since(Instant::now())
-                .as_secs_f64(),
-        );
+        // The tables built beside the local search, or (one worker) built only now, where
+        // they fit half of the time left.
+        match tour_build {
+            Some(build) => bounds.finish_tours(build, deadline),
+            None => bounds.add_tours(
+                &closed,
+                deadline
+                    .saturating_duration_since(Instant::now())
+                    .as_secs_f64(),
+            ),
+        }
         lb = lb.max(bounds.lower_bound);
         let mut on = |ub: f64, l: f64| {
             progress(&Progress {

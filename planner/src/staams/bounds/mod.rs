@@ -18,11 +18,13 @@ mod tours;
 mod travel;
 
 use std::sync::Arc;
+use std::time::Instant;
 
 use super::explain::topo_order;
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use slots::slot_excess;
-pub(in crate::staams) use tours::Tours;
+use tours::TourBuild;
+pub(in crate::staams) use tours::{Aim, Tours};
 pub(in crate::staams) use travel::{hk_graph, never_next, two_arm_travel};
 
 /// Precomputed per-task quantities and the static bound.
@@ -125,24 +127,57 @@ impl Bounds {
         Self::with_closure(orig, &orig.metric_closure(), upper)
     }
 
-    /// Builds the arms' tour tables where [`Bounds::with_closure`] left them out (more
-    /// than [`tours::EAGER_UP_TO`] tasks, up to [`tours::TOURS_UP_TO`]) and lifts the bound
-    /// to their root bound, if their estimated build time is at most half of `seconds`;
-    /// `closed`: the metric closure the bounds were built on.
-    pub(in crate::staams) fn add_tours(&mut self, closed: &Instance, seconds: f64) {
+    /// Whether the arms' tour tables are still to build where [`Bounds::with_closure`]
+    /// left them out (more than [`tours::EAGER_UP_TO`] tasks, up to
+    /// [`tours::TOURS_UP_TO`], both arms with work) and their estimated build time
+    /// ([`Tours::build_seconds`]) is at most `seconds`; `closed`: the metric closure the
+    /// bounds were built on.
+    pub(in crate::staams) fn tours_fit(&self, closed: &Instance, seconds: f64) -> bool {
         let n = closed.tasks.len();
         let both_work =
             closed.arms.len() == 2 && n >= 2 && (0..2).all(|a| (0..n).any(|t| closed.can_do(t, a)));
-        if self.tours.is_some() || !both_work {
-            return;
+        self.tours.is_none()
+            && both_work
+            && Tours::build_seconds(closed).is_some_and(|s| s <= seconds)
+    }
+
+    /// Builds the tables where [`Bounds::tours_fit`] half of `seconds`, and lifts the
+    /// bound to their root bound ([`Bounds::set_tours`]).
+    pub(in crate::staams) fn add_tours(&mut self, closed: &Instance, seconds: f64) {
+        if self.tours_fit(closed, seconds / 2.0)
+            && let Some(t) = Tours::new(closed)
+        {
+            self.set_tours(t);
         }
-        if Tours::build_seconds(closed).is_none_or(|s| s > seconds / 2.0) {
-            return;
+    }
+
+    /// Starts building the tables on a thread of their own where [`Bounds::tours_fit`]
+    /// `seconds`; [`Bounds::finish_tours`] takes them in.
+    pub(in crate::staams) fn start_tours(
+        &self,
+        closed: &Instance,
+        seconds: f64,
+    ) -> Option<TourBuild> {
+        if self.tours_fit(closed, seconds) {
+            TourBuild::start(closed)
+        } else {
+            None
         }
-        if let Some(t) = Tours::new(closed) {
-            self.lower_bound = self.lower_bound.max(t.root());
-            self.tours = Some(Arc::new(t));
+    }
+
+    /// Waits for `build` ([`Bounds::start_tours`]) until `deadline` and takes its tables
+    /// in if they are done by then.
+    pub(in crate::staams) fn finish_tours(&mut self, build: TourBuild, deadline: Instant) {
+        if let Some(t) = build.finish_by(deadline) {
+            self.set_tours(t);
         }
+    }
+
+    /// Takes in the tables of the instance the bounds were built on, and lifts the bound
+    /// to their root bound.
+    fn set_tours(&mut self, tours: Tours) {
+        self.lower_bound = self.lower_bound.max(tours.root());
+        self.tours = Some(Arc::new(tours));
     }
 
     /// [`Bounds::with_upper`] on `closed`, the metric closure of `orig`

@@ -2,6 +2,7 @@
 //! remaining tasks, and their load (least processing plus a bound on their hops: Held–Karp
 //! with the root's penalties, or a spanning forest) split over the arms that can take it.
 
+use super::super::bounds::Aim;
 use super::super::heldkarp::nearest_outside;
 use super::super::instance::HOME;
 use super::split::{SPLIT_UP_TO, best_split};
@@ -171,7 +172,7 @@ impl Search<'_> {
             [self.station[0], self.station[1]],
             [self.time[0], self.time[1]],
             floor,
-            stop,
+            Aim { stop, cap: self.ub },
         )
     }
 

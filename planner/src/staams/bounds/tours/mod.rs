@@ -19,14 +19,18 @@
 //! `X` is at least the tour through the tabled part of `X` plus that for each other task).
 //! 16 tasks in a table: 2 × 17 MB kept, twice that while a table is built, 0.13 s.
 
+mod beside;
 mod split;
 mod table;
 #[cfg(test)]
 mod tests;
 
+use std::sync::atomic::AtomicBool;
+
 #[cfg(test)]
 use super::super::instance::ArmId;
 use super::super::instance::{HOME, Instance, StationId, TaskId};
+pub(in crate::staams) use beside::TourBuild;
 use split::{Part, Place, Side, SplitSearch};
 use table::{ArmTours, likeliest, predecessors};
 
@@ -47,6 +51,25 @@ const SECONDS_PER_STEP: f64 = if cfg!(debug_assertions) { 3.2e-8 } else { 4e-9 }
 /// on 18 tasks, where the narrower tables leave many near ties, the budget often ends it).
 const SPLIT_STEPS: u32 = 1 << 14;
 
+/// How far a [`Tours::split`] searches.
+#[derive(Debug, Clone, Copy)]
+pub(in crate::staams) struct Aim {
+    /// A value at which the caller's bound stands anyway: the search ends at the first
+    /// split that comes to it (the result is then at most `stop`).
+    pub(in crate::staams) stop: f64,
+    /// Where the caller prunes: splits ending there or later are not searched, and the
+    /// result is at most `cap` (equal to it where no split ends sooner).
+    pub(in crate::staams) cap: f64,
+}
+
+impl Aim {
+    /// The least over every split.
+    pub(in crate::staams) const EXACT: Aim = Aim {
+        stop: f64::NEG_INFINITY,
+        cap: f64::INFINITY,
+    };
+}
+
 /// Both arms' tour tables (see the module doc).
 #[derive(Debug, Clone)]
 pub(in crate::staams) struct Tours {
@@ -60,7 +83,13 @@ pub(in crate::staams) struct Tours {
 impl Tours {
     /// The tables of a two-arm instance of at most [`TOURS_UP_TO`] tasks (else `None`).
     pub(in crate::staams) fn new(inst: &Instance) -> Option<Tours> {
-        Tours::with_width(inst, TABLE_WIDTH)
+        Tours::new_unless(inst, &AtomicBool::new(false))
+    }
+
+    /// [`Tours::new`], given up (`None`) once `stop` is set: for a build on a thread of
+    /// its own, whose caller may find it needs no tables after all.
+    pub(in crate::staams) fn new_unless(inst: &Instance, stop: &AtomicBool) -> Option<Tours> {
+        Tours::with_width(inst, TABLE_WIDTH, stop)
     }
 
     /// About how long [`Tours::new`] takes on `inst` (`None` where it builds nothing): per
@@ -91,49 +120,47 @@ impl Tours {
     }
 
     /// [`Tours::new`] with at most `width` tasks in one arm's table.
-    fn with_width(inst: &Instance, width: usize) -> Option<Tours> {
+    fn with_width(inst: &Instance, width: usize, stop: &AtomicBool) -> Option<Tours> {
         let n = inst.tasks.len();
         if inst.arms.len() != 2 || n > TOURS_UP_TO || n == 0 {
             return None;
         }
-        Some(Tours::with_tabled(
-            inst,
-            [0, 1].map(|a| likeliest(inst, a, width)),
-        ))
+        Tours::with_tabled(inst, [0, 1].map(|a| likeliest(inst, a, width)), stop)
     }
 
-    /// The tables of arm `a` over the tasks of `tabled[a]`.
-    fn with_tabled(inst: &Instance, tabled: [Vec<TaskId>; 2]) -> Tours {
+    /// The tables of arm `a` over the tasks of `tabled[a]` (`None` once `stop` is set).
+    fn with_tabled(inst: &Instance, tabled: [Vec<TaskId>; 2], stop: &AtomicBool) -> Option<Tours> {
         let n = inst.tasks.len();
         let pred = predecessors(inst);
-        let arms = [0, 1].map(|a| ArmTours::new(inst, a, &pred, &tabled[a]));
+        let arms = [
+            ArmTours::new(inst, 0, &pred, &tabled[0], stop)?,
+            ArmTours::new(inst, 1, &pred, &tabled[1], stop)?,
+        ];
         let places = (0..n)
             .map(|t| Place {
                 bit: [arms[0].bit[t], arms[1].bit[t]],
                 extra: [arms[0].extra[t], arms[1].extra[t]],
             })
             .collect();
-        Tours {
+        Some(Tours {
             arms,
             places,
             all: (1 << n) - 1,
-        }
+        })
     }
 
     /// The least over the splits of `rest` (bit `t`: task `t` left) of the later arm's
     /// end, each arm `a` leaving station `at[a]` at `time[a]` through its part and home,
-    /// where no task of `rest` starts before `floor`; `stop`: a value at which the caller's
-    /// bound stands anyway, so the search of the splits ends as soon as one comes to it
-    /// (the result is then at most `stop`).
+    /// where no task of `rest` starts before `floor`, searched as far as `aim` asks.
     pub(in crate::staams) fn split(
         &self,
         rest: usize,
         at: [StationId; 2],
         time: [f64; 2],
         floor: f64,
-        stop: f64,
+        aim: Aim,
     ) -> f64 {
-        self.split_within(rest, at, time, floor, stop, SPLIT_STEPS)
+        self.split_within(rest, at, time, floor, aim, SPLIT_STEPS)
     }
 
     /// [`Tours::split`] in at most `steps` steps: the splits not searched by then count
@@ -144,7 +171,7 @@ impl Tours {
         at: [StationId; 2],
         time: [f64; 2],
         floor: f64,
-        stop: f64,
+        aim: Aim,
         steps: u32,
     ) -> f64 {
         let [a0, a1] = &self.arms;
@@ -185,8 +212,8 @@ impl Tours {
         let mut search = SplitSearch {
             side,
             tasks: &tasks[..m],
-            best: f64::INFINITY,
-            stop,
+            best: aim.cap,
+            stop: aim.stop,
             steps,
             open: f64::INFINITY,
         };
@@ -194,9 +221,18 @@ impl Tours {
         search.best.min(search.open)
     }
 
-    /// The bound at the root: both arms at home at time 0, every task left.
+    /// The bound at the root: both arms at home at time 0, every task left, every split
+    /// searched (computed once: at most `2^(n+1)` steps, 1-2 ms on 19-20 tasks, where the
+    /// node bound's budget cut it at a third to two thirds of its value on half the boards).
     pub(in crate::staams) fn root(&self) -> f64 {
-        self.split(self.all, [HOME, HOME], [0.0, 0.0], 0.0, f64::NEG_INFINITY)
+        self.split_within(
+            self.all,
+            [HOME, HOME],
+            [0.0, 0.0],
+            0.0,
+            Aim::EXACT,
+            u32::MAX,
+        )
     }
 
     /// One arm's tour from `s` through the tasks of `x`, and from the start of its

@@ -1,6 +1,8 @@
 //! One arm's table of exact tours over the sets of its tasks, and the choice of the
 //! tasks it covers.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use super::super::super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use super::super::chain_with;
 
@@ -32,9 +34,16 @@ pub(super) struct ArmTours {
 
 impl ArmTours {
     /// The tour table of arm `a` over the tasks of `tabled`; `pred[t]`: the tasks that
-    /// must (transitively) end before `t` starts.
+    /// must (transitively) end before `t` starts. `None` once `stop` is set (read every
+    /// 4096 sets).
     #[allow(clippy::needless_range_loop)]
-    pub(super) fn new(inst: &Instance, a: ArmId, pred: &[u32], tabled: &[TaskId]) -> ArmTours {
+    pub(super) fn new(
+        inst: &Instance,
+        a: ArmId,
+        pred: &[u32],
+        tabled: &[TaskId],
+        stop: &AtomicBool,
+    ) -> Option<ArmTours> {
         let n = inst.tasks.len();
         let inf = f64::INFINITY;
         let arm = &inst.arms[a];
@@ -148,6 +157,9 @@ impl ArmTours {
             .filter(|&j| !exits[tabled[j]].is_empty())
             .fold(0, |s, j| s | 1 << j);
         for x in 1..full {
+            if x & 0xfff == 1 && stop.load(Ordering::Relaxed) {
+                return None;
+            }
             if x & !doable != 0 {
                 continue;
             }
@@ -180,14 +192,14 @@ impl ArmTours {
                 by_col[c * full + x] = v;
             }
         }
-        ArmTours {
+        Some(ArmTours {
             col,
             sets: full,
             bit,
             extra,
             g: by_col,
             h,
-        }
+        })
     }
 
     /// The column of station `s`: `g[X]` from there for every set `X` (`None` where `s`

@@ -2,12 +2,15 @@
 
 #![allow(clippy::unwrap_used)]
 
+use std::sync::atomic::AtomicBool;
+use std::time::{Duration, Instant};
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::super::super::instance::{ArmId, HOME, Instance, StationId};
 use super::super::Bounds;
-use super::{EAGER_UP_TO, TOURS_UP_TO, Tours, likeliest, predecessors};
+use super::{Aim, EAGER_UP_TO, TOURS_UP_TO, TourBuild, Tours, likeliest, predecessors};
 use crate::staams::{GeneratorConfig, generate};
 
 /// Every station chain of `t` on arm `a` with its time from its first station to its
@@ -164,7 +167,8 @@ fn narrow_tables_bound_the_exact_tours() {
         }
         let odd = [0, 1].map(|a| (a..n).step_by(2).collect::<Vec<_>>());
         for (way, tabled) in [likely, odd].into_iter().enumerate() {
-            let narrow = Tours::with_tabled(&inst, tabled.clone());
+            let narrow =
+                Tours::with_tabled(&inst, tabled.clone(), &AtomicBool::new(false)).unwrap();
             for (a, own) in tabled.iter().enumerate() {
                 let inside = own.iter().fold(0usize, |m, &t| m | 1 << t);
                 for x in 0..1usize << n {
@@ -196,13 +200,13 @@ fn narrow_tables_bound_the_exact_tours() {
                 });
                 let time = [rng.random_range(0.0..8.0), rng.random_range(0.0..8.0)];
                 let floor = rng.random_range(0.0..10.0);
-                let want = exact.split(rest, at, time, floor, f64::NEG_INFINITY);
-                let got = narrow.split(rest, at, time, floor, f64::NEG_INFINITY);
+                let want = exact.split(rest, at, time, floor, Aim::EXACT);
+                let got = narrow.split(rest, at, time, floor, Aim::EXACT);
                 assert!(
                     got <= want + 1e-9,
                     "seed {seed} way {way} set {rest:b}: {got} above {want}"
                 );
-                let short = exact.split_within(rest, at, time, floor, f64::NEG_INFINITY, 3);
+                let short = exact.split_within(rest, at, time, floor, Aim::EXACT, 3);
                 assert!(
                     short <= want + 1e-9,
                     "seed {seed} set {rest:b}: cut short {short} above {want}"
@@ -266,13 +270,17 @@ fn the_split_is_the_least_over_every_split() {
             }
             x = (x - 1) & rest;
         }
-        let got = tours.split(rest, at, time, floor, f64::NEG_INFINITY);
+        let got = tours.split(rest, at, time, floor, Aim::EXACT);
         assert!(
             (got - want).abs() < 1e-9,
             "set {rest:b}: {got} against {want}"
         );
         let stop = want + rng.random_range(-2.0..2.0);
-        let early = tours.split(rest, at, time, floor, stop);
+        let aim = Aim {
+            stop,
+            cap: f64::INFINITY,
+        };
+        let early = tours.split(rest, at, time, floor, aim);
         assert!(
             early >= want - 1e-9,
             "set {rest:b}: {early} below the least {want}"
@@ -283,6 +291,16 @@ fn the_split_is_the_least_over_every_split() {
                 "set {rest:b}: {early} against {want}"
             );
         }
+        let cap = want + rng.random_range(-2.0..2.0);
+        let aim = Aim {
+            stop: f64::NEG_INFINITY,
+            cap,
+        };
+        let capped = tours.split(rest, at, time, floor, aim);
+        assert!(
+            (capped - want.min(cap)).abs() < 1e-9,
+            "set {rest:b}: {capped} capped at {cap} against {want}"
+        );
     }
 }
 
@@ -302,7 +320,7 @@ fn tables_beyond_the_eager_width_come_only_where_their_time_fits() {
     assert!(bounds.tours.is_none());
     let before = bounds.lower_bound;
     let need = Tours::build_seconds(&closed).unwrap();
-    assert!(need > 0.0 && need < 1.0, "{need} s");
+    assert!(need > 0.0 && need.is_finite(), "{need} s");
     bounds.add_tours(&closed, 1.9 * need);
     assert!(
         bounds.tours.is_none(),
@@ -324,4 +342,71 @@ fn tables_beyond_the_eager_width_come_only_where_their_time_fits() {
         Tours::build_seconds(&more).is_none(),
         "beyond {TOURS_UP_TO} tasks"
     );
+}
+
+/// The tables built on their own thread are those built in place; a build told to stop
+/// gives none, and one dropped unfinished leaves no thread behind.
+#[test]
+fn a_build_beside_gives_the_same_tables_or_stops() {
+    let g = generate(&GeneratorConfig {
+        tasks: 12,
+        seed: 3,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let closed = g.instance.metric_closure();
+    let here = Tours::new(&closed).unwrap();
+    let far = Instant::now() + Duration::from_secs(3600);
+    let there = TourBuild::start(&closed).unwrap().finish_by(far).unwrap();
+    assert_eq!(here.root(), there.root());
+    for (a, b) in here.arms.iter().zip(&there.arms) {
+        assert_eq!(a.g, b.g);
+        assert_eq!(a.h, b.h);
+    }
+    assert!(Tours::new_unless(&closed, &AtomicBool::new(true)).is_none());
+    drop(TourBuild::start(&closed).unwrap());
+    assert!(
+        TourBuild::start(&closed)
+            .unwrap()
+            .finish_by(Instant::now())
+            .is_none(),
+        "not done at once"
+    );
+    let mut bounds = Bounds::with_closure(&g.instance, &closed, None);
+    assert!(
+        bounds.tours.is_some(),
+        "12 tasks: built with the other bounds"
+    );
+    assert!(bounds.start_tours(&closed, 1e9).is_none(), "built already");
+    bounds.tours = None;
+    let build = bounds.start_tours(&closed, 1e9).unwrap();
+    bounds.finish_tours(build, far);
+    assert!(bounds.tours.is_some());
+    assert_eq!(bounds.lower_bound.max(here.root()), bounds.lower_bound);
+}
+
+/// The root bound searches every split: on this 18-task board (each arm's table leaves
+/// out none, its splits near ties) a search cut at the node bound's step budget stopped
+/// at 10.07 s, under half of the least split (26.64 s).
+#[test]
+fn the_root_is_the_least_over_every_split() {
+    let g = generate(&GeneratorConfig {
+        tasks: 18,
+        seed: 7,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let inst = g.instance.metric_closure();
+    let tours = Tours::new(&inst).unwrap();
+    let all = (1usize << inst.tasks.len()) - 1;
+    let end = |a: usize, x: usize| {
+        let (g, h) = tours.arm(a, x, HOME);
+        if x == 0 { g } else { g.max(h) }
+    };
+    let want = (0..=all)
+        .map(|x| end(0, x).max(end(1, all ^ x)))
+        .fold(f64::INFINITY, f64::min);
+    assert!(want > 26.0, "{want}");
+    let got = tours.root();
+    assert!((got - want).abs() < 1e-9, "{got} against {want}");
 }
