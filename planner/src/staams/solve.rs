@@ -3,7 +3,7 @@
 
 use std::time::{Duration, Instant};
 
-use super::bounds::Bounds;
+use super::bounds::{Bounds, beside_seconds};
 use super::clash::Occupancy;
 use super::decode::{Evaluation, evaluate};
 use super::error::StaamsError;
@@ -358,12 +358,18 @@ pub fn solve(
     };
     // Beyond `tours::EAGER_UP_TO` tasks the tour tables (17-20 tasks: 0.1-0.8 s) are
     // built on a thread of their own beside the local search, where the solve has a second
-    // worker and their estimated time fits the time left; else after it (below). The
-    // branch and bound waits for them until the deadline: at 19-20 tasks it searches
-    // a few hundred nodes a second, and without them its bound seldom rises.
+    // worker and their estimated time, slowed by the local search's workers while they
+    // run, fits the time left; else after it (below). The branch and bound waits for them
+    // until the deadline: at 19-20 tasks it searches a few hundred nodes a second, and
+    // without them its bound seldom rises.
     let tour_build = if small && opts.workers > 1 {
-        let span = deadline.saturating_duration_since(Instant::now());
-        bounds.start_tours(&closed, span.as_secs_f64())
+        let now = Instant::now();
+        let busy = ls_deadline.saturating_duration_since(now).as_secs_f64();
+        let left = deadline.saturating_duration_since(now).as_secs_f64();
+        let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+        bounds.start_tours(&closed, |work| {
+            beside_seconds(work, busy, opts.workers, cores) <= left
+        })
     } else {
         None
     };

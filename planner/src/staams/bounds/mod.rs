@@ -24,6 +24,7 @@ use super::explain::topo_order;
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use slots::slot_excess;
 use tours::TourBuild;
+pub(in crate::staams) use tours::beside_seconds;
 pub(in crate::staams) use tours::{Aim, Tours};
 pub(in crate::staams) use travel::{hk_graph, never_next, two_arm_travel};
 
@@ -127,38 +128,41 @@ impl Bounds {
         Self::with_closure(orig, &orig.metric_closure(), upper)
     }
 
-    /// Whether the arms' tour tables are still to build where [`Bounds::with_closure`]
-    /// left them out (more than [`tours::EAGER_UP_TO`] tasks, up to
-    /// [`tours::TOURS_UP_TO`], both arms with work) and their estimated build time
-    /// ([`Tours::build_seconds`]) is at most `seconds`; `closed`: the metric closure the
-    /// bounds were built on.
-    pub(in crate::staams) fn tours_fit(&self, closed: &Instance, seconds: f64) -> bool {
+    /// The estimated build time of the arms' tour tables ([`Tours::build_seconds`]) where
+    /// they are still to build: where [`Bounds::with_closure`] left them out (more than
+    /// [`tours::EAGER_UP_TO`] tasks, up to [`tours::TOURS_UP_TO`], both arms with work);
+    /// `closed`: the metric closure the bounds were built on.
+    pub(in crate::staams) fn tours_wanted(&self, closed: &Instance) -> Option<f64> {
         let n = closed.tasks.len();
         let both_work =
             closed.arms.len() == 2 && n >= 2 && (0..2).all(|a| (0..n).any(|t| closed.can_do(t, a)));
-        self.tours.is_none()
-            && both_work
-            && Tours::build_seconds(closed).is_some_and(|s| s <= seconds)
+        if self.tours.is_some() || !both_work {
+            return None;
+        }
+        Tours::build_seconds(closed)
     }
 
-    /// Builds the tables where [`Bounds::tours_fit`] half of `seconds`, and lifts the
-    /// bound to their root bound ([`Bounds::set_tours`]).
+    /// Builds the tables where [`Bounds::tours_wanted`] estimates at most half of
+    /// `seconds`, and lifts the bound to their root bound ([`Bounds::set_tours`]).
     pub(in crate::staams) fn add_tours(&mut self, closed: &Instance, seconds: f64) {
-        if self.tours_fit(closed, seconds / 2.0)
+        if self
+            .tours_wanted(closed)
+            .is_some_and(|s| s <= seconds / 2.0)
             && let Some(t) = Tours::new(closed)
         {
             self.set_tours(t);
         }
     }
 
-    /// Starts building the tables on a thread of their own where [`Bounds::tours_fit`]
-    /// `seconds`; [`Bounds::finish_tours`] takes them in.
+    /// Starts building the tables on a thread of their own where they are wanted and
+    /// `fits` their estimated build time ([`Bounds::tours_wanted`]);
+    /// [`Bounds::finish_tours`] takes them in.
     pub(in crate::staams) fn start_tours(
         &self,
         closed: &Instance,
-        seconds: f64,
+        fits: impl Fn(f64) -> bool,
     ) -> Option<TourBuild> {
-        if self.tours_fit(closed, seconds) {
+        if self.tours_wanted(closed).is_some_and(fits) {
             TourBuild::start(closed)
         } else {
             None

@@ -62,3 +62,15 @@ impl Drop for TourBuild {
         }
     }
 }
+
+/// When a build of `work` seconds (alone on a core) ends beside `others` threads busy for
+/// the first `busy` seconds, on `cores` cores: at its share of the cores while they run, at
+/// full speed after.
+pub(in crate::staams) fn beside_seconds(work: f64, busy: f64, others: usize, cores: usize) -> f64 {
+    let speed = (cores.max(1) as f64 / (others + 1) as f64).min(1.0);
+    if work <= busy * speed {
+        work / speed
+    } else {
+        busy + (work - busy * speed)
+    }
+}

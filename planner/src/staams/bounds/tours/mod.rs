@@ -30,7 +30,7 @@ use std::sync::atomic::AtomicBool;
 #[cfg(test)]
 use super::super::instance::ArmId;
 use super::super::instance::{HOME, Instance, StationId, TaskId};
-pub(in crate::staams) use beside::TourBuild;
+pub(in crate::staams) use beside::{TourBuild, beside_seconds};
 use split::{Part, Place, Side, SplitSearch};
 use table::{ArmTours, likeliest, predecessors};
 
@@ -42,10 +42,11 @@ pub(in crate::staams) const TOURS_UP_TO: usize = 20;
 /// search (16 tasks: 0.13 s); beyond, only once it is done and where they fit the time
 /// left ([`Tours::build_seconds`]).
 pub(in crate::staams) const EAGER_UP_TO: usize = 16;
-/// Seconds per unit of [`Tours::build_seconds`]'s work: measured 2.5-3.4 ns on 17-20-task
-/// boards in a release build, rounded up; an unoptimised build (the test suite's) takes
-/// about 3.5 times as long, and counts 8 times.
-const SECONDS_PER_STEP: f64 = if cfg!(debug_assertions) { 3.2e-8 } else { 4e-9 };
+/// Seconds per unit of [`Tours::build_seconds`]'s work in a release build, alone on a
+/// core: measured 2.5-2.9 ns on 19-20-task boards 0-3, 0.9-2.0 ns on 17-18 tasks (session
+/// 23; 2.5-3.4 ns in session 22, beside another run); an unoptimised build (the test
+/// suite's) takes about 3.5 times as long, and counts 8 times.
+const SECONDS_PER_STEP: f64 = if cfg!(debug_assertions) { 2.4e-8 } else { 3e-9 };
 
 /// At most this many steps in one [`Tours::split`] (14-task boards take 20-30 on average;
 /// on 18 tasks, where the narrower tables leave many near ties, the budget often ends it).

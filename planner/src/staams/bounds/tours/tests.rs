@@ -10,7 +10,9 @@ use rand_chacha::ChaCha8Rng;
 
 use super::super::super::instance::{ArmId, HOME, Instance, StationId};
 use super::super::Bounds;
-use super::{Aim, EAGER_UP_TO, TOURS_UP_TO, TourBuild, Tours, likeliest, predecessors};
+use super::{
+    Aim, EAGER_UP_TO, TOURS_UP_TO, TourBuild, Tours, beside_seconds, likeliest, predecessors,
+};
 use crate::staams::{GeneratorConfig, generate};
 
 /// Every station chain of `t` on arm `a` with its time from its first station to its
@@ -377,9 +379,12 @@ fn a_build_beside_gives_the_same_tables_or_stops() {
         bounds.tours.is_some(),
         "12 tasks: built with the other bounds"
     );
-    assert!(bounds.start_tours(&closed, 1e9).is_none(), "built already");
+    assert!(
+        bounds.start_tours(&closed, |_| true).is_none(),
+        "built already"
+    );
     bounds.tours = None;
-    let build = bounds.start_tours(&closed, 1e9).unwrap();
+    let build = bounds.start_tours(&closed, |_| true).unwrap();
     bounds.finish_tours(build, far);
     assert!(bounds.tours.is_some());
     assert_eq!(bounds.lower_bound.max(here.root()), bounds.lower_bound);
@@ -409,4 +414,15 @@ fn the_root_is_the_least_over_every_split() {
     assert!(want > 26.0, "{want}");
     let got = tours.root();
     assert!((got - want).abs() < 1e-9, "{got} against {want}");
+}
+
+/// A build beside busy threads: at its share of the cores while they run, alone after.
+#[test]
+fn a_build_beside_busy_threads_slows_while_they_run() {
+    // two busy threads on two cores: two thirds of a core each
+    assert!((beside_seconds(0.2, 0.5, 2, 2) - 0.3).abs() < 1e-12);
+    assert!((beside_seconds(0.6, 0.5, 2, 2) - (0.5 + 0.6 - 0.5 * 2.0 / 3.0)).abs() < 1e-12);
+    // enough cores: full speed
+    assert!((beside_seconds(0.6, 0.5, 2, 4) - 0.6).abs() < 1e-12);
+    assert!((beside_seconds(0.6, 0.0, 2, 2) - 0.6).abs() < 1e-12);
 }
