@@ -39,8 +39,9 @@ pub(in crate::staams) const TABLE_WIDTH: usize = 18;
 /// Up to this many tasks [`Tours::new`] runs.
 pub(in crate::staams) const TOURS_UP_TO: usize = 20;
 /// Up to this many tasks the tables are built with the other bounds, before the local
-/// search (16 tasks: 0.13 s); beyond, only once it is done and where they fit the time
-/// left ([`Tours::build_seconds`]).
+/// search (16 tasks: 0.13 s); beyond, beside it or after it, and only where their
+/// estimated time ([`Tours::build_seconds`]) fits the time left (`Bounds::start_tours`,
+/// `Bounds::add_tours`).
 pub(in crate::staams) const EAGER_UP_TO: usize = 16;
 /// Seconds per unit of [`Tours::build_seconds`]'s work in a release build, alone on a
 /// core: measured 2.5-2.9 ns on 19-20-task boards 0-3, 0.9-2.0 ns on 17-18 tasks (session

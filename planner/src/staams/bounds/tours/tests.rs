@@ -367,8 +367,17 @@ fn a_build_beside_gives_the_same_tables_or_stops() {
     }
     assert!(Tours::new_unless(&closed, &AtomicBool::new(true)).is_none());
     drop(TourBuild::start(&closed).unwrap());
+    // 16 tasks, a build of 0.1 s or more: not done at once, and stopped within 4096 sets
+    let big = generate(&GeneratorConfig {
+        tasks: EAGER_UP_TO,
+        seed: 3,
+        ..GeneratorConfig::default()
+    })
+    .unwrap()
+    .instance
+    .metric_closure();
     assert!(
-        TourBuild::start(&closed)
+        TourBuild::start(&big)
             .unwrap()
             .finish_by(Instant::now())
             .is_none(),
