@@ -4,7 +4,7 @@
 //!
 //! `STAAMS_SEED=K` sets the local search's seed; `STAAMS_NOCLASH=1` solves the same board
 //! without arm-vs-arm clashes (what they cost); `STAAMS_WORKERS=K` runs K searches at once
-//! instead of the default 2.
+//! instead of the default 2; `STAAMS_NODES=K` stops the branch and bound after K nodes.
 
 use std::time::Duration;
 
@@ -46,8 +46,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .unwrap_or(0),
         ..SolveOptions::default()
     };
-    // STAAMS_WORKERS=K: K searches at once instead of the default.
+    // STAAMS_WORKERS=K: K searches at once instead of the default; STAAMS_NODES=K: the
+    // branch and bound stops after K nodes, on one thread (with a move limit, the run is
+    // the same on any machine, and its time says how fast its parts are).
     let opts = SolveOptions {
+        node_limit: std::env::var("STAAMS_NODES")
+            .ok()
+            .and_then(|s| s.parse().ok()),
         workers: std::env::var("STAAMS_WORKERS")
             .ok()
             .and_then(|s| s.parse().ok())

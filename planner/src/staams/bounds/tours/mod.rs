@@ -20,6 +20,7 @@
 //! 16 tasks in a table: 2 × 17 MB kept, twice that while a table is built, 0.13 s.
 
 mod beside;
+mod margin;
 mod split;
 mod table;
 #[cfg(test)]
@@ -31,7 +32,7 @@ use std::sync::atomic::AtomicBool;
 use super::super::instance::ArmId;
 use super::super::instance::{HOME, Instance, StationId, TaskId};
 pub(in crate::staams) use beside::{TourBuild, beside_seconds};
-use split::{Part, Place, Side, SplitSearch};
+use split::{Part, Place, Side, SplitSearch, left_from};
 use table::{ArmTours, likeliest, predecessors};
 
 /// At most this many tasks in one arm's table.
@@ -142,6 +143,7 @@ impl Tours {
             .map(|t| Place {
                 bit: [arms[0].bit[t], arms[1].bit[t]],
                 extra: [arms[0].extra[t], arms[1].extra[t]],
+                margin: [0.0; 2],
             })
             .collect();
         Some(Tours {
@@ -194,26 +196,42 @@ impl Tours {
                 floor,
             },
         ];
-        // The tasks the arms differ most on first: deciding those early lifts the partial
-        // splits' ends soonest (random states of 14-task boards: 2 to 5.6 times fewer
-        // steps than in task order).
+        // The largest tasks first (the most the two arms' ends come to with the task alone):
+        // deciding those early lifts the partial splits' ends soonest. Most calls at 17-20
+        // tasks are proofs that no split beats the incumbent, which must search every
+        // partial split under it whatever the order of the two children; against the tasks
+        // the arms differ most on first (the order before), 18-20-task boards 0-3, the
+        // first 60 nodes: 1.1 to 2.5 times fewer steps, 2.3 on 19-task board 1.
         let mut keyed = [(0.0f64, 0u8); TOURS_UP_TO];
         let mut m = 0;
         for t in 0..TOURS_UP_TO {
             if rest >> t & 1 == 1 {
                 let one = |a: usize| side[a].end(Part::EMPTY.with(&self.places[t], a));
-                keyed[m] = (-(one(0) - one(1)).abs(), t as u8);
+                keyed[m] = (-(one(0) + one(1)), t as u8);
                 m += 1;
             }
         }
         keyed[..m].sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
+        let cols = [a0.col[at[0]] as usize, a1.col[at[1]] as usize];
         let mut tasks = [Place::default(); TOURS_UP_TO];
         for (slot, k) in tasks.iter_mut().zip(&keyed[..m]) {
-            *slot = self.places[k.1 as usize];
+            let t = k.1 as usize;
+            let mut p = self.places[t];
+            for (a, arm) in self.arms.iter().enumerate() {
+                p.margin[a] = if p.bit[a] != 0 {
+                    arm.margins.of(t, cols[a])
+                } else {
+                    p.extra[a]
+                };
+            }
+            *slot = p;
         }
+        let mut left = [[0.0; 3]; TOURS_UP_TO + 1];
+        left_from(&tasks[..m], &mut left[..=m]);
         let mut search = SplitSearch {
             side,
             tasks: &tasks[..m],
+            left: &left[..=m],
             best: aim.cap,
             stop: aim.stop,
             steps,

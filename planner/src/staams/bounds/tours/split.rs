@@ -6,6 +6,10 @@
 pub(super) struct Place {
     pub(super) bit: [usize; 2],
     pub(super) extra: [f64; 2],
+    /// What it adds at least to the arm's tour, wherever it goes in it (its margin, or
+    /// `extra` where the table leaves it out); set per search, as the margin depends on
+    /// where the arm's tour starts.
+    pub(super) margin: [f64; 2],
 }
 
 /// One arm's part of a split: its table's set, what its tasks outside the table add, and
@@ -53,15 +57,49 @@ impl Side<'_> {
             v
         }
     }
+
+    /// The arm's least end with the tasks of `p`, its floor left out: the term that the
+    /// margins of further tasks add to.
+    fn tour(&self, p: Part) -> f64 {
+        self.time + self.g[p.set] + p.extra
+    }
+}
+
+/// What the tasks from some point on add at least: their margins on arm 0 for those only
+/// it can do, on arm 1 for those only it can do, and the least on either arm for the
+/// others.
+pub(super) type Left = [f64; 3];
+
+/// Per position in `tasks`, what the tasks from there on add at least ([`Left`]), one
+/// more for the end.
+pub(super) fn left_from(tasks: &[Place], out: &mut [Left]) {
+    out[tasks.len()] = [0.0; 3];
+    for (i, p) in tasks.iter().enumerate().rev() {
+        let [m0, m1] = p.margin;
+        let mut v = out[i + 1];
+        match (m0.is_finite(), m1.is_finite()) {
+            (true, true) => v[2] += m0.min(m1),
+            (true, false) => v[0] += m0,
+            (false, true) => v[1] += m1,
+            (false, false) => v[2] = f64::INFINITY,
+        }
+        out[i] = v;
+    }
 }
 
 /// The least over the splits of `tasks` of the later arm's end, by branch and bound over
 /// the tasks one by one: an arm's end only grows with its set (its tours, on metric
 /// travel, are no shorter with one task more), so a partial split's two ends bound every
-/// split that completes it.
+/// split that completes it; so does the average of its two tours with the least margin of
+/// each task still to place ([`left_from`]: each task adds at least its margin to the
+/// tour of the arm it goes to). On 18-20-task boards 0-3 the margins save 20-40 % of the
+/// steps where the search runs out (19-task board 1, the first 60 nodes: 18.3 M steps
+/// without them, 11.3 M with them).
 pub(super) struct SplitSearch<'a> {
     pub(super) side: [Side<'a>; 2],
     pub(super) tasks: &'a [Place],
+    /// `left[i]`: what `tasks[i..]` add at least ([`left_from`]).
+    pub(super) left: &'a [Left],
     pub(super) best: f64,
     pub(super) stop: f64,
     /// Steps left; once none are, the partial splits not yet searched count with their
@@ -80,7 +118,15 @@ impl SplitSearch<'_> {
         };
         let to0 = [parts[0].with(p, 0), parts[1]];
         let to1 = [parts[0], parts[1].with(p, 1)];
-        let low = |s: [Part; 2]| self.side[0].end(s[0]).max(self.side[1].end(s[1]));
+        // A partial split's ends, and the work still to place: each arm's tour grows by
+        // the margins of the tasks it takes, so the later end is at least the average of
+        // the two tours with the rest at its least.
+        let [f0, f1, shared] = self.left[i + 1];
+        let low = |s: [Part; 2]| {
+            let (t0, t1) = (self.side[0].tour(s[0]) + f0, self.side[1].tour(s[1]) + f1);
+            let ends = self.side[0].end(s[0]).max(self.side[1].end(s[1]));
+            ends.max(t0).max(t1).max((t0 + t1 + shared) / 2.0)
+        };
         let (l0, l1) = (low(to0), low(to1));
         let order = if l0 <= l1 {
             [(l0, to0), (l1, to1)]

@@ -5,10 +5,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use super::super::super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use super::super::chain_with;
-
-/// One way a task ends: the column of its last station, and per entry station the least
-/// processing from there to that last station.
-type Exit = (usize, Vec<(StationId, f64)>);
+use super::margin::{Exit, Margins};
 
 /// One arm's tour table.
 #[derive(Debug, Clone)]
@@ -30,6 +27,8 @@ pub(super) struct ArmTours {
     /// `h[X]`: the same from the start of the first task of `X` (its entry travel left
     /// out), for an arm whose next task cannot start before a given time.
     pub(super) h: Vec<f64>,
+    /// What each task adds at least to any of the arm's tours ([`Margins`]).
+    pub(super) margins: Margins,
 }
 
 impl ArmTours {
@@ -84,6 +83,7 @@ impl ArmTours {
             }
         }
         let cols = station_of.len();
+        let margins = Margins::new(inst, a, &exits, &station_of, pred);
         // The table's own numbering of its tasks, and what each task left out adds: on
         // metric travel, taking task t (entered at e, left at x after processing p) out of
         // a tour saves at least p - travel(e, x).
@@ -199,6 +199,7 @@ impl ArmTours {
             extra,
             g: by_col,
             h,
+            margins,
         })
     }
 

@@ -435,3 +435,72 @@ fn a_build_beside_busy_threads_slows_while_they_run() {
     assert!((beside_seconds(0.6, 0.5, 2, 4) - 0.6).abs() < 1e-12);
     assert!((beside_seconds(0.6, 0.0, 2, 2) - 0.6).abs() < 1e-12);
 }
+
+/// A task adds at least its margin to every tour of the exact tables: from every station
+/// a tour can start at, through every set with the task and without it (its `own`
+/// margin where the start is home or a task that need not follow it, else its `any`
+/// one). The margins are worth having: on the generated boards they average more than
+/// the processing less the straight travel across the task, which is all a tour must add
+/// on metric travel alone.
+#[test]
+fn a_task_adds_its_margin_to_every_tour() {
+    let (mut checked, mut own_used) = (0, 0);
+    let (mut margins, mut floors) = (0.0, 0.0);
+    for seed in 0..3 {
+        let g = generate(&GeneratorConfig {
+            tasks: 12,
+            seed,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let inst = g.instance.metric_closure();
+        let tours = Tours::new(&inst).unwrap();
+        let n = inst.tasks.len();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        for a in 0..2 {
+            let arm = &tours.arms[a];
+            for t in 0..n {
+                if !inst.can_do(t, a) {
+                    assert!(arm.margins.own[t].is_infinite(), "task {t} on arm {a}");
+                    continue;
+                }
+                let floor = chains(&inst, t, a)
+                    .iter()
+                    .map(|&(e, x, p)| (p - inst.arms[a].travel(e, x)).max(0.0))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(arm.margins.any[t] >= floor - 1e-9, "task {t} arm {a}");
+                assert!(arm.margins.any[t] <= arm.margins.own[t] + 1e-9);
+                margins += arm.margins.own[t];
+                floors += floor;
+            }
+            for s in ends(&inst, a) {
+                let c = arm.col[s] as usize;
+                let col = arm.column(s).unwrap();
+                for _ in 0..200 {
+                    let x = rng.random_range(0..1usize << n);
+                    for t in (0..n).filter(|&t| x >> t & 1 == 0 && inst.can_do(t, a)) {
+                        let m = arm.margins.of(t, c);
+                        if m == arm.margins.own[t] && m > arm.margins.any[t] {
+                            own_used += 1;
+                        }
+                        let (with, without) = (col[x | 1 << t], col[x]);
+                        assert!(
+                            with >= without + m - 1e-9,
+                            "seed {seed} arm {a} from {s}, set {x:b} + task {t}: \
+                             {with} below {without} + {m}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        checked > 10_000 && own_used > 1000,
+        "{checked} checked, {own_used} own"
+    );
+    assert!(
+        margins > floors + 0.1 * 12.0 * 6.0,
+        "margins {margins} against floors {floors}"
+    );
+}
