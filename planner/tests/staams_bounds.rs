@@ -415,6 +415,37 @@ fn a_leaf_bound_timing_that_is_a_plan_closes_the_gap() {
     assert!((makespan - 16.731).abs() < 1e-3, "{makespan}");
 }
 
+/// A search cut by its node limit proves no less for going further: seed 4's 10-task board
+/// (proven at 593 nodes) cut at 1 to 800 nodes gives bounds that never fall and stay at or
+/// under the optimum. The children a cut search had not yet searched used to count with
+/// their own bound alone, below what their parent's bound already proved of their subtree:
+/// at 400 nodes the board proved 16.009 s where 200 nodes had proved 16.085 s (now
+/// 16.457 s). Work limits make the runs the same on any machine.
+#[test]
+fn a_search_cut_later_proves_no_less() {
+    let g = generate(&GeneratorConfig {
+        tasks: 10,
+        seed: 4,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let mut last = f64::NEG_INFINITY;
+    for nodes in [1, 20, 50, 100, 200, 400, 800] {
+        let mut o = opts(600.0);
+        o.move_limit = Some(2000);
+        o.node_limit = Some(nodes);
+        let out = solve(&g.instance, &o, &mut |_| {}).unwrap();
+        assert!(
+            out.lower_bound >= last - 1e-9,
+            "{nodes} nodes: bound {} below {last}",
+            out.lower_bound
+        );
+        assert!(out.lower_bound <= 16.731 + 1e-3, "{nodes} nodes: {out:?}");
+        last = out.lower_bound;
+    }
+    assert!((last - 16.731).abs() < 1e-3, "proven at 800 nodes: {last}");
+}
+
 /// On crowded boards, whenever the solver says optimal, no decision timed by the decoder
 /// beats its plan; and a search that finished has seen every arm sequence it did not bound
 /// away, so its plan is at least as good as the best decoder-timed one. The search used to

@@ -298,7 +298,10 @@ impl Search<'_> {
         self.seen.dominated(key, times)
     }
 
-    fn dfs(&mut self, remaining: usize, last: (f64, ArmId)) {
+    /// Searches below the current node, whose subtree no plan beats `bound` in (its full
+    /// bound, or the job's): at the deadline the children not searched count in the open
+    /// bound with their own bound, but never below `bound`.
+    fn dfs(&mut self, remaining: usize, last: (f64, ArmId), bound: f64) {
         self.sync();
         if remaining > 0 && self.dominance && !self.seen.full() && self.dominated(last) {
             return;
@@ -377,7 +380,7 @@ impl Search<'_> {
             }
             if self.timed_out {
                 for r in &kids[i..] {
-                    self.open = self.open.min(r.lb);
+                    self.open = self.open.min(r.lb.max(bound));
                 }
                 return;
             }
@@ -386,9 +389,9 @@ impl Search<'_> {
 
             if fb < self.ub - EPS {
                 if self.split.is_some() {
-                    self.split_at(k, fb, remaining - 1);
+                    self.split_at(k, fb.max(bound), remaining - 1);
                 } else {
-                    self.dfs(remaining - 1, (k.start, k.arm));
+                    self.dfs(remaining - 1, (k.start, k.arm), fb.max(bound));
                 }
             }
             self.revert(k, undo);

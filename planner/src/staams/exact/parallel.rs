@@ -93,7 +93,7 @@ impl Search<'_> {
                 origin: 0,
             });
         } else {
-            self.dfs(remaining, (k.start, k.arm));
+            self.dfs(remaining, (k.start, k.arm), lb);
         }
         self.path.pop();
     }
@@ -160,7 +160,7 @@ impl Search<'_> {
             return;
         }
         let undo: Vec<_> = job.path.iter().map(|k| self.apply(k)).collect();
-        self.dfs(job.remaining, job.last);
+        self.dfs(job.remaining, job.last, job.lb);
         for (k, u) in job.path.iter().zip(undo).rev() {
             self.revert(k, u);
         }
