@@ -378,6 +378,11 @@ impl Search<'_> {
             if k.lb >= self.ub - EPS {
                 break;
             }
+            // and before each child's full bound: at 19-20 tasks the children of one node
+            // can take 50-90 ms of tour splits, which ran the search past its deadline
+            if self.node_limit.is_none() && i > 0 && Instant::now() >= self.deadline {
+                self.timed_out = true;
+            }
             if self.timed_out {
                 for r in &kids[i..] {
                     self.open = self.open.min(r.lb.max(bound));
