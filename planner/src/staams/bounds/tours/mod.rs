@@ -17,7 +17,10 @@
 //! counts, on that arm, only what it must add to any tour: its processing less the
 //! straight travel between its first and last stations (on metric travel, a tour through
 //! `X` is at least the tour through the tabled part of `X` plus that for each other task).
-//! 16 tasks in a table: 2 × 17 MB kept, twice that while a table is built, 0.13 s.
+//! Each table is built in place, column by column (the columns padded apart so that they
+//! do not fall in the same cache sets), and leaves out the columns where no arm can stand
+//! with a set still to do: 17-20 tasks take 0.03-0.8 s, about half what they took before
+//! (session 24; 20-task board 3: 0.47-0.82 s against 1.08 s).
 
 mod beside;
 mod margin;
@@ -45,9 +48,10 @@ pub(in crate::staams) const TOURS_UP_TO: usize = 20;
 /// `Bounds::add_tours`).
 pub(in crate::staams) const EAGER_UP_TO: usize = 16;
 /// Seconds per unit of [`Tours::build_seconds`]'s work in a release build, alone on a
-/// core: measured 2.5-2.9 ns on 19-20-task boards 0-3, 0.9-2.0 ns on 17-18 tasks (session
-/// 23; 2.5-3.4 ns in session 22, beside another run); an unoptimised build (the test
-/// suite's) takes about 3.5 times as long, and counts 8 times.
+/// core: measured 2.6-4.8 ns on 19-20-task boards 0-3 and 0.5-3.3 ns on 17-18 tasks, three
+/// runs each, the same board up to twice as long in one run as in another (session 24,
+/// with the columns left out where no arm stands, counted since); an unoptimised build
+/// (the test suite's) takes about 3.5 times as long, and counts 8 times.
 const SECONDS_PER_STEP: f64 = if cfg!(debug_assertions) { 2.4e-8 } else { 3e-9 };
 
 /// At most this many steps in one [`Tours::split`] (14-task boards take 20-30 on average;
@@ -96,7 +100,9 @@ impl Tours {
     }
 
     /// About how long [`Tours::new`] takes on `inst` (`None` where it builds nothing): per
-    /// arm, its sets times its columns times its tasks, the loops of the dynamic program.
+    /// arm, its sets times its tasks times the columns it fills for the average set (home,
+    /// and each station a task ends at, left out of the sets holding every tabled task
+    /// that ends there: see [`ArmTours::new`]), the loops of the dynamic program.
     pub(in crate::staams) fn build_seconds(inst: &Instance) -> Option<f64> {
         let n = inst.tasks.len();
         if inst.arms.len() != 2 || n > TOURS_UP_TO || n == 0 {
@@ -105,18 +111,28 @@ impl Tours {
         let steps: f64 = (0..2)
             .map(|a| {
                 let tabled = likeliest(inst, a, TABLE_WIDTH);
-                let mut ends: Vec<StationId> = tabled
-                    .iter()
-                    .filter(|&&t| !inst.tasks[t].actions.is_empty())
-                    .flat_map(|&t| {
+                // per station some task ends at: how many tabled tasks end there, and
+                // whether one the table leaves out does too
+                let mut ends: Vec<(StationId, bool)> = (0..n)
+                    .filter(|&t| inst.can_do(t, a) && !inst.tasks[t].actions.is_empty())
+                    .flat_map(|t| {
                         let k = inst.tasks[t].actions.len() - 1;
-                        inst.stations(t, a, k).iter().copied()
+                        let inside = tabled.binary_search(&t).is_ok();
+                        inst.stations(t, a, k).iter().map(move |&s| (s, inside))
                     })
                     .collect();
                 ends.sort_unstable();
-                ends.dedup();
+                let mut columns = 1.0;
+                for same in ends.chunk_by(|x, y| x.0 == y.0) {
+                    let owners = same.iter().filter(|e| e.1).count();
+                    columns += if owners < same.len() {
+                        1.0
+                    } else {
+                        1.0 - 0.5f64.powi(owners as i32)
+                    };
+                }
                 let m = tabled.len();
-                (1u64 << m) as f64 * (ends.len() + 1) as f64 * m.max(1) as f64
+                (1u64 << m) as f64 * columns * m.max(1) as f64
             })
             .sum();
         Some(steps * SECONDS_PER_STEP)
@@ -204,12 +220,19 @@ impl Tours {
         // first 60 nodes: 1.1 to 2.5 times fewer steps, 2.3 on 19-task board 1.
         let mut keyed = [(0.0f64, 0u8); TOURS_UP_TO];
         let mut m = 0;
+        let mut local = [0usize; 2];
         for t in 0..TOURS_UP_TO {
             if rest >> t & 1 == 1 {
+                local[0] |= self.places[t].bit[0];
+                local[1] |= self.places[t].bit[1];
                 let one = |a: usize| side[a].end(Part::EMPTY.with(&self.places[t], a));
                 keyed[m] = (-(one(0) + one(1)), t as u8);
                 m += 1;
             }
+        }
+        // no arm stands where only tasks still to do end (the tables leave those out)
+        if !(a0.serves(at[0], local[0]) && a1.serves(at[1], local[1])) {
+            return f64::NEG_INFINITY;
         }
         keyed[..m].sort_unstable_by(|x, y| x.0.total_cmp(&y.0).then(x.1.cmp(&y.1)));
         let cols = [a0.col[at[0]] as usize, a1.col[at[1]] as usize];

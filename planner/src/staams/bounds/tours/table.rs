@@ -7,6 +7,9 @@ use super::super::super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use super::super::chain_with;
 use super::margin::{Exit, Margins};
 
+/// Entries between two columns of a table (see [`ArmTours::new`]).
+const PAD: usize = 16;
+
 /// One arm's tour table.
 #[derive(Debug, Clone)]
 pub(super) struct ArmTours {
@@ -15,6 +18,8 @@ pub(super) struct ArmTours {
     pub(super) col: Vec<u32>,
     /// Sets per column (`2^m` for the `m` tasks of the table).
     pub(super) sets: usize,
+    /// Entries from one column's start to the next (`sets` and a pad).
+    pub(super) stride: usize,
     /// `bit[t]`: task `t`'s bit in the table's sets (0 where the table leaves it out).
     pub(super) bit: Vec<usize>,
     /// `extra[t]`: what a task the table leaves out adds at least to any of the arm's tours
@@ -29,6 +34,10 @@ pub(super) struct ArmTours {
     pub(super) h: Vec<f64>,
     /// What each task adds at least to any of the arm's tours ([`Margins`]).
     pub(super) margins: Margins,
+    /// `owners[c]`: the table's bits of the tasks ending at column `c`'s station, 0 where
+    /// a task the table leaves out ends there too: `g[X]` is left out (infinite) from
+    /// column `c` where `X` holds every one of them.
+    pub(super) owners: Vec<usize>,
 }
 
 impl ArmTours {
@@ -113,24 +122,19 @@ impl ArmTours {
                     .fold(0, |m, u| m | bit[u])
             })
             .collect();
-        // into[c][j]: per exit of tabled task j, the least travel from column c's station
-        // into it plus its processing to that exit
-        let into: Vec<Vec<Vec<(usize, f64)>>> = station_of
+        // into[j][c * e + k]: the least travel from column c's station into tabled task j
+        // plus its processing to its k-th exit (of e), column by column
+        let into: Vec<Vec<f64>> = tabled
             .iter()
-            .map(|&s| {
-                tabled
+            .map(|&t| {
+                station_of
                     .iter()
-                    .map(|&t| {
-                        exits[t]
-                            .iter()
-                            .map(|(x, from)| {
-                                let c = from
-                                    .iter()
-                                    .map(|&(e, p)| arm.travel(s, e) + p)
-                                    .fold(inf, f64::min);
-                                (*x, c)
-                            })
-                            .collect()
+                    .flat_map(|&s| {
+                        exits[t].iter().map(move |(_, from)| {
+                            from.iter()
+                                .map(|&(e, p)| arm.travel(s, e) + p)
+                                .fold(inf, f64::min)
+                        })
                     })
                     .collect()
             })
@@ -147,15 +151,38 @@ impl ArmTours {
                     .collect()
             })
             .collect();
-        let mut g = vec![inf; full * cols];
+        // column by column, as a node's bound reads one column per arm
+        // Columns `2^m` sets apart would all fall in the same cache sets, and the build
+        // writes one entry of each per set: a short pad between them.
+        let stride = full + PAD;
+        let mut g = vec![inf; stride * cols];
         let mut h = vec![inf; full];
         h[0] = 0.0;
         for c in 0..cols {
-            g[c] = arm.travel(station_of[c], HOME);
+            g[c * stride] = arm.travel(station_of[c], HOME);
         }
         let doable: usize = (0..m)
             .filter(|&j| !exits[tabled[j]].is_empty())
             .fold(0, |s, j| s | 1 << j);
+        // The tabled tasks ending at each column's station: a column where only tasks of
+        // `X` end is never where an arm with `X` still to do stands (it stands where its
+        // last task ended, or at home), so `g[X]` is left out there (infinite; [`Tours::split`]
+        // gives no bound from such a state). About half the columns of the average set.
+        let mut owners = vec![0usize; cols];
+        for (j, &t) in tabled.iter().enumerate() {
+            for (xc, _) in &exits[t] {
+                owners[*xc] |= 1 << j;
+            }
+        }
+        for (t, ways) in exits.iter().enumerate() {
+            if bit[t] == 0 {
+                for (xc, _) in ways {
+                    owners[*xc] = 0;
+                }
+            }
+        }
+        let mut live: Vec<usize> = Vec::with_capacity(cols);
+        let mut on: Vec<f64> = Vec::new();
         for x in 1..full {
             if x & 0xfff == 1 && stop.load(Ordering::Relaxed) {
                 return None;
@@ -163,43 +190,43 @@ impl ArmTours {
             if x & !doable != 0 {
                 continue;
             }
+            live.clear();
+            live.extend((0..cols).filter(|&c| owners[c] == 0 || owners[c] & !x != 0));
             // the first task j of X: none of X must come before it
             for j in 0..m {
                 let bit = 1usize << j;
                 if x & bit == 0 || local_pred[j] & x != 0 {
                     continue;
                 }
-                let rest = (x ^ bit) * cols;
+                let rest = x ^ bit;
+                // the tours on from j's exits, through the rest
+                on.clear();
                 for &(xc, p) in &own[j] {
-                    h[x] = h[x].min(p + g[rest + xc]);
+                    let v = g[xc * stride + rest];
+                    on.push(v);
+                    h[x] = h[x].min(p + v);
                 }
-                for c in 0..cols {
-                    let mut best = g[x * cols + c];
-                    for &(xc, v) in &into[c][j] {
-                        let total = v + g[rest + xc];
-                        if total < best {
-                            best = total;
-                        }
+                let ways = on.len();
+                let into = &into[j];
+                for &c in &live {
+                    let mut best = g[c * stride + x];
+                    for (&v, &o) in into[c * ways..(c + 1) * ways].iter().zip(&on) {
+                        best = best.min(v + o);
                     }
-                    g[x * cols + c] = best;
+                    g[c * stride + x] = best;
                 }
-            }
-        }
-        // built set by set (a set's row reads the rows of smaller sets), read column by column
-        let mut by_col = vec![inf; full * cols];
-        for (x, row) in g.chunks_exact(cols).enumerate() {
-            for (c, &v) in row.iter().enumerate() {
-                by_col[c * full + x] = v;
             }
         }
         Some(ArmTours {
             col,
             sets: full,
+            stride,
             bit,
             extra,
-            g: by_col,
+            g,
             h,
             margins,
+            owners,
         })
     }
 
@@ -207,7 +234,17 @@ impl ArmTours {
     /// is neither home nor a station a task ends at).
     pub(super) fn column(&self, s: StationId) -> Option<&[f64]> {
         let c = *self.col.get(s)? as usize;
-        (c != u32::MAX as usize).then(|| &self.g[c * self.sets..(c + 1) * self.sets])
+        (c != u32::MAX as usize).then(|| &self.g[c * self.stride..c * self.stride + self.sets])
+    }
+
+    /// Whether the table has `g[X]` from `s` for every `X` within `local` (the table's
+    /// bits of the tasks still to do): where every task ending at `s` is still to do, the
+    /// arm cannot be standing there.
+    pub(super) fn serves(&self, s: StationId, local: usize) -> bool {
+        let c = self.col.get(s).map_or(u32::MAX, |&c| c) as usize;
+        self.owners
+            .get(c)
+            .is_some_and(|&o| o == 0 || o & !local != 0)
     }
 
     /// The least time from `s` through the tasks of `x` (bit `t`: task `t`) and home: the

@@ -89,6 +89,10 @@ fn the_tables_are_the_least_tours_over_every_order() {
             }
             for x in 0..1u32 << n {
                 for &s in &from {
+                    if !ends_outside(&inst, a, x as usize).contains(&s) {
+                        // no arm stands there with `x` still to do: left out
+                        continue;
+                    }
                     let (g, _) = tours.arm(a, x as usize, s);
                     let want = brute(&inst, a, &pred, s, x, true);
                     assert!(
@@ -133,12 +137,21 @@ fn the_tables_are_the_least_tours_over_every_order() {
 
 /// Every station an arm can start a split from: home and each task's last stations.
 fn ends(inst: &Instance, a: ArmId) -> Vec<StationId> {
+    ends_outside(inst, a, 0)
+}
+
+/// The stations an arm can stand at with the tasks of `rest` (bit `t`: task `t`) still
+/// to do: home and the last stations of the other tasks (a column where only tasks of
+/// `rest` end is left out of the tables).
+fn ends_outside(inst: &Instance, a: ArmId, rest: usize) -> Vec<StationId> {
     let mut v = vec![HOME];
     for t in 0..inst.tasks.len() {
-        if inst.can_do(t, a) {
+        if inst.can_do(t, a) && rest >> t & 1 == 0 {
             v.extend_from_slice(inst.stations(t, a, inst.tasks[t].actions.len() - 1));
         }
     }
+    v.sort_unstable();
+    v.dedup();
     v
 }
 
@@ -197,7 +210,7 @@ fn narrow_tables_bound_the_exact_tours() {
             for _ in 0..200 {
                 let rest = rng.random_range(0..1usize << n);
                 let at = [0, 1].map(|a| {
-                    let e = ends(&inst, a);
+                    let e = ends_outside(&inst, a, rest);
                     e[rng.random_range(0..e.len())]
                 });
                 let time = [rng.random_range(0.0..8.0), rng.random_range(0.0..8.0)];
@@ -224,9 +237,10 @@ fn narrow_tables_bound_the_exact_tours() {
     assert!(cut > 50, "{cut} cut short");
 }
 
-/// At random arm positions, times, floors and task sets, the split's branch and bound
-/// gives the least over every split tried one by one, and with a `stop` it ends at or
-/// below `stop` only where the least is there too.
+/// At random task sets, arm positions an arm can stand at with them still to do, times
+/// and floors, the split's branch and bound gives the least over every split tried one by
+/// one, and with a `stop` it ends at or below `stop` only where the least is there too; a
+/// position no arm can stand at gives no bound.
 #[test]
 fn the_split_is_the_least_over_every_split() {
     let g = generate(&GeneratorConfig {
@@ -238,21 +252,13 @@ fn the_split_is_the_least_over_every_split() {
     let inst = g.instance.metric_closure();
     let tours = Tours::new(&inst).unwrap();
     let n = inst.tasks.len();
-    let ends: Vec<Vec<StationId>> = (0..2)
-        .map(|a| {
-            let mut v = vec![HOME];
-            for t in 0..n {
-                if inst.can_do(t, a) {
-                    v.extend_from_slice(inst.stations(t, a, inst.tasks[t].actions.len() - 1));
-                }
-            }
-            v
-        })
-        .collect();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     for _ in 0..300 {
         let rest = rng.random_range(0..1usize << n);
-        let at = [0, 1].map(|a| ends[a][rng.random_range(0..ends[a].len())]);
+        let at = [0, 1].map(|a| {
+            let e = ends_outside(&inst, a, rest);
+            e[rng.random_range(0..e.len())]
+        });
         let time = [rng.random_range(0.0..8.0), rng.random_range(0.0..8.0)];
         let floor = rng.random_range(0.0..10.0);
         let end = |a: usize, x: usize| {
@@ -304,6 +310,16 @@ fn the_split_is_the_least_over_every_split() {
             "set {rest:b}: {capped} capped at {cap} against {want}"
         );
     }
+    // No arm stands where only tasks still to do end: the tables leave those columns out,
+    // and the split gives no bound from there.
+    let all = (1usize << n) - 1;
+    let nowhere = ends(&inst, 0).into_iter().find(|&s| s != HOME).unwrap();
+    let v = tours.split(all, [nowhere, HOME], [0.0; 2], 0.0, Aim::EXACT);
+    assert_eq!(
+        v,
+        f64::NEG_INFINITY,
+        "from {nowhere} with every task left: {v}"
+    );
 }
 
 /// Beyond [`EAGER_UP_TO`] tasks the bounds leave the tables out, and
