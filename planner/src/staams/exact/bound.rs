@@ -167,13 +167,23 @@ impl Search<'_> {
             .enumerate()
             .filter(|d| !*d.1)
             .fold(0usize, |m, (t, _)| m | 1 << t);
-        tours.split(
+        // a state the tours proved no better than the incumbent before, or one no sooner
+        let key = (rest, self.station[0], self.station[1]);
+        let times = [self.time[0], self.time[1], floor];
+        if self.proofs.borrow().covers(key, times) {
+            return self.ub;
+        }
+        let v = tours.split(
             rest,
             [self.station[0], self.station[1]],
             [self.time[0], self.time[1]],
             floor,
             Aim { stop, cap: self.ub },
-        )
+        );
+        if v >= self.ub - EPS {
+            self.proofs.borrow_mut().add(key, times);
+        }
+        v
     }
 
     /// The arms' total time, split over all arms: what they have done, the least

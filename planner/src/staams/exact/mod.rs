@@ -30,6 +30,7 @@
 //!
 mod bound;
 mod parallel;
+mod proofs;
 mod setup;
 mod split;
 mod visited;
@@ -116,6 +117,8 @@ struct Search<'a> {
     pio: Vec<f64>,
     /// Reused buffers of [`Search::bound`], [`Search::forest`] and [`Search::dominated`].
     scratch: RefCell<Scratch>,
+    /// The states the tours proved no better than the incumbent ([`proofs`]).
+    proofs: RefCell<proofs::TourProofs>,
     /// The incumbent makespan's bits, shared by the searches of a parallel run.
     shared_ub: Option<&'a AtomicU64>,
     /// While splitting a parallel run: the depth at which nodes become jobs instead of
@@ -391,7 +394,6 @@ impl Search<'_> {
             }
             let undo = self.apply(k);
             let fb = self.forest_bound(k);
-
             if fb < self.ub - EPS {
                 if self.split.is_some() {
                     self.split_at(k, fb.max(bound), remaining - 1);

@@ -102,6 +102,7 @@ impl<'a> Search<'a> {
                 Vec::new()
             },
             scratch: RefCell::default(),
+            proofs: RefCell::default(),
             shared_ub: None,
             split: None,
             // one working arm: the other stays home, so a clash is static and the relaxed

@@ -48,13 +48,19 @@ pub(super) struct Side<'a> {
 }
 
 impl Side<'_> {
-    /// The arm's least end with the tasks of `p`.
+    /// The arm's least end with the tasks of `p`. The tours from the first task's start
+    /// (`h`) are never longer than those from a station (`g`), so the floor counts only
+    /// where it is later than the arm is free (and `h`, one more read far into memory per
+    /// step, is left alone otherwise).
     pub(super) fn end(&self, p: Part) -> f64 {
         let v = self.time + self.g[p.set];
-        if p.any {
+        if !p.any {
+            return v;
+        }
+        if self.floor > self.time {
             v.max(self.floor + self.h[p.set]) + p.extra
         } else {
-            v
+            v + p.extra
         }
     }
 

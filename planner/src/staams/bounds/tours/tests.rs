@@ -64,7 +64,8 @@ fn brute(inst: &Instance, a: ArmId, pred: &[u32], at: StationId, left: u32, entr
 
 /// On small generated boards (glue points, bolts from storages, orderings), every
 /// entry of both arms' tables is the least over every order and station chain, from
-/// home and from every station a task ends at; and the root bound is the least split.
+/// home and from every station a task ends at, and never below the tours from the first
+/// task's start; and the root bound is the least split.
 #[test]
 fn the_tables_are_the_least_tours_over_every_order() {
     let mut checked = 0;
@@ -93,7 +94,12 @@ fn the_tables_are_the_least_tours_over_every_order() {
                         // no arm stands there with `x` still to do: left out
                         continue;
                     }
-                    let (g, _) = tours.arm(a, x as usize, s);
+                    let (g, h) = tours.arm(a, x as usize, s);
+                    // the split reads `h` only where the floor is later than the arm is free
+                    assert!(
+                        h <= g + 1e-9,
+                        "seed {seed} arm {a} set {x:b} from {s}: {h} > {g}"
+                    );
                     let want = brute(&inst, a, &pred, s, x, true);
                     assert!(
                         (g - want).abs() < 1e-9 || g == want,
@@ -519,4 +525,42 @@ fn a_task_adds_its_margin_to_every_tour() {
         margins > floors + 0.1 * 12.0 * 6.0,
         "margins {margins} against floors {floors}"
     );
+}
+
+/// The split never falls as an arm is free later or the floor rises: what lets the branch
+/// and bound prune, without its own split, a child that ends at the same station as one
+/// the tours pruned, no sooner and starting no sooner.
+#[test]
+fn the_split_grows_with_time_and_floor() {
+    let g = generate(&GeneratorConfig {
+        tasks: 10,
+        seed: 6,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let inst = g.instance.metric_closure();
+    let tours = Tours::new(&inst).unwrap();
+    let n = inst.tasks.len();
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    let mut rose = 0;
+    for _ in 0..300 {
+        let rest = rng.random_range(1..1usize << n);
+        let at = [0, 1].map(|a| {
+            let e = ends_outside(&inst, a, rest);
+            e[rng.random_range(0..e.len())]
+        });
+        let time = [rng.random_range(0.0..8.0), rng.random_range(0.0..8.0)];
+        let floor = rng.random_range(0.0..10.0);
+        let v = tours.split(rest, at, time, floor, Aim::EXACT);
+        let a = rng.random_range(0..2);
+        let mut later = time;
+        later[a] += rng.random_range(0.0..3.0);
+        let higher = floor + rng.random_range(0.0..3.0);
+        let w = tours.split(rest, at, later, higher, Aim::EXACT);
+        assert!(w >= v - 1e-9, "set {rest:b}: {w} below {v}");
+        if w > v + 1e-9 {
+            rose += 1;
+        }
+    }
+    assert!(rose > 100, "{rose} rose");
 }
