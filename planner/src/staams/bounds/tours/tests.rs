@@ -161,6 +161,23 @@ fn ends_outside(inst: &Instance, a: ArmId, rest: usize) -> Vec<StationId> {
     v
 }
 
+/// A random state a split can be asked from: the tasks left (none if `none_left`), a
+/// station each arm can stand at with them still to do, the arms' times and the floor.
+fn random_state(
+    inst: &Instance,
+    rng: &mut ChaCha8Rng,
+    none_left: bool,
+) -> (usize, [StationId; 2], [f64; 2], f64) {
+    let n = inst.tasks.len();
+    let rest = rng.random_range(usize::from(!none_left)..1usize << n);
+    let at = [0, 1].map(|a| {
+        let e = ends_outside(inst, a, rest);
+        e[rng.random_range(0..e.len())]
+    });
+    let time = [rng.random_range(0.0..8.0), rng.random_range(0.0..8.0)];
+    (rest, at, time, rng.random_range(0.0..10.0))
+}
+
 /// Tables narrower than the board: every entry is at most the exact tour (checked
 /// against enumeration above) and equal to it on the sets of tabled tasks only, and
 /// every split from random states, searched out or cut short by its step budget, is at
@@ -260,13 +277,7 @@ fn the_split_is_the_least_over_every_split() {
     let n = inst.tasks.len();
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     for _ in 0..300 {
-        let rest = rng.random_range(0..1usize << n);
-        let at = [0, 1].map(|a| {
-            let e = ends_outside(&inst, a, rest);
-            e[rng.random_range(0..e.len())]
-        });
-        let time = [rng.random_range(0.0..8.0), rng.random_range(0.0..8.0)];
-        let floor = rng.random_range(0.0..10.0);
+        let (rest, at, time, floor) = random_state(&inst, &mut rng, true);
         let end = |a: usize, x: usize| {
             let (g, h) = tours.arm(a, x, at[a]);
             if x == 0 {
@@ -528,8 +539,8 @@ fn a_task_adds_its_margin_to_every_tour() {
 }
 
 /// The split never falls as an arm is free later or the floor rises: what lets the branch
-/// and bound prune, without its own split, a child that ends at the same station as one
-/// the tours pruned, no sooner and starting no sooner.
+/// and bound keep a state the tours pruned as a proof for every later state with the same
+/// tasks left and stations (`exact/proofs.rs`).
 #[test]
 fn the_split_grows_with_time_and_floor() {
     let g = generate(&GeneratorConfig {
@@ -540,17 +551,10 @@ fn the_split_grows_with_time_and_floor() {
     .unwrap();
     let inst = g.instance.metric_closure();
     let tours = Tours::new(&inst).unwrap();
-    let n = inst.tasks.len();
     let mut rng = ChaCha8Rng::seed_from_u64(17);
     let mut rose = 0;
     for _ in 0..300 {
-        let rest = rng.random_range(1..1usize << n);
-        let at = [0, 1].map(|a| {
-            let e = ends_outside(&inst, a, rest);
-            e[rng.random_range(0..e.len())]
-        });
-        let time = [rng.random_range(0.0..8.0), rng.random_range(0.0..8.0)];
-        let floor = rng.random_range(0.0..10.0);
+        let (rest, at, time, floor) = random_state(&inst, &mut rng, false);
         let v = tours.split(rest, at, time, floor, Aim::EXACT);
         let a = rng.random_range(0..2);
         let mut later = time;
