@@ -98,9 +98,9 @@ pub(super) fn left_from(tasks: &[Place], out: &mut [Left]) {
 /// travel, are no shorter with one task more), so a partial split's two ends bound every
 /// split that completes it; so does the average of its two tours with the least margin of
 /// each task still to place ([`left_from`]: each task adds at least its margin to the
-/// tour of the arm it goes to). On 18-20-task boards 0-3 the margins save 20-40 % of the
-/// steps where the search runs out (19-task board 1, the first 60 nodes: 18.3 M steps
-/// without them, 11.3 M with them).
+/// tour of the arm it goes to). Over the first 60 nodes of 19-task boards 1 and 2 (in the
+/// order before the largest-first one): 18.3 M and 2.7 M steps without them, 11.3 M and
+/// 2.2 M with them.
 pub(super) struct SplitSearch<'a> {
     pub(super) side: [Side<'a>; 2],
     pub(super) tasks: &'a [Place],
