@@ -18,6 +18,7 @@ mod tours;
 mod travel;
 
 use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use super::explain::topo_order;
@@ -128,45 +129,45 @@ impl Bounds {
         Self::with_closure(orig, &orig.metric_closure(), upper)
     }
 
-    /// The estimated build time of the arms' tour tables ([`Tours::build_seconds`]) where
-    /// they are still to build: where [`Bounds::with_closure`] left them out (more than
-    /// [`tours::EAGER_UP_TO`] tasks, up to [`tours::TOURS_UP_TO`], both arms with work);
-    /// `closed`: the metric closure the bounds were built on.
-    pub(in crate::staams) fn tours_wanted(&self, closed: &Instance) -> Option<f64> {
+    /// The width of the widest tour tables whose estimated build time `fits`
+    /// ([`Tours::widest`]) where they are still to build: where [`Bounds::with_closure`]
+    /// left them out (more than [`tours::EAGER_UP_TO`] tasks, up to
+    /// [`tours::TOURS_UP_TO`], both arms with work); `closed`: the metric closure the
+    /// bounds were built on.
+    pub(in crate::staams) fn tours_wanted(
+        &self,
+        closed: &Instance,
+        fits: impl Fn(f64) -> bool,
+    ) -> Option<usize> {
         let n = closed.tasks.len();
         let both_work =
             closed.arms.len() == 2 && n >= 2 && (0..2).all(|a| (0..n).any(|t| closed.can_do(t, a)));
         if self.tours.is_some() || !both_work {
             return None;
         }
-        Tours::build_seconds(closed)
+        Tours::widest(closed, fits).map(|(w, _)| w)
     }
 
-    /// Builds the tables where [`Bounds::tours_wanted`] estimates at most half of
-    /// `seconds`, and lifts the bound to their root bound ([`Bounds::set_tours`]).
+    /// Builds the widest tables [`Bounds::tours_wanted`] estimates at most half of
+    /// `seconds` for, and lifts the bound to their root bound ([`Bounds::set_tours`]).
     pub(in crate::staams) fn add_tours(&mut self, closed: &Instance, seconds: f64) {
-        if self
-            .tours_wanted(closed)
-            .is_some_and(|s| s <= seconds / 2.0)
-            && let Some(t) = Tours::new(closed)
+        if let Some(w) = self.tours_wanted(closed, |s| s <= seconds / 2.0)
+            && let Some(t) = Tours::with_width(closed, w, &AtomicBool::new(false))
         {
             self.set_tours(t);
         }
     }
 
-    /// Starts building the tables on a thread of their own where they are wanted and
-    /// `fits` their estimated build time ([`Bounds::tours_wanted`]);
+    /// Starts building the widest tables that are wanted and whose estimated build time
+    /// `fits` ([`Bounds::tours_wanted`]) on a thread of their own;
     /// [`Bounds::finish_tours`] takes them in.
     pub(in crate::staams) fn start_tours(
         &self,
         closed: &Instance,
         fits: impl Fn(f64) -> bool,
     ) -> Option<TourBuild> {
-        if self.tours_wanted(closed).is_some_and(fits) {
-            TourBuild::start(closed)
-        } else {
-            None
-        }
+        let w = self.tours_wanted(closed, fits)?;
+        TourBuild::start(closed, w)
     }
 
     /// Waits for `build` ([`Bounds::start_tours`]) until `deadline` and takes its tables

@@ -18,15 +18,15 @@ pub(in crate::staams) struct TourBuild {
 }
 
 impl TourBuild {
-    /// Starts building the tables of `closed` (a copy of it moves to the thread); `None`
-    /// where the thread cannot be started.
-    pub(in crate::staams) fn start(closed: &Instance) -> Option<TourBuild> {
+    /// Starts building the tables of `closed`, at most `width` tasks each (a copy of it
+    /// moves to the thread); `None` where the thread cannot be started.
+    pub(in crate::staams) fn start(closed: &Instance, width: usize) -> Option<TourBuild> {
         let stop = Arc::new(AtomicBool::new(false));
         let inst = closed.clone();
         let flag = Arc::clone(&stop);
         let handle = std::thread::Builder::new()
             .name("duet-tours".into())
-            .spawn(move || Tours::new_unless(&inst, &flag))
+            .spawn(move || Tours::with_width(&inst, width, &flag))
             .ok()?;
         Some(TourBuild {
             stop,

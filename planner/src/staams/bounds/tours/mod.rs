@@ -38,8 +38,12 @@ pub(in crate::staams) use beside::{TourBuild, beside_seconds};
 use split::{Part, Place, Side, SplitSearch, left_from};
 use table::{ArmTours, likeliest, predecessors};
 
-/// At most this many tasks in one arm's table.
+/// At most this many tasks in one arm's table by default ([`Tours::new`]); a solve with
+/// the time builds wider ones, up to every task ([`Tours::widest`]).
 pub(in crate::staams) const TABLE_WIDTH: usize = 18;
+/// The most memory the two arms' tables take (a 20-task table of 30 columns per arm is
+/// 2 x 2^20 x 31 x 8 bytes, about 520 MB).
+const TABLE_BYTES: f64 = 1.0e9;
 /// Up to this many tasks [`Tours::new`] runs.
 pub(in crate::staams) const TOURS_UP_TO: usize = 20;
 /// Up to this many tasks the tables are built with the other bounds, before the local
@@ -90,11 +94,12 @@ pub(in crate::staams) struct Tours {
 impl Tours {
     /// The tables of a two-arm instance of at most [`TOURS_UP_TO`] tasks (else `None`).
     pub(in crate::staams) fn new(inst: &Instance) -> Option<Tours> {
-        Tours::new_unless(inst, &AtomicBool::new(false))
+        Tours::with_width(inst, TABLE_WIDTH, &AtomicBool::new(false))
     }
 
     /// [`Tours::new`], given up (`None`) once `stop` is set: for a build on a thread of
     /// its own, whose caller may find it needs no tables after all.
+    #[cfg(test)]
     pub(in crate::staams) fn new_unless(inst: &Instance, stop: &AtomicBool) -> Option<Tours> {
         Tours::with_width(inst, TABLE_WIDTH, stop)
     }
@@ -103,14 +108,14 @@ impl Tours {
     /// arm, its sets times its tasks times the columns it fills for the average set (home,
     /// and each station a task ends at, left out of the sets holding every tabled task
     /// that ends there: see [`ArmTours::new`]), the loops of the dynamic program.
-    pub(in crate::staams) fn build_seconds(inst: &Instance) -> Option<f64> {
+    pub(in crate::staams) fn build_seconds(inst: &Instance, width: usize) -> Option<f64> {
         let n = inst.tasks.len();
         if inst.arms.len() != 2 || n > TOURS_UP_TO || n == 0 {
             return None;
         }
         let steps: f64 = (0..2)
             .map(|a| {
-                let tabled = likeliest(inst, a, TABLE_WIDTH);
+                let tabled = likeliest(inst, a, width);
                 // per station some task ends at: how many tabled tasks end there, and
                 // whether one the table leaves out does too
                 let mut ends: Vec<(StationId, bool)> = (0..n)
@@ -138,8 +143,52 @@ impl Tours {
         Some(steps * SECONDS_PER_STEP)
     }
 
-    /// [`Tours::new`] with at most `width` tasks in one arm's table.
-    fn with_width(inst: &Instance, width: usize, stop: &AtomicBool) -> Option<Tours> {
+    /// The memory the two arms' tables of at most `width` tasks take: per arm, its sets
+    /// times its columns (home and each station a task ends at) and one more for `h`.
+    fn bytes(inst: &Instance, width: usize) -> f64 {
+        (0..2)
+            .map(|a| {
+                let mut ends: Vec<StationId> = (0..inst.tasks.len())
+                    .filter(|&t| inst.can_do(t, a) && !inst.tasks[t].actions.is_empty())
+                    .flat_map(|t| {
+                        let k = inst.tasks[t].actions.len() - 1;
+                        inst.stations(t, a, k).iter().copied()
+                    })
+                    .filter(|&s| s != HOME)
+                    .collect();
+                ends.sort_unstable();
+                ends.dedup();
+                let sets = (1u64 << likeliest(inst, a, width).len()) as f64;
+                8.0 * (sets + table::PAD as f64) * (ends.len() + 2) as f64
+            })
+            .sum()
+    }
+
+    /// The widest tables worth building on `inst` (two arms, at most [`TOURS_UP_TO`]
+    /// tasks), and their estimated build time ([`Tours::build_seconds`]): of every width
+    /// from all the tasks down to [`TABLE_WIDTH`], the first within [`TABLE_BYTES`] whose
+    /// time `fits`. Each task more in a table doubles it, and a task left out adds only its
+    /// margin where its tours would count (20-task board 1, one worker, 10 s: 4.1 % gap
+    /// with 18 tasks a table, 2.0 % with 20).
+    pub(in crate::staams) fn widest(
+        inst: &Instance,
+        fits: impl Fn(f64) -> bool,
+    ) -> Option<(usize, f64)> {
+        let n = inst.tasks.len();
+        let widest = n.min(TOURS_UP_TO);
+        let narrowest = n.min(TABLE_WIDTH);
+        (narrowest..=widest).rev().find_map(|w| {
+            let s = Tours::build_seconds(inst, w)?;
+            (Tours::bytes(inst, w) <= TABLE_BYTES && fits(s)).then_some((w, s))
+        })
+    }
+
+    /// [`Tours::new_unless`] with at most `width` tasks in one arm's table.
+    pub(in crate::staams) fn with_width(
+        inst: &Instance,
+        width: usize,
+        stop: &AtomicBool,
+    ) -> Option<Tours> {
         let n = inst.tasks.len();
         if inst.arms.len() != 2 || n > TOURS_UP_TO || n == 0 {
             return None;

@@ -8,7 +8,7 @@ use super::super::chain_with;
 use super::margin::{Exit, Margins};
 
 /// Entries between two columns of a table (see [`ArmTours::new`]).
-const PAD: usize = 16;
+pub(super) const PAD: usize = 16;
 
 /// One arm's tour table.
 #[derive(Debug, Clone)]

@@ -11,7 +11,8 @@ use rand_chacha::ChaCha8Rng;
 use super::super::super::instance::{ArmId, HOME, Instance, StationId};
 use super::super::Bounds;
 use super::{
-    Aim, EAGER_UP_TO, TOURS_UP_TO, TourBuild, Tours, beside_seconds, likeliest, predecessors,
+    Aim, EAGER_UP_TO, TABLE_WIDTH, TOURS_UP_TO, TourBuild, Tours, beside_seconds, likeliest,
+    predecessors,
 };
 use crate::staams::{GeneratorConfig, generate};
 
@@ -354,7 +355,7 @@ fn tables_beyond_the_eager_width_come_only_where_their_time_fits() {
     let mut bounds = Bounds::with_closure(&g.instance, &closed, None);
     assert!(bounds.tours.is_none());
     let before = bounds.lower_bound;
-    let need = Tours::build_seconds(&closed).unwrap();
+    let need = Tours::build_seconds(&closed, TABLE_WIDTH).unwrap();
     assert!(need > 0.0 && need.is_finite(), "{need} s");
     bounds.add_tours(&closed, 1.9 * need);
     assert!(
@@ -374,8 +375,57 @@ fn tables_beyond_the_eager_width_come_only_where_their_time_fits() {
     more.tasks
         .extend(more.tasks[..TOURS_UP_TO + 1 - more.tasks.len()].to_vec());
     assert!(
-        Tours::build_seconds(&more).is_none(),
+        Tours::build_seconds(&more, TABLE_WIDTH).is_none(),
         "beyond {TOURS_UP_TO} tasks"
+    );
+}
+
+/// A solve builds the widest tables whose time fits: on a 20-task board every task a
+/// table when any time does, the default width where only its time does, none where no
+/// time does; each task more costs more time. The root bound never falls as a table
+/// widens (a task left out adds only its margin where its tours would count).
+#[test]
+fn the_widest_tables_whose_time_fits_are_built() {
+    let g = generate(&GeneratorConfig {
+        tasks: TOURS_UP_TO,
+        seed: 1,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let closed = g.instance.metric_closure();
+    let est = |w| Tours::build_seconds(&closed, w).unwrap();
+    assert!(est(TABLE_WIDTH) < est(TABLE_WIDTH + 1) && est(TABLE_WIDTH + 1) < est(TOURS_UP_TO));
+    assert_eq!(
+        Tours::widest(&closed, |_| true).map(|w| w.0),
+        Some(TOURS_UP_TO)
+    );
+    let narrow = est(TABLE_WIDTH);
+    assert_eq!(
+        Tours::widest(&closed, |s| s <= narrow),
+        Some((TABLE_WIDTH, narrow))
+    );
+    assert_eq!(Tours::widest(&closed, |_| false), None);
+    let mut more = g.instance.clone();
+    more.tasks.push(more.tasks[0].clone());
+    assert_eq!(Tours::widest(&more.metric_closure(), |_| true), None);
+    // the root over widths 8 to 12 of a 12-task board
+    let g = generate(&GeneratorConfig {
+        tasks: 12,
+        seed: 1,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let closed = g.instance.metric_closure();
+    let roots: Vec<f64> = (8..=12)
+        .map(|w| {
+            Tours::with_width(&closed, w, &AtomicBool::new(false))
+                .unwrap()
+                .root()
+        })
+        .collect();
+    assert!(
+        roots.windows(2).all(|r| r[0] <= r[1] + 1e-9) && roots[0] < roots[4] - 1e-6,
+        "{roots:?}"
     );
 }
 
@@ -392,14 +442,17 @@ fn a_build_beside_gives_the_same_tables_or_stops() {
     let closed = g.instance.metric_closure();
     let here = Tours::new(&closed).unwrap();
     let far = Instant::now() + Duration::from_secs(3600);
-    let there = TourBuild::start(&closed).unwrap().finish_by(far).unwrap();
+    let there = TourBuild::start(&closed, TABLE_WIDTH)
+        .unwrap()
+        .finish_by(far)
+        .unwrap();
     assert_eq!(here.root(), there.root());
     for (a, b) in here.arms.iter().zip(&there.arms) {
         assert_eq!(a.g, b.g);
         assert_eq!(a.h, b.h);
     }
     assert!(Tours::new_unless(&closed, &AtomicBool::new(true)).is_none());
-    drop(TourBuild::start(&closed).unwrap());
+    drop(TourBuild::start(&closed, TABLE_WIDTH).unwrap());
     // 16 tasks, a build of 0.1 s or more: not done at once, and stopped within 4096 sets
     let big = generate(&GeneratorConfig {
         tasks: EAGER_UP_TO,
@@ -410,7 +463,7 @@ fn a_build_beside_gives_the_same_tables_or_stops() {
     .instance
     .metric_closure();
     assert!(
-        TourBuild::start(&big)
+        TourBuild::start(&big, TABLE_WIDTH)
             .unwrap()
             .finish_by(Instant::now())
             .is_none(),
