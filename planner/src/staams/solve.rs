@@ -3,7 +3,7 @@
 
 use std::time::{Duration, Instant};
 
-use super::bounds::{Bounds, beside_seconds};
+use super::bounds::{Bounds, TABLE_WIDTH, beside_seconds};
 use super::clash::Occupancy;
 use super::decode::{Evaluation, evaluate};
 use super::error::StaamsError;
@@ -367,8 +367,16 @@ pub fn solve(
         let busy = ls_deadline.saturating_duration_since(now).as_secs_f64();
         let left = deadline.saturating_duration_since(now).as_secs_f64();
         let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-        bounds.start_tours(&closed, |work| {
-            beside_seconds(work, busy, opts.workers, cores) <= left
+        // a table wider than the default must leave the search as much time as it takes:
+        // on 20-task board 2 at 1 s a 19-task table estimated at 0.65 s came too late
+        // for the search to read it at all, where the default one lifts the bound
+        bounds.start_tours(&closed, |width, work| {
+            let end = beside_seconds(work, busy, opts.workers, cores);
+            end <= if width > TABLE_WIDTH {
+                left / 2.0
+            } else {
+                left
+            }
         })
     } else {
         None

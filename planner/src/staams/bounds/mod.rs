@@ -25,8 +25,8 @@ use super::explain::topo_order;
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use slots::slot_excess;
 use tours::TourBuild;
-pub(in crate::staams) use tours::beside_seconds;
 pub(in crate::staams) use tours::{Aim, Tours};
+pub(in crate::staams) use tours::{TABLE_WIDTH, beside_seconds};
 pub(in crate::staams) use travel::{hk_graph, never_next, two_arm_travel};
 
 /// Precomputed per-task quantities and the static bound.
@@ -129,7 +129,7 @@ impl Bounds {
         Self::with_closure(orig, &orig.metric_closure(), upper)
     }
 
-    /// The width of the widest tour tables whose estimated build time `fits`
+    /// The width of the widest tour tables whose width and estimated build time `fits`
     /// ([`Tours::widest`]) where they are still to build: where [`Bounds::with_closure`]
     /// left them out (more than [`tours::EAGER_UP_TO`] tasks, up to
     /// [`tours::TOURS_UP_TO`], both arms with work); `closed`: the metric closure the
@@ -137,7 +137,7 @@ impl Bounds {
     pub(in crate::staams) fn tours_wanted(
         &self,
         closed: &Instance,
-        fits: impl Fn(f64) -> bool,
+        fits: impl Fn(usize, f64) -> bool,
     ) -> Option<usize> {
         let n = closed.tasks.len();
         let both_work =
@@ -151,20 +151,20 @@ impl Bounds {
     /// Builds the widest tables [`Bounds::tours_wanted`] estimates at most half of
     /// `seconds` for, and lifts the bound to their root bound ([`Bounds::set_tours`]).
     pub(in crate::staams) fn add_tours(&mut self, closed: &Instance, seconds: f64) {
-        if let Some(w) = self.tours_wanted(closed, |s| s <= seconds / 2.0)
+        if let Some(w) = self.tours_wanted(closed, |_, s| s <= seconds / 2.0)
             && let Some(t) = Tours::with_width(closed, w, &AtomicBool::new(false))
         {
             self.set_tours(t);
         }
     }
 
-    /// Starts building the widest tables that are wanted and whose estimated build time
-    /// `fits` ([`Bounds::tours_wanted`]) on a thread of their own;
+    /// Starts building the widest tables that are wanted and whose width and estimated
+    /// build time `fits` ([`Bounds::tours_wanted`]) on a thread of their own;
     /// [`Bounds::finish_tours`] takes them in.
     pub(in crate::staams) fn start_tours(
         &self,
         closed: &Instance,
-        fits: impl Fn(f64) -> bool,
+        fits: impl Fn(usize, f64) -> bool,
     ) -> Option<TourBuild> {
         let w = self.tours_wanted(closed, fits)?;
         TourBuild::start(closed, w)

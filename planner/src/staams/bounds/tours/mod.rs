@@ -167,19 +167,19 @@ impl Tours {
     /// The widest tables worth building on `inst` (two arms, at most [`TOURS_UP_TO`]
     /// tasks), and their estimated build time ([`Tours::build_seconds`]): of every width
     /// from all the tasks down to [`TABLE_WIDTH`], the first within [`TABLE_BYTES`] whose
-    /// time `fits`. Each task more in a table doubles it, and a task left out adds only its
+    /// width and time `fits`. Each task more in a table doubles it, and a task left out adds only its
     /// margin where its tours would count (20-task board 1, one worker, 10 s: 4.1 % gap
     /// with 18 tasks a table, 2.0 % with 20).
     pub(in crate::staams) fn widest(
         inst: &Instance,
-        fits: impl Fn(f64) -> bool,
+        fits: impl Fn(usize, f64) -> bool,
     ) -> Option<(usize, f64)> {
         let n = inst.tasks.len();
         let widest = n.min(TOURS_UP_TO);
         let narrowest = n.min(TABLE_WIDTH);
         (narrowest..=widest).rev().find_map(|w| {
             let s = Tours::build_seconds(inst, w)?;
-            (Tours::bytes(inst, w) <= TABLE_BYTES && fits(s)).then_some((w, s))
+            (Tours::bytes(inst, w) <= TABLE_BYTES && fits(w, s)).then_some((w, s))
         })
     }
 
@@ -208,6 +208,7 @@ impl Tours {
             .map(|t| Place {
                 bit: [arms[0].bit[t], arms[1].bit[t]],
                 extra: [arms[0].extra[t], arms[1].extra[t]],
+                gextra: [arms[0].gextra[t], arms[1].gextra[t]],
                 margin: [0.0; 2],
             })
             .collect();
@@ -293,7 +294,7 @@ impl Tours {
                 p.margin[a] = if p.bit[a] != 0 {
                     arm.margins.of(t, cols[a])
                 } else {
-                    p.extra[a]
+                    p.gextra[a]
                 };
             }
             *slot = p;

@@ -6,8 +6,11 @@
 pub(super) struct Place {
     pub(super) bit: [usize; 2],
     pub(super) extra: [f64; 2],
+    /// What it adds on an arm whose table leaves it out to a tour from a station (at
+    /// least `extra`).
+    pub(super) gextra: [f64; 2],
     /// What it adds at least to the arm's tour, wherever it goes in it (its margin, or
-    /// `extra` where the table leaves it out); set per search, as the margin depends on
+    /// `gextra` where the table leaves it out); set per search, as the margin depends on
     /// where the arm's tour starts.
     pub(super) margin: [f64; 2],
 }
@@ -18,6 +21,7 @@ pub(super) struct Place {
 pub(super) struct Part {
     pub(super) set: usize,
     pub(super) extra: f64,
+    pub(super) gextra: f64,
     pub(super) any: bool,
 }
 
@@ -25,6 +29,7 @@ impl Part {
     pub(super) const EMPTY: Part = Part {
         set: 0,
         extra: 0.0,
+        gextra: 0.0,
         any: false,
     };
 
@@ -33,6 +38,7 @@ impl Part {
         Part {
             set: self.set | p.bit[a],
             extra: self.extra + p.extra[a],
+            gextra: self.gextra + p.gextra[a],
             any: true,
         }
     }
@@ -58,16 +64,16 @@ impl Side<'_> {
             return v;
         }
         if self.floor > self.time {
-            v.max(self.floor + self.h[p.set]) + p.extra
+            (v + p.gextra).max(self.floor + self.h[p.set] + p.extra)
         } else {
-            v + p.extra
+            v + p.gextra
         }
     }
 
     /// The arm's least end with the tasks of `p`, its floor left out: the term that the
     /// margins of further tasks add to.
     fn tour(&self, p: Part) -> f64 {
-        self.time + self.g[p.set] + p.extra
+        self.time + self.g[p.set] + p.gextra
     }
 }
 

@@ -23,8 +23,13 @@ pub(super) struct ArmTours {
     /// `bit[t]`: task `t`'s bit in the table's sets (0 where the table leaves it out).
     pub(super) bit: Vec<usize>,
     /// `extra[t]`: what a task the table leaves out adds at least to any of the arm's tours
-    /// (0 for a tabled task, infinite where the arm cannot do it).
+    /// (0 for a tabled task, infinite where the arm cannot do it), from the start of the
+    /// tour's first task as from a station.
     pub(super) extra: Vec<f64>,
+    /// `gextra[t]`: the same from a station ([`Margins::any`], at least `extra[t]`): a
+    /// tour from the start of its first task leaves out the travel into it, which a task
+    /// taken out first saves no share of.
+    pub(super) gextra: Vec<f64>,
     /// `g[c * sets + X]`: least time from column `c`'s station through exactly the tasks
     /// of `X` and home (infinite where the arm cannot do one of them, or its precedences
     /// allow no order). Column by column: a node's bound reads one column per arm.
@@ -112,6 +117,15 @@ impl ArmTours {
                             .map(|&(e, p)| (p - arm.travel(e, station_of[*x])).max(0.0))
                     })
                     .fold(inf, f64::min)
+            })
+            .collect();
+        let gextra: Vec<f64> = (0..n)
+            .map(|t| {
+                if bit[t] == 0 {
+                    extra[t].max(margins.any[t])
+                } else {
+                    0.0
+                }
             })
             .collect();
         let local_pred: Vec<usize> = tabled
@@ -223,6 +237,7 @@ impl ArmTours {
             stride,
             bit,
             extra,
+            gextra,
             g,
             h,
             margins,
@@ -252,7 +267,11 @@ impl ArmTours {
     /// `s` is not a column).
     #[cfg(test)]
     pub(super) fn from(&self, x: usize, s: StationId) -> f64 {
-        let (local, extra) = self.local(x);
+        let (local, _) = self.local(x);
+        let extra: f64 = (0..self.bit.len())
+            .filter(|&t| x >> t & 1 == 1)
+            .map(|t| self.gextra[t])
+            .sum();
         self.column(s).map_or(f64::INFINITY, |g| g[local] + extra)
     }
 

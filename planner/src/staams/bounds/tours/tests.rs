@@ -396,18 +396,18 @@ fn the_widest_tables_whose_time_fits_are_built() {
     let est = |w| Tours::build_seconds(&closed, w).unwrap();
     assert!(est(TABLE_WIDTH) < est(TABLE_WIDTH + 1) && est(TABLE_WIDTH + 1) < est(TOURS_UP_TO));
     assert_eq!(
-        Tours::widest(&closed, |_| true).map(|w| w.0),
+        Tours::widest(&closed, |_, _| true).map(|w| w.0),
         Some(TOURS_UP_TO)
     );
     let narrow = est(TABLE_WIDTH);
     assert_eq!(
-        Tours::widest(&closed, |s| s <= narrow),
+        Tours::widest(&closed, |_, s| s <= narrow),
         Some((TABLE_WIDTH, narrow))
     );
-    assert_eq!(Tours::widest(&closed, |_| false), None);
+    assert_eq!(Tours::widest(&closed, |_, _| false), None);
     let mut more = g.instance.clone();
     more.tasks.push(more.tasks[0].clone());
-    assert_eq!(Tours::widest(&more.metric_closure(), |_| true), None);
+    assert_eq!(Tours::widest(&more.metric_closure(), |_, _| true), None);
     // the root over widths 8 to 12 of a 12-task board
     let g = generate(&GeneratorConfig {
         tasks: 12,
@@ -475,11 +475,11 @@ fn a_build_beside_gives_the_same_tables_or_stops() {
         "12 tasks: built with the other bounds"
     );
     assert!(
-        bounds.start_tours(&closed, |_| true).is_none(),
+        bounds.start_tours(&closed, |_, _| true).is_none(),
         "built already"
     );
     bounds.tours = None;
-    let build = bounds.start_tours(&closed, |_| true).unwrap();
+    let build = bounds.start_tours(&closed, |_, _| true).unwrap();
     bounds.finish_tours(build, far);
     assert!(bounds.tours.is_some());
     assert_eq!(bounds.lower_bound.max(here.root()), bounds.lower_bound);
