@@ -7,8 +7,9 @@
 //! sequences has exactly one such append order, so the tree holds each leaf once. A node is
 //! pruned when its bound reaches the incumbent: the arms' return home, the critical path of
 //! the remaining tasks (which all start no earlier than the last appended one), the
-//! remaining load split over the arms that can take it, and up to 18 tasks the arms' tours
-//! through the remaining tasks at the best split ([`super::bounds::Tours`]; exact up to 16). A leaf's relaxed makespan bounds
+//! remaining load split over the arms that can take it, and up to 20 tasks the arms' tours
+//! through the remaining tasks at the best split ([`super::bounds::Tours`]; exact where the
+//! tables hold every task). A leaf's relaxed makespan bounds
 //! every real timing of its sequences; its clash-aware bound ([`super::leafbound`]:
 //! clashing stays never overlap, nor a stay and a travel that surely clashes with it;
 //! single-task `max_gap`s hold) bounds them tighter, and where that reaches the incumbent

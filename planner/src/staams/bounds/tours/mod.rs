@@ -11,12 +11,16 @@
 //! and a spanning-tree bound on their travel (14-task boards 0–3: 21.2–24.0 s against
 //! 22.6–24.0 s for the best plans known, where the load bound said 20.3–21.2 s).
 //!
-//! Size: `2^n` sets times the stations a task can end at, per arm. Beyond [`TABLE_WIDTH`]
-//! tasks (up to [`TOURS_UP_TO`]) each arm's table covers only the [`TABLE_WIDTH`] tasks
-//! likeliest on its side (nearest its home against the other arm's); a task it leaves out
-//! counts, on that arm, only what it must add to any tour: its processing less the
-//! straight travel between its first and last stations (on metric travel, a tour through
-//! `X` is at least the tour through the tabled part of `X` plus that for each other task).
+//! Size: `2^n` sets times the stations a task can end at, per arm. A solve builds the
+//! widest tables whose time it has ([`Tours::widest`]: every task, down to [`TABLE_WIDTH`],
+//! up to [`TOURS_UP_TO`] tasks); a narrower table covers only the tasks likeliest on its
+//! arm's side (nearest its home against the other arm's), and a task it leaves out counts,
+//! on that arm, only what it must add to any tour: on a tour from a station its margin
+//! (its processing and the least detour through it, [`margin`]), on one from its first
+//! task's start its processing less the straight travel between its first and last
+//! stations (on metric travel, a tour through `X` is at least the tour through the tabled
+//! part of `X` plus that for each other task). 20-task board 1, one worker, 10 s: 4.1 %
+//! gap with 18 tasks a table, 2.0 % with all 20 (520 MB).
 //! Each table is built in place, column by column (the columns padded apart so that they
 //! do not fall in the same cache sets), and leaves out the columns where no arm can stand
 //! with a set still to do: 17-20 tasks take 0.03-0.8 s, about half what they took before
