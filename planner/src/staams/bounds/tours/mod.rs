@@ -101,8 +101,7 @@ impl Tours {
         Tours::with_width(inst, TABLE_WIDTH, &AtomicBool::new(false))
     }
 
-    /// [`Tours::new`], given up (`None`) once `stop` is set: for a build on a thread of
-    /// its own, whose caller may find it needs no tables after all.
+    /// [`Tours::new`], given up (`None`) once `stop` is set.
     #[cfg(test)]
     pub(in crate::staams) fn new_unless(inst: &Instance, stop: &AtomicBool) -> Option<Tours> {
         Tours::with_width(inst, TABLE_WIDTH, stop)
@@ -171,9 +170,9 @@ impl Tours {
     /// The widest tables worth building on `inst` (two arms, at most [`TOURS_UP_TO`]
     /// tasks), and their estimated build time ([`Tours::build_seconds`]): of every width
     /// from all the tasks down to [`TABLE_WIDTH`], the first within [`TABLE_BYTES`] whose
-    /// width and time `fits`. Each task more in a table doubles it, and a task left out adds only its
-    /// margin where its tours would count (20-task board 1, one worker, 10 s: 4.1 % gap
-    /// with 18 tasks a table, 2.0 % with 20).
+    /// width and time `fits`. Each task more in a table doubles it, and a task left out
+    /// adds only its margin where its tours would count (20-task board 1, one worker,
+    /// 10 s: 4.1 % gap with 18 tasks a table, 2.0 % with 20).
     pub(in crate::staams) fn widest(
         inst: &Instance,
         fits: impl Fn(usize, f64) -> bool,
@@ -187,7 +186,8 @@ impl Tours {
         })
     }
 
-    /// [`Tours::new_unless`] with at most `width` tasks in one arm's table.
+    /// The tables with at most `width` tasks in one arm's table (`None` once `stop` is set:
+    /// for a build on a thread of its own, whose caller may find it needs no tables).
     pub(in crate::staams) fn with_width(
         inst: &Instance,
         width: usize,
