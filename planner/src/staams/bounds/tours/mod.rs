@@ -85,6 +85,17 @@ impl Aim {
     };
 }
 
+/// Every task arm `a` can do with each station its last action can take there: the
+/// stations a table's columns stand for.
+fn last_stations(inst: &Instance, a: usize) -> impl Iterator<Item = (TaskId, StationId)> + '_ {
+    (0..inst.tasks.len())
+        .filter(move |&t| inst.can_do(t, a) && !inst.tasks[t].actions.is_empty())
+        .flat_map(move |t| {
+            let k = inst.tasks[t].actions.len() - 1;
+            inst.stations(t, a, k).iter().map(move |&s| (t, s))
+        })
+}
+
 /// Both arms' tour tables (see the module doc).
 #[derive(Debug, Clone)]
 pub(in crate::staams) struct Tours {
@@ -121,13 +132,8 @@ impl Tours {
                 let tabled = likeliest(inst, a, width);
                 // per station some task ends at: how many tabled tasks end there, and
                 // whether one the table leaves out does too
-                let mut ends: Vec<(StationId, bool)> = (0..n)
-                    .filter(|&t| inst.can_do(t, a) && !inst.tasks[t].actions.is_empty())
-                    .flat_map(|t| {
-                        let k = inst.tasks[t].actions.len() - 1;
-                        let inside = tabled.binary_search(&t).is_ok();
-                        inst.stations(t, a, k).iter().map(move |&s| (s, inside))
-                    })
+                let mut ends: Vec<(StationId, bool)> = last_stations(inst, a)
+                    .map(|(t, s)| (s, tabled.binary_search(&t).is_ok()))
                     .collect();
                 ends.sort_unstable();
                 let mut columns = 1.0;
@@ -151,12 +157,8 @@ impl Tours {
     fn bytes(inst: &Instance, width: usize) -> f64 {
         (0..2)
             .map(|a| {
-                let mut ends: Vec<StationId> = (0..inst.tasks.len())
-                    .filter(|&t| inst.can_do(t, a) && !inst.tasks[t].actions.is_empty())
-                    .flat_map(|t| {
-                        let k = inst.tasks[t].actions.len() - 1;
-                        inst.stations(t, a, k).iter().copied()
-                    })
+                let mut ends: Vec<StationId> = last_stations(inst, a)
+                    .map(|(_, s)| s)
                     .filter(|&s| s != HOME)
                     .collect();
                 ends.sort_unstable();
