@@ -112,12 +112,6 @@ impl Tours {
         Tours::with_width(inst, TABLE_WIDTH, &AtomicBool::new(false))
     }
 
-    /// [`Tours::new`], given up (`None`) once `stop` is set.
-    #[cfg(test)]
-    pub(in crate::staams) fn new_unless(inst: &Instance, stop: &AtomicBool) -> Option<Tours> {
-        Tours::with_width(inst, TABLE_WIDTH, stop)
-    }
-
     /// About how long [`Tours::new`] takes on `inst` (`None` where it builds nothing): per
     /// arm, its sets times its tasks times the columns it fills for the average set (home,
     /// and each station a task ends at, left out of the sets holding every tabled task

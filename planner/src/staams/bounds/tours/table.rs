@@ -267,27 +267,24 @@ impl ArmTours {
     /// `s` is not a column).
     #[cfg(test)]
     pub(super) fn from(&self, x: usize, s: StationId) -> f64 {
-        let (local, _) = self.local(x);
-        let extra: f64 = (0..self.bit.len())
-            .filter(|&t| x >> t & 1 == 1)
-            .map(|t| self.gextra[t])
-            .sum();
+        let (local, extra) = self.local(x, &self.gextra);
         self.column(s).map_or(f64::INFINITY, |g| g[local] + extra)
     }
 
     /// The same from the start of the first task of `x`.
     #[cfg(test)]
     pub(super) fn first_on(&self, x: usize) -> f64 {
-        let (local, extra) = self.local(x);
+        let (local, extra) = self.local(x, &self.extra);
         self.h[local] + extra
     }
 
-    /// The table's set for the tasks of `x`, and what those it leaves out add.
+    /// The table's set for the tasks of `x`, and what those it leaves out add (`extra`:
+    /// [`ArmTours::extra`] or [`ArmTours::gextra`]).
     #[cfg(test)]
-    fn local(&self, x: usize) -> (usize, f64) {
+    fn local(&self, x: usize, extra: &[f64]) -> (usize, f64) {
         (0..self.bit.len())
             .filter(|&t| x >> t & 1 == 1)
-            .fold((0, 0.0), |(l, e), t| (l | self.bit[t], e + self.extra[t]))
+            .fold((0, 0.0), |(l, e), t| (l | self.bit[t], e + extra[t]))
     }
 }
 

@@ -14,7 +14,17 @@ use super::{
     Aim, EAGER_UP_TO, TABLE_WIDTH, TOURS_UP_TO, TourBuild, Tours, beside_seconds, likeliest,
     predecessors,
 };
-use crate::staams::{GeneratorConfig, generate};
+use crate::staams::{Generated, GeneratorConfig, generate};
+
+/// The generated board of `tasks` tasks and `seed`.
+fn board(tasks: usize, seed: u64) -> Generated {
+    generate(&GeneratorConfig {
+        tasks,
+        seed,
+        ..GeneratorConfig::default()
+    })
+    .unwrap()
+}
 
 /// Every station chain of `t` on arm `a` with its time from its first station to its
 /// last (the actions' durations and the travels between them).
@@ -71,12 +81,7 @@ fn brute(inst: &Instance, a: ArmId, pred: &[u32], at: StationId, left: u32, entr
 fn the_tables_are_the_least_tours_over_every_order() {
     let mut checked = 0;
     for seed in 0..6u64 {
-        let g = generate(&GeneratorConfig {
-            tasks: 5,
-            seed,
-            ..GeneratorConfig::default()
-        })
-        .unwrap();
+        let g = board(5, seed);
         let inst = g.instance.metric_closure();
         let tours = Tours::new(&inst).unwrap();
         let pred = predecessors(&inst);
@@ -188,12 +193,7 @@ fn narrow_tables_bound_the_exact_tours() {
     let mut rng = ChaCha8Rng::seed_from_u64(5);
     let (mut equal, mut below, mut cut) = (0, 0, 0);
     for seed in 0..4u64 {
-        let g = generate(&GeneratorConfig {
-            tasks: 8,
-            seed,
-            ..GeneratorConfig::default()
-        })
-        .unwrap();
+        let g = board(8, seed);
         let inst = g.instance.metric_closure();
         let n = inst.tasks.len();
         let exact = Tours::new(&inst).unwrap();
@@ -267,12 +267,7 @@ fn narrow_tables_bound_the_exact_tours() {
 /// position no arm can stand at gives no bound.
 #[test]
 fn the_split_is_the_least_over_every_split() {
-    let g = generate(&GeneratorConfig {
-        tasks: 9,
-        seed: 3,
-        ..GeneratorConfig::default()
-    })
-    .unwrap();
+    let g = board(9, 3);
     let inst = g.instance.metric_closure();
     let tours = Tours::new(&inst).unwrap();
     let n = inst.tasks.len();
@@ -345,12 +340,7 @@ fn the_split_is_the_least_over_every_split() {
 /// left: then the bound rises to their root.
 #[test]
 fn tables_beyond_the_eager_width_come_only_where_their_time_fits() {
-    let g = generate(&GeneratorConfig {
-        tasks: EAGER_UP_TO + 1,
-        seed: 2,
-        ..GeneratorConfig::default()
-    })
-    .unwrap();
+    let g = board(EAGER_UP_TO + 1, 2);
     let closed = g.instance.metric_closure();
     let mut bounds = Bounds::with_closure(&g.instance, &closed, None);
     assert!(bounds.tours.is_none());
@@ -386,12 +376,7 @@ fn tables_beyond_the_eager_width_come_only_where_their_time_fits() {
 /// widens (a task left out adds only its margin where its tours would count).
 #[test]
 fn the_widest_tables_whose_time_fits_are_built() {
-    let g = generate(&GeneratorConfig {
-        tasks: TOURS_UP_TO,
-        seed: 1,
-        ..GeneratorConfig::default()
-    })
-    .unwrap();
+    let g = board(TOURS_UP_TO, 1);
     let closed = g.instance.metric_closure();
     let est = |w| Tours::build_seconds(&closed, w).unwrap();
     assert!(est(TABLE_WIDTH) < est(TABLE_WIDTH + 1) && est(TABLE_WIDTH + 1) < est(TOURS_UP_TO));
@@ -409,12 +394,7 @@ fn the_widest_tables_whose_time_fits_are_built() {
     more.tasks.push(more.tasks[0].clone());
     assert_eq!(Tours::widest(&more.metric_closure(), |_, _| true), None);
     // the root over widths 8 to 12 of a 12-task board
-    let g = generate(&GeneratorConfig {
-        tasks: 12,
-        seed: 1,
-        ..GeneratorConfig::default()
-    })
-    .unwrap();
+    let g = board(12, 1);
     let closed = g.instance.metric_closure();
     let roots: Vec<f64> = (8..=12)
         .map(|w| {
@@ -433,12 +413,7 @@ fn the_widest_tables_whose_time_fits_are_built() {
 /// gives none, and one dropped unfinished leaves no thread behind.
 #[test]
 fn a_build_beside_gives_the_same_tables_or_stops() {
-    let g = generate(&GeneratorConfig {
-        tasks: 12,
-        seed: 3,
-        ..GeneratorConfig::default()
-    })
-    .unwrap();
+    let g = board(12, 3);
     let closed = g.instance.metric_closure();
     let here = Tours::new(&closed).unwrap();
     let far = Instant::now() + Duration::from_secs(3600);
@@ -451,17 +426,10 @@ fn a_build_beside_gives_the_same_tables_or_stops() {
         assert_eq!(a.g, b.g);
         assert_eq!(a.h, b.h);
     }
-    assert!(Tours::new_unless(&closed, &AtomicBool::new(true)).is_none());
+    assert!(Tours::with_width(&closed, TABLE_WIDTH, &AtomicBool::new(true)).is_none());
     drop(TourBuild::start(&closed, TABLE_WIDTH).unwrap());
     // 16 tasks, a build of 0.1 s or more: not done at once, and stopped within 4096 sets
-    let big = generate(&GeneratorConfig {
-        tasks: EAGER_UP_TO,
-        seed: 3,
-        ..GeneratorConfig::default()
-    })
-    .unwrap()
-    .instance
-    .metric_closure();
+    let big = board(EAGER_UP_TO, 3).instance.metric_closure();
     assert!(
         TourBuild::start(&big, TABLE_WIDTH)
             .unwrap()
@@ -490,12 +458,7 @@ fn a_build_beside_gives_the_same_tables_or_stops() {
 /// at 10.07 s, under half of the least split (26.64 s).
 #[test]
 fn the_root_is_the_least_over_every_split() {
-    let g = generate(&GeneratorConfig {
-        tasks: 18,
-        seed: 7,
-        ..GeneratorConfig::default()
-    })
-    .unwrap();
+    let g = board(18, 7);
     let inst = g.instance.metric_closure();
     let tours = Tours::new(&inst).unwrap();
     let all = (1usize << inst.tasks.len()) - 1;
@@ -533,12 +496,7 @@ fn a_task_adds_its_margin_to_every_tour() {
     let (mut checked, mut own_used) = (0, 0);
     let (mut margins, mut floors) = (0.0, 0.0);
     for seed in 0..3 {
-        let g = generate(&GeneratorConfig {
-            tasks: 12,
-            seed,
-            ..GeneratorConfig::default()
-        })
-        .unwrap();
+        let g = board(12, seed);
         let inst = g.instance.metric_closure();
         let tours = Tours::new(&inst).unwrap();
         let n = inst.tasks.len();
@@ -596,12 +554,7 @@ fn a_task_adds_its_margin_to_every_tour() {
 /// tasks left and stations (`exact/proofs.rs`).
 #[test]
 fn the_split_grows_with_time_and_floor() {
-    let g = generate(&GeneratorConfig {
-        tasks: 10,
-        seed: 6,
-        ..GeneratorConfig::default()
-    })
-    .unwrap();
+    let g = board(10, 6);
     let inst = g.instance.metric_closure();
     let tours = Tours::new(&inst).unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(17);
