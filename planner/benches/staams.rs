@@ -9,6 +9,8 @@
 //!   local search is the same; the branch and bound runs on the default two workers (how
 //!   the jobs fall to them varies a little from sample to sample).
 //! - `prove_board_one_thread/10-S`: the same on one worker, the same search every sample.
+//! - `tour_tables/N-S`: both arms' tour tables of every task of the default N-task board of
+//!   seed S, and their root bound (`Bounds::tour_root`).
 
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
 
@@ -95,9 +97,24 @@ fn benches(c: &mut Criterion) {
     }
 }
 
+fn tour_tables(c: &mut Criterion) {
+    for (n, seed) in [(18, 0), (20, 0), (20, 3)] {
+        let g = generate(&GeneratorConfig {
+            tasks: n,
+            seed,
+            ..GeneratorConfig::default()
+        })
+        .expect("generator");
+        let closed = g.instance.metric_closure();
+        c.bench_function(&format!("tour_tables/{n}-{seed}"), |b| {
+            b.iter(|| black_box(Bounds::tour_root(&closed, n).expect("tables")))
+        });
+    }
+}
+
 criterion_group! {
     name = staams;
     config = Criterion::default().sample_size(10).measurement_time(Duration::from_secs(3));
-    targets = benches
+    targets = benches, tour_tables
 }
 criterion_main!(staams);

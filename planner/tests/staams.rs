@@ -367,6 +367,32 @@ fn work_limits_make_a_solve_reproducible_whatever_the_clock() {
     assert_eq!(fast.lower_bound, slow.lower_bound);
 }
 
+/// The same beyond the tasks whose tour tables are built with the other bounds (17
+/// tasks): whether they are built, and how wide, is not left to the time left.
+#[test]
+fn work_limits_make_the_tour_tables_independent_of_the_clock() {
+    let g = generate(&GeneratorConfig {
+        tasks: 17,
+        seed: 2,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let run = |secs: f64| {
+        let o = SolveOptions {
+            time_limit: Duration::from_secs_f64(secs),
+            move_limit: Some(500),
+            node_limit: Some(200),
+            ..SolveOptions::default()
+        };
+        solve(&g.instance, &o, &mut |_| {}).unwrap()
+    };
+    let (fast, slow) = (run(0.001), run(60.0));
+    assert!(fast.nodes > 0, "the branch and bound ran");
+    assert_eq!(fast.lower_bound, slow.lower_bound);
+    assert_eq!(fast.nodes, slow.nodes);
+    assert_eq!(fast.schedule, slow.schedule);
+}
+
 /// Certified (time-scaled) travel times need not obey the triangle inequality: here going
 /// home straight from o1's station is penalised (an unscalable path), going via another
 /// station is cheap. Bounds must still hold and the optimum still be found.

@@ -362,7 +362,12 @@ pub fn solve(
     // run, fits the time left; else after it (below). The branch and bound waits for them
     // until the deadline: at 19-20 tasks it searches a few hundred nodes a second, and
     // without them its bound seldom rises.
-    let tour_build = if small && opts.workers > 1 {
+    // With both work limits the clock plays no part (see `SolveOptions::node_limit`): the
+    // widest tables are built whatever the time left, and waited for.
+    let reproducible = opts.move_limit.is_some() && opts.node_limit.is_some();
+    let tour_build = if small && opts.workers > 1 && reproducible {
+        bounds.start_tours(&closed, |_, _| true)
+    } else if small && opts.workers > 1 {
         let now = Instant::now();
         let busy = ls_deadline.saturating_duration_since(now).as_secs_f64();
         let left = deadline.saturating_duration_since(now).as_secs_f64();
@@ -554,7 +559,11 @@ pub fn solve(
         // The tables built beside the local search, or (one worker) built only now, where
         // they fit half of the time left.
         match tour_build {
+            Some(build) if reproducible => {
+                bounds.finish_tours(build, Instant::now() + Duration::from_secs(24 * 3600))
+            }
             Some(build) => bounds.finish_tours(build, deadline),
+            None if reproducible => bounds.add_tours(&closed, f64::INFINITY),
             None => bounds.add_tours(
                 &closed,
                 deadline

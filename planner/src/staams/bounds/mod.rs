@@ -178,6 +178,15 @@ impl Bounds {
         }
     }
 
+    /// The root bound of the tour tables alone (both arms at home, every split of the
+    /// tasks searched) with at most `width` tasks in one arm's table, built on `closed`, a
+    /// metric closure ([`Instance::metric_closure`]); `None` where there are none (two arms
+    /// and 1-20 tasks). What the benchmarks time (`tour_tables/N-S` in
+    /// `benches/staams.rs`).
+    pub fn tour_root(closed: &Instance, width: usize) -> Option<f64> {
+        Tours::with_width(closed, width, &AtomicBool::new(false)).map(|t| t.root())
+    }
+
     /// Takes in the tables of the instance the bounds were built on, and lifts the bound
     /// to their root bound.
     fn set_tours(&mut self, tours: Tours) {

@@ -27,7 +27,9 @@
 //! (session 24; 20-task board 3: 0.47-0.82 s against 1.08 s).
 
 mod beside;
+mod fill;
 mod margin;
+mod memory;
 mod split;
 mod table;
 #[cfg(test)]
@@ -56,11 +58,10 @@ pub(in crate::staams) const TOURS_UP_TO: usize = 20;
 /// `Bounds::add_tours`).
 pub(in crate::staams) const EAGER_UP_TO: usize = 16;
 /// Seconds per unit of [`Tours::build_seconds`]'s work in a release build, alone on a
-/// core: measured 2.6-4.8 ns on 19-20-task boards 0-3 and 0.5-3.3 ns on 17-18 tasks, three
-/// runs each, the same board up to twice as long in one run as in another (session 24,
-/// with the columns left out where no arm stands, counted since); an unoptimised build
-/// (the test suite's) takes about 3.5 times as long, and counts 8 times.
-const SECONDS_PER_STEP: f64 = if cfg!(debug_assertions) { 2.4e-8 } else { 3e-9 };
+/// core: measured 0.5-1.0 ns on 19-20-task boards 0-3 at widths 18-20 (the least of three
+/// builds each, session 26; narrower tables take the most per unit); an unoptimised build
+/// (the test suite's) took 8.5-18 ns, and counts 24.
+const SECONDS_PER_STEP: f64 = if cfg!(debug_assertions) { 2.4e-8 } else { 1e-9 };
 
 /// At most this many steps in one [`Tours::split`] (14-task boards take 20-30 on average;
 /// on 18 tasks, where the narrower tables leave many near ties, the budget often ends it).
@@ -158,7 +159,7 @@ impl Tours {
                 ends.sort_unstable();
                 ends.dedup();
                 let sets = (1u64 << likeliest(inst, a, width).len()) as f64;
-                8.0 * (sets + table::PAD as f64) * (ends.len() + 2) as f64
+                8.0 * sets * (ends.len() + 2) as f64
             })
             .sum()
     }

@@ -1,14 +1,13 @@
 //! One arm's table of exact tours over the sets of its tasks, and the choice of the
 //! tasks it covers.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 
 use super::super::super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use super::super::chain_with;
+use super::fill::Dp;
 use super::margin::{Exit, Margins};
-
-/// Entries between two columns of a table (see [`ArmTours::new`]).
-pub(super) const PAD: usize = 16;
+use super::memory::Floats;
 
 /// One arm's tour table.
 #[derive(Debug, Clone)]
@@ -16,10 +15,10 @@ pub(super) struct ArmTours {
     /// `col[s]`: the column of station `s` (home and every station a task can end at), or
     /// `u32::MAX`.
     pub(super) col: Vec<u32>,
+    /// Entries from one column's start to the next (its sets and a pad).
+    pub(super) stride: usize,
     /// Sets per column (`2^m` for the `m` tasks of the table).
     pub(super) sets: usize,
-    /// Entries from one column's start to the next (`sets` and a pad).
-    pub(super) stride: usize,
     /// `bit[t]`: task `t`'s bit in the table's sets (0 where the table leaves it out).
     pub(super) bit: Vec<usize>,
     /// `extra[t]`: what a task the table leaves out adds at least to any of the arm's tours
@@ -30,13 +29,14 @@ pub(super) struct ArmTours {
     /// tour from the start of its first task leaves out the travel into it, which a task
     /// taken out first saves no share of.
     pub(super) gextra: Vec<f64>,
-    /// `g[c * sets + X]`: least time from column `c`'s station through exactly the tasks
-    /// of `X` and home (infinite where the arm cannot do one of them, or its precedences
-    /// allow no order). Column by column: a node's bound reads one column per arm.
-    pub(super) g: Vec<f64>,
+    /// `g[c * stride + X]`: least time from column `c`'s station through exactly the
+    /// tasks of `X` and home (infinite where the arm cannot do one of them, or its
+    /// precedences allow no order). Column by column: a node's bound reads one column per
+    /// arm ([`Dp::fill`] writes it).
+    pub(super) g: Floats,
     /// `h[X]`: the same from the start of the first task of `X` (its entry travel left
     /// out), for an arm whose next task cannot start before a given time.
-    pub(super) h: Vec<f64>,
+    pub(super) h: Floats,
     /// What each task adds at least to any of the arm's tours ([`Margins`]).
     pub(super) margins: Margins,
     /// `owners[c]`: the table's bits of the tasks ending at column `c`'s station, 0 where
@@ -136,15 +136,15 @@ impl ArmTours {
                     .fold(0, |m, u| m | bit[u])
             })
             .collect();
-        // into[j][c * e + k]: the least travel from column c's station into tabled task j
-        // plus its processing to its k-th exit (of e), column by column
+        // into[j][k * cols + c]: the least travel from column c's station into tabled
+        // task j plus its processing to its k-th exit, exit by exit
         let into: Vec<Vec<f64>> = tabled
             .iter()
             .map(|&t| {
-                station_of
+                exits[t]
                     .iter()
-                    .flat_map(|&s| {
-                        exits[t].iter().map(move |(_, from)| {
+                    .flat_map(|(_, from)| {
+                        station_of.iter().map(move |&s| {
                             from.iter()
                                 .map(|&(e, p)| arm.travel(s, e) + p)
                                 .fold(inf, f64::min)
@@ -154,7 +154,6 @@ impl ArmTours {
             })
             .collect();
         let m = tabled.len();
-        let full = 1usize << m;
         // per tabled task, the least processing to each exit column, from any entry
         let own: Vec<Vec<(usize, f64)>> = tabled
             .iter()
@@ -165,16 +164,6 @@ impl ArmTours {
                     .collect()
             })
             .collect();
-        // column by column, as a node's bound reads one column per arm
-        // Columns `2^m` sets apart would all fall in the same cache sets, and the build
-        // writes one entry of each per set: a short pad between them.
-        let stride = full + PAD;
-        let mut g = vec![inf; stride * cols];
-        let mut h = vec![inf; full];
-        h[0] = 0.0;
-        for c in 0..cols {
-            g[c * stride] = arm.travel(station_of[c], HOME);
-        }
         let doable: usize = (0..m)
             .filter(|&j| !exits[tabled[j]].is_empty())
             .fold(0, |s, j| s | 1 << j);
@@ -195,46 +184,21 @@ impl ArmTours {
                 }
             }
         }
-        let mut live: Vec<usize> = Vec::with_capacity(cols);
-        let mut on: Vec<f64> = Vec::new();
-        for x in 1..full {
-            if x & 0xfff == 1 && stop.load(Ordering::Relaxed) {
-                return None;
-            }
-            if x & !doable != 0 {
-                continue;
-            }
-            live.clear();
-            live.extend((0..cols).filter(|&c| owners[c] == 0 || owners[c] & !x != 0));
-            // the first task j of X: none of X must come before it
-            for j in 0..m {
-                let bit = 1usize << j;
-                if x & bit == 0 || local_pred[j] & x != 0 {
-                    continue;
-                }
-                let rest = x ^ bit;
-                // the tours on from j's exits, through the rest
-                on.clear();
-                for &(xc, p) in &own[j] {
-                    let v = g[xc * stride + rest];
-                    on.push(v);
-                    h[x] = h[x].min(p + v);
-                }
-                let ways = on.len();
-                let into = &into[j];
-                for &c in &live {
-                    let mut best = g[c * stride + x];
-                    for (&v, &o) in into[c * ways..(c + 1) * ways].iter().zip(&on) {
-                        best = best.min(v + o);
-                    }
-                    g[c * stride + x] = best;
-                }
-            }
-        }
+        let dp = Dp {
+            m,
+            cols,
+            own: &own,
+            into: &into,
+            local_pred: &local_pred,
+            doable,
+            owners: &owners,
+            home: station_of.iter().map(|&s| arm.travel(s, HOME)).collect(),
+        };
+        let (g, h, stride) = dp.fill(stop)?;
         Some(ArmTours {
             col,
-            sets: full,
             stride,
+            sets: 1 << m,
             bit,
             extra,
             gextra,

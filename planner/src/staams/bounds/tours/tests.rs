@@ -423,8 +423,8 @@ fn a_build_beside_gives_the_same_tables_or_stops() {
         .unwrap();
     assert_eq!(here.root(), there.root());
     for (a, b) in here.arms.iter().zip(&there.arms) {
-        assert_eq!(a.g, b.g);
-        assert_eq!(a.h, b.h);
+        assert_eq!(a.g[..], b.g[..]);
+        assert_eq!(a.h[..], b.h[..]);
     }
     assert!(Tours::with_width(&closed, TABLE_WIDTH, &AtomicBool::new(true)).is_none());
     drop(TourBuild::start(&closed, TABLE_WIDTH).unwrap());
