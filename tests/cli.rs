@@ -186,7 +186,8 @@ fn plan_rejects_bad_inputs_with_exit_code_2_and_writes_nothing() {
 }
 
 /// `duet plan --moves N --nodes M` ignores the clock: a 0.05 s and a 5 s time limit give the
-/// same plan (all but the measured solve time); `--moves 0` is refused.
+/// same plan (all but the measured solve time); `--moves 0` is refused, and so is a
+/// `--table-memory` beyond what can be addressed.
 #[test]
 fn plan_with_work_limits_is_reproducible_whatever_the_time_limit() {
     let dir = tempfile::tempdir().unwrap();
@@ -243,4 +244,16 @@ fn plan_with_work_limits_is_reproducible_whatever_the_time_limit() {
     let (out, _) = plan("1", "0");
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--moves 0"));
+    let out = duet(&[
+        "plan",
+        small.to_str().unwrap(),
+        "--workcell",
+        bench.to_str().unwrap(),
+        "--table-memory",
+        "99999999999999999",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--table-memory 99999999999999999 MB"), "{err}");
+    assert!(out.stdout.is_empty());
 }

@@ -48,8 +48,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     // STAAMS_WORKERS=K: K searches at once instead of the default; STAAMS_NODES=K: the
     // branch and bound stops after K nodes, on one thread (with a move limit, the run is
-    // the same on any machine, and its time says how fast its parts are).
+    // the same on any machine, and its time says how fast its parts are); STAAMS_TABLE_MB=M:
+    // at most M MB of tour tables.
     let opts = SolveOptions {
+        table_memory: std::env::var("STAAMS_TABLE_MB")
+            .ok()
+            .and_then(|s| s.parse::<u64>().ok())
+            .map_or(opts.table_memory, |mb| mb.saturating_mul(1_000_000)),
         node_limit: std::env::var("STAAMS_NODES")
             .ok()
             .and_then(|s| s.parse().ok()),

@@ -308,6 +308,7 @@ fn determinism_with_seeds() {
         move_limit: Some(3000),
         node_limit: None,
         workers: 2,
+        ..SolveOptions::default()
     };
     let a = solve(&g.instance, &o, &mut |_| {}).unwrap();
     let b = solve(&g.instance, &o, &mut |_| {}).unwrap();

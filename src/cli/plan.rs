@@ -50,6 +50,11 @@ pub struct PlanArgs {
     /// Stop the branch and bound after N nodes (see `--moves`).
     #[arg(long, value_name = "N")]
     pub nodes: Option<u64>,
+    /// The most memory the solver's tour tables may take, in MB: on problems of 17-20
+    /// tasks the widest tables within it are built (20 tasks: about 500 MB, 19: 250, 18:
+    /// 120); with less, the lower bound is weaker, the plan no worse. 0: none.
+    #[arg(long, value_name = "MB", default_value_t = 1000)]
+    pub table_memory: u64,
     /// A travel blocks its whole path for its whole duration (the conservative model,
     /// with the stronger serial lower bound), instead of timed parts along its path.
     #[arg(long)]
@@ -90,6 +95,12 @@ pub fn run(args: PlanArgs) -> CliResult {
             args.time_limit
         )));
     }
+    let table_memory = args.table_memory.checked_mul(1_000_000).ok_or_else(|| {
+        CliError::input(anyhow::anyhow!(
+            "--table-memory {} MB is more than can be addressed",
+            args.table_memory
+        ))
+    })?;
     let problem = load_problem(&args.problem)?;
     let cell = Workcell::load(&args.workcell).map_err(CliError::input)?;
     let mut opts = PlanOptions::default();
@@ -97,6 +108,7 @@ pub fn run(args: PlanArgs) -> CliResult {
     opts.split_travels = !args.whole_travels;
     opts.solve.move_limit = args.moves;
     opts.solve.node_limit = args.nodes;
+    opts.solve.table_memory = table_memory;
     let mut last = std::time::Instant::now();
     let p = plan(&problem, &cell, &opts, &mut |pr| {
         if last.elapsed() > Duration::from_millis(200) {

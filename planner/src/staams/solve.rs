@@ -3,7 +3,7 @@
 
 use std::time::{Duration, Instant};
 
-use super::bounds::{Bounds, TABLE_WIDTH, beside_seconds};
+use super::bounds::{Bounds, TABLE_BYTES, TABLE_WIDTH, beside_seconds};
 use super::clash::Occupancy;
 use super::decode::{Evaluation, evaluate};
 use super::error::StaamsError;
@@ -48,10 +48,17 @@ pub struct SolveOptions {
     /// limits set the clock is ignored and a solve is reproducible: the same instance and
     /// options give the same plan on any machine, however loaded.
     pub node_limit: Option<u64>,
+    /// The most memory both arms' tour tables may take (bytes), on instances of 17-20
+    /// tasks (below they take at most a few tens of MB). The widest tables within it are
+    /// built where their time fits: 20-task ones take about 0.5 GB, 19-task ones 0.25 GB,
+    /// 18-task ones 0.12 GB; below what 18-task tables take none are built (the bounds
+    /// are then weaker). Default 1 GB.
+    pub table_memory: u64,
 }
 
 impl Default for SolveOptions {
-    /// 10 s, seed 0, exact search up to 24 tasks, two local-search workers.
+    /// 10 s, seed 0, exact search up to 24 tasks, two local-search workers, 1 GB of tour
+    /// tables.
     fn default() -> Self {
         SolveOptions {
             time_limit: Duration::from_secs(10),
@@ -60,6 +67,7 @@ impl Default for SolveOptions {
             workers: 2,
             move_limit: None,
             node_limit: None,
+            table_memory: TABLE_BYTES,
         }
     }
 }
@@ -365,8 +373,9 @@ pub fn solve(
     // With both work limits the clock plays no part (see `SolveOptions::node_limit`): the
     // widest tables are built whatever the time left, and waited for.
     let reproducible = opts.move_limit.is_some() && opts.node_limit.is_some();
+    let memory = opts.table_memory as f64;
     let tour_build = if small && opts.workers > 1 && reproducible {
-        bounds.start_tours(&closed, |_, _| true)
+        bounds.start_tours(&closed, |c| c.bytes <= memory)
     } else if small && opts.workers > 1 {
         let now = Instant::now();
         let busy = ls_deadline.saturating_duration_since(now).as_secs_f64();
@@ -375,13 +384,15 @@ pub fn solve(
         // a table wider than the default must leave the search as much time as it takes:
         // on 20-task board 2 at 1 s a 19-task table estimated at 0.65 s came too late
         // for the search to read it at all, where the default one lifts the bound
-        bounds.start_tours(&closed, |width, work| {
-            let end = beside_seconds(work, busy, opts.workers, cores);
-            end <= if width > TABLE_WIDTH {
-                left / 2.0
-            } else {
-                left
-            }
+        bounds.start_tours(&closed, |c| {
+            let end = beside_seconds(c.seconds, busy, opts.workers, cores);
+            c.bytes <= memory
+                && end
+                    <= if c.width > TABLE_WIDTH {
+                        left / 2.0
+                    } else {
+                        left
+                    }
         })
     } else {
         None
@@ -563,12 +574,13 @@ pub fn solve(
                 bounds.finish_tours(build, Instant::now() + Duration::from_secs(24 * 3600))
             }
             Some(build) => bounds.finish_tours(build, deadline),
-            None if reproducible => bounds.add_tours(&closed, f64::INFINITY),
+            None if reproducible => bounds.add_tours(&closed, f64::INFINITY, opts.table_memory),
             None => bounds.add_tours(
                 &closed,
                 deadline
                     .saturating_duration_since(Instant::now())
                     .as_secs_f64(),
+                opts.table_memory,
             ),
         }
         lb = lb.max(bounds.lower_bound);

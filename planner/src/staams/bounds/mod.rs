@@ -26,7 +26,7 @@ use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use slots::slot_excess;
 use tours::TourBuild;
 pub(in crate::staams) use tours::{Aim, Tours};
-pub(in crate::staams) use tours::{TABLE_WIDTH, beside_seconds};
+pub(in crate::staams) use tours::{Candidate, TABLE_BYTES, TABLE_WIDTH, beside_seconds};
 pub(in crate::staams) use travel::{hk_graph, never_next, two_arm_travel};
 
 /// Precomputed per-task quantities and the static bound.
@@ -129,15 +129,15 @@ impl Bounds {
         Self::with_closure(orig, &orig.metric_closure(), upper)
     }
 
-    /// The width of the widest tour tables whose width and estimated build time `fits`
-    /// ([`Tours::widest`]) where they are still to build: where [`Bounds::with_closure`]
-    /// left them out (more than [`tours::EAGER_UP_TO`] tasks, up to
-    /// [`tours::TOURS_UP_TO`], both arms with work); `closed`: the metric closure the
+    /// The width of the widest tour tables that `fits` ([`Tours::widest`]: by width,
+    /// estimated build time and memory) where they are still to build: where
+    /// [`Bounds::with_closure`] left them out (more than [`tours::EAGER_UP_TO`] tasks, up
+    /// to [`tours::TOURS_UP_TO`], both arms with work); `closed`: the metric closure the
     /// bounds were built on.
     pub(in crate::staams) fn tours_wanted(
         &self,
         closed: &Instance,
-        fits: impl Fn(usize, f64) -> bool,
+        fits: impl Fn(&Candidate) -> bool,
     ) -> Option<usize> {
         let n = closed.tasks.len();
         let both_work =
@@ -145,14 +145,16 @@ impl Bounds {
         if self.tours.is_some() || !both_work {
             return None;
         }
-        Tours::widest(closed, fits).map(|(w, _)| w)
+        Tours::widest(closed, fits).map(|c| c.width)
     }
 
     /// Builds the widest tables [`Bounds::tours_wanted`] estimates at most half of
-    /// `seconds` for, and lifts the bound to their root bound ([`Bounds::set_tours`]).
-    pub(in crate::staams) fn add_tours(&mut self, closed: &Instance, seconds: f64) {
-        if let Some(w) = self.tours_wanted(closed, |_, s| s <= seconds / 2.0)
-            && let Some(t) = Tours::with_width(closed, w, &AtomicBool::new(false))
+    /// `seconds` and `bytes` of memory for, and lifts the bound to their root bound
+    /// ([`Bounds::set_tours`]).
+    pub(in crate::staams) fn add_tours(&mut self, closed: &Instance, seconds: f64, bytes: u64) {
+        if let Some(w) = self.tours_wanted(closed, |c| {
+            c.seconds <= seconds / 2.0 && c.bytes <= bytes as f64
+        }) && let Some(t) = Tours::with_width(closed, w, &AtomicBool::new(false))
         {
             self.set_tours(t);
         }
@@ -164,7 +166,7 @@ impl Bounds {
     pub(in crate::staams) fn start_tours(
         &self,
         closed: &Instance,
-        fits: impl Fn(usize, f64) -> bool,
+        fits: impl Fn(&Candidate) -> bool,
     ) -> Option<TourBuild> {
         let w = self.tours_wanted(closed, fits)?;
         TourBuild::start(closed, w)

@@ -47,9 +47,9 @@ use table::{ArmTours, likeliest, predecessors};
 /// At most this many tasks in one arm's table by default ([`Tours::new`]); a solve with
 /// the time builds wider ones, up to every task ([`Tours::widest`]).
 pub(in crate::staams) const TABLE_WIDTH: usize = 18;
-/// The most memory the two arms' tables take (a 20-task table of 30 columns per arm is
-/// 2 x 2^20 x 31 x 8 bytes, about 520 MB).
-const TABLE_BYTES: f64 = 1.0e9;
+/// The most memory the two arms' tables take by default (`SolveOptions::table_memory`; a
+/// 20-task table of 30 columns per arm is 2 x 2^20 x 31 x 8 bytes, about 520 MB).
+pub(in crate::staams) const TABLE_BYTES: u64 = 1_000_000_000;
 /// Up to this many tasks [`Tours::new`] runs.
 pub(in crate::staams) const TOURS_UP_TO: usize = 20;
 /// Up to this many tasks the tables are built with the other bounds, before the local
@@ -95,6 +95,17 @@ fn last_stations(inst: &Instance, a: usize) -> impl Iterator<Item = (TaskId, Sta
             let k = inst.tasks[t].actions.len() - 1;
             inst.stations(t, a, k).iter().map(move |&s| (t, s))
         })
+}
+
+/// A width of tour tables a build may take ([`Tours::widest`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(in crate::staams) struct Candidate {
+    /// At most this many tasks in one arm's table.
+    pub(in crate::staams) width: usize,
+    /// The estimated build time, alone on a core ([`Tours::build_seconds`]).
+    pub(in crate::staams) seconds: f64,
+    /// The memory both arms' tables take.
+    pub(in crate::staams) bytes: f64,
 }
 
 /// Both arms' tour tables (see the module doc).
@@ -165,21 +176,25 @@ impl Tours {
     }
 
     /// The widest tables worth building on `inst` (two arms, at most [`TOURS_UP_TO`]
-    /// tasks), and their estimated build time ([`Tours::build_seconds`]): of every width
-    /// from all the tasks down to [`TABLE_WIDTH`], the first within [`TABLE_BYTES`] whose
-    /// width and time `fits`. Each task more in a table doubles it, and a task left out
-    /// adds only its margin where its tours would count (20-task board 1, one worker,
-    /// 10 s: 4.1 % gap with 18 tasks a table, 2.0 % with 20).
+    /// tasks): of every width from all the tasks down to [`TABLE_WIDTH`], the first that
+    /// `fits` (its width, estimated build time, [`Tours::build_seconds`], and memory).
+    /// Each task more in a table doubles it, and a task left out adds only its margin
+    /// where its tours would count (20-task board 1, one worker, 10 s: 4.1 % gap with 18
+    /// tasks a table, 2.0 % with 20).
     pub(in crate::staams) fn widest(
         inst: &Instance,
-        fits: impl Fn(usize, f64) -> bool,
-    ) -> Option<(usize, f64)> {
+        fits: impl Fn(&Candidate) -> bool,
+    ) -> Option<Candidate> {
         let n = inst.tasks.len();
         let widest = n.min(TOURS_UP_TO);
         let narrowest = n.min(TABLE_WIDTH);
-        (narrowest..=widest).rev().find_map(|w| {
-            let s = Tours::build_seconds(inst, w)?;
-            (Tours::bytes(inst, w) <= TABLE_BYTES && fits(w, s)).then_some((w, s))
+        (narrowest..=widest).rev().find_map(|width| {
+            let c = Candidate {
+                width,
+                seconds: Tours::build_seconds(inst, width)?,
+                bytes: Tours::bytes(inst, width),
+            };
+            fits(&c).then_some(c)
         })
     }
 

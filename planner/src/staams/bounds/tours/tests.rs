@@ -11,8 +11,8 @@ use rand_chacha::ChaCha8Rng;
 use super::super::super::instance::{ArmId, HOME, Instance, StationId};
 use super::super::Bounds;
 use super::{
-    Aim, EAGER_UP_TO, TABLE_WIDTH, TOURS_UP_TO, TourBuild, Tours, beside_seconds, likeliest,
-    predecessors,
+    Aim, EAGER_UP_TO, TABLE_BYTES, TABLE_WIDTH, TOURS_UP_TO, TourBuild, Tours, beside_seconds,
+    likeliest, predecessors,
 };
 use crate::staams::{Generated, GeneratorConfig, generate};
 
@@ -337,7 +337,7 @@ fn the_split_is_the_least_over_every_split() {
 
 /// Beyond [`EAGER_UP_TO`] tasks the bounds leave the tables out, and
 /// [`Bounds::add_tours`] builds them only where their estimated time fits half of what is
-/// left: then the bound rises to their root.
+/// left and they fit the memory given: then the bound rises to their root.
 #[test]
 fn tables_beyond_the_eager_width_come_only_where_their_time_fits() {
     let g = board(EAGER_UP_TO + 1, 2);
@@ -347,13 +347,20 @@ fn tables_beyond_the_eager_width_come_only_where_their_time_fits() {
     let before = bounds.lower_bound;
     let need = Tours::build_seconds(&closed, TABLE_WIDTH).unwrap();
     assert!(need > 0.0 && need.is_finite(), "{need} s");
-    bounds.add_tours(&closed, 1.9 * need);
+    bounds.add_tours(&closed, 1.9 * need, TABLE_BYTES);
     assert!(
         bounds.tours.is_none(),
         "built in less than twice its estimate"
     );
+    let bytes = Tours::bytes(&closed, TABLE_WIDTH);
+    assert!(bytes > 1e6, "{bytes} bytes");
+    bounds.add_tours(&closed, 2.1 * need, bytes as u64 - 1);
+    assert!(
+        bounds.tours.is_none(),
+        "built in less memory than they take"
+    );
     assert_eq!(bounds.lower_bound, before);
-    bounds.add_tours(&closed, 2.1 * need);
+    bounds.add_tours(&closed, 2.1 * need, bytes.ceil() as u64);
     let root = Tours::new(&closed).unwrap().root();
     assert!(bounds.tours.is_some());
     assert_eq!(bounds.lower_bound, before.max(root));
@@ -381,18 +388,18 @@ fn the_widest_tables_whose_time_fits_are_built() {
     let est = |w| Tours::build_seconds(&closed, w).unwrap();
     assert!(est(TABLE_WIDTH) < est(TABLE_WIDTH + 1) && est(TABLE_WIDTH + 1) < est(TOURS_UP_TO));
     assert_eq!(
-        Tours::widest(&closed, |_, _| true).map(|w| w.0),
+        Tours::widest(&closed, |_| true).map(|c| c.width),
         Some(TOURS_UP_TO)
     );
     let narrow = est(TABLE_WIDTH);
     assert_eq!(
-        Tours::widest(&closed, |_, s| s <= narrow),
+        Tours::widest(&closed, |c| c.seconds <= narrow).map(|c| (c.width, c.seconds)),
         Some((TABLE_WIDTH, narrow))
     );
-    assert_eq!(Tours::widest(&closed, |_, _| false), None);
+    assert_eq!(Tours::widest(&closed, |_| false), None);
     let mut more = g.instance.clone();
     more.tasks.push(more.tasks[0].clone());
-    assert_eq!(Tours::widest(&more.metric_closure(), |_, _| true), None);
+    assert_eq!(Tours::widest(&more.metric_closure(), |_| true), None);
     // the root over widths 8 to 12 of a 12-task board
     let g = board(12, 1);
     let closed = g.instance.metric_closure();
@@ -443,11 +450,11 @@ fn a_build_beside_gives_the_same_tables_or_stops() {
         "12 tasks: built with the other bounds"
     );
     assert!(
-        bounds.start_tours(&closed, |_, _| true).is_none(),
+        bounds.start_tours(&closed, |_| true).is_none(),
         "built already"
     );
     bounds.tours = None;
-    let build = bounds.start_tours(&closed, |_, _| true).unwrap();
+    let build = bounds.start_tours(&closed, |_| true).unwrap();
     bounds.finish_tours(build, far);
     assert!(bounds.tours.is_some());
     assert_eq!(bounds.lower_bound.max(here.root()), bounds.lower_bound);
