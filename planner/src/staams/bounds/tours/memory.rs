@@ -77,3 +77,33 @@ impl std::fmt::Debug for Floats {
         write!(f, "Floats({} f64s)", self.len())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{Floats, MAP_FROM};
+
+    /// Below a mapping's worth the heap serves, above it a mapping (on Linux); either way
+    /// every f64 starts at the fill, takes writes, and a clone is an equal copy of its own.
+    #[test]
+    fn floats_hold_their_fill_and_writes_wherever_they_live() {
+        let big = MAP_FROM / 8 + 3;
+        for (len, fill) in [(10, 2.5), (big, 0.0), (big, f64::INFINITY)] {
+            let mut f = Floats::new(len, fill);
+            assert_eq!(f.len(), len);
+            if cfg!(target_os = "linux") {
+                assert_eq!(
+                    matches!(f, Floats::Mapped(..)),
+                    len >= MAP_FROM / 8,
+                    "{len}"
+                );
+            }
+            assert!(f.iter().all(|&v| v == fill), "{len} of {fill}");
+            f[len - 1] = 7.0;
+            f[0] = -1.0;
+            let c = f.clone();
+            assert_eq!(c[..], f[..]);
+            f[1] = 3.0;
+            assert_ne!(c[1], 3.0, "the clone is a copy");
+        }
+    }
+}
