@@ -139,7 +139,27 @@ impl SplitSearch<'_> {
             let ends = self.side[0].end(s[0]).max(self.side[1].end(s[1]));
             ends.max(t0).max(t1).max((t0 + t1 + shared) / 2.0)
         };
-        let (l0, l1) = (low(to0), low(to1));
+        // Before reading a child's tours far into memory: the parent's tours (read by now)
+        // with the task's margin on its arm bound the child's `low` from below, so a child
+        // this prunes `low` would prune too, and the search is the same. Most of a node
+        // bound's time at 19-20 tasks is these reads; one worker, a 20 000-move local
+        // search and 2 000 nodes (`STAAMS_WORKERS=1 STAAMS_NODES=2000 … staams_probe -- N
+        // K 100 0.06 0.4 2 10 20000`), three runs each against the build before it, user
+        // time of the whole solve: 19/1 4.73-5.30 -> 4.39-4.63 s, 19/2 2.10-2.25 ->
+        // 1.79-1.86 s, 20/1 5.85-6.32 -> 5.05-5.41 s, the same plans and bounds.
+        let here = [self.side[0].tour(parts[0]), self.side[1].tour(parts[1])];
+        let cheap = |a: usize| {
+            let (mut t0, mut t1) = (here[0] + f0, here[1] + f1);
+            if a == 0 {
+                t0 += p.margin[0];
+            } else {
+                t1 += p.margin[1];
+            }
+            t0.max(t1).max((t0 + t1 + shared) / 2.0)
+        };
+        let inf = f64::INFINITY;
+        let l0 = if cheap(0) < self.best { low(to0) } else { inf };
+        let l1 = if cheap(1) < self.best { low(to1) } else { inf };
         let order = if l0 <= l1 {
             [(l0, to0), (l1, to1)]
         } else {
