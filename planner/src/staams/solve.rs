@@ -570,10 +570,8 @@ pub fn solve(
         // The tables built beside the local search, or (one worker) built only now, where
         // they fit half of the time left.
         match tour_build {
-            Some(build) if reproducible => {
-                bounds.finish_tours(build, Instant::now() + Duration::from_secs(24 * 3600))
-            }
-            Some(build) => bounds.finish_tours(build, deadline),
+            Some(build) if reproducible => bounds.finish_tours(build, None),
+            Some(build) => bounds.finish_tours(build, Some(deadline)),
             None if reproducible => bounds.add_tours(&closed, f64::INFINITY, opts.table_memory),
             None => bounds.add_tours(
                 &closed,

@@ -172,9 +172,9 @@ impl Bounds {
         TourBuild::start(closed, w)
     }
 
-    /// Waits for `build` ([`Bounds::start_tours`]) until `deadline` and takes its tables
-    /// in if they are done by then.
-    pub(in crate::staams) fn finish_tours(&mut self, build: TourBuild, deadline: Instant) {
+    /// Waits for `build` ([`Bounds::start_tours`]) until `deadline` (for as long as it
+    /// takes where there is none) and takes its tables in if they are done by then.
+    pub(in crate::staams) fn finish_tours(&mut self, build: TourBuild, deadline: Option<Instant>) {
         if let Some(t) = build.finish_by(deadline) {
             self.set_tours(t);
         }

@@ -34,11 +34,13 @@ impl TourBuild {
         })
     }
 
-    /// Waits for the tables until `deadline` (`None` where the instance has none, or they
-    /// are not done by then: the build is stopped); a panic of the build goes on in the
-    /// caller.
-    pub(in crate::staams) fn finish_by(mut self, deadline: Instant) -> Option<Tours> {
-        while self.handle.as_ref().is_some_and(|h| !h.is_finished()) {
+    /// Waits for the tables until `deadline`, or for as long as they take where there is
+    /// none (`None` where the instance has none, or they are not done by the deadline: the
+    /// build is stopped); a panic of the build goes on in the caller.
+    pub(in crate::staams) fn finish_by(mut self, deadline: Option<Instant>) -> Option<Tours> {
+        while let Some(deadline) = deadline
+            && self.handle.as_ref().is_some_and(|h| !h.is_finished())
+        {
             let now = Instant::now();
             if now >= deadline {
                 return None;

@@ -416,17 +416,19 @@ fn the_widest_tables_whose_time_fits_are_built() {
     );
 }
 
-/// The tables built on their own thread are those built in place; a build told to stop
-/// gives none, and one dropped unfinished leaves no thread behind.
+/// The tables built on their own thread (waited for with no deadline, or with one) are
+/// those built in place; a build told to stop gives none, and one dropped unfinished
+/// leaves no thread behind.
 #[test]
 fn a_build_beside_gives_the_same_tables_or_stops() {
     let g = board(12, 3);
     let closed = g.instance.metric_closure();
     let here = Tours::new(&closed).unwrap();
     let far = Instant::now() + Duration::from_secs(3600);
+    // waited for with no deadline
     let there = TourBuild::start(&closed, TABLE_WIDTH)
         .unwrap()
-        .finish_by(far)
+        .finish_by(None)
         .unwrap();
     assert_eq!(here.root(), there.root());
     for (a, b) in here.arms.iter().zip(&there.arms) {
@@ -440,7 +442,7 @@ fn a_build_beside_gives_the_same_tables_or_stops() {
     assert!(
         TourBuild::start(&big, TABLE_WIDTH)
             .unwrap()
-            .finish_by(Instant::now())
+            .finish_by(Some(Instant::now()))
             .is_none(),
         "not done at once"
     );
@@ -455,7 +457,7 @@ fn a_build_beside_gives_the_same_tables_or_stops() {
     );
     bounds.tours = None;
     let build = bounds.start_tours(&closed, |_| true).unwrap();
-    bounds.finish_tours(build, far);
+    bounds.finish_tours(build, Some(far));
     assert!(bounds.tours.is_some());
     assert_eq!(bounds.lower_bound.max(here.root()), bounds.lower_bound);
 }
