@@ -340,58 +340,46 @@ fn determinism_with_seeds() {
     assert_eq!(g.positions, g2.positions);
 }
 
+/// Solves the generated board of `tasks` and `seed` under `moves` and `nodes` with a 1 ms
+/// and a `slow` s time limit, and asserts that the clock played no part: the branch and
+/// bound ran, and both give the same nodes, moves, plan and bound.
+fn assert_clock_free(tasks: usize, seed: u64, moves: u64, nodes: u64, slow: f64) {
+    let g = generate(&GeneratorConfig {
+        tasks,
+        seed,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let run = |secs: f64| {
+        let o = SolveOptions {
+            time_limit: Duration::from_secs_f64(secs),
+            move_limit: Some(moves),
+            node_limit: Some(nodes),
+            ..SolveOptions::default()
+        };
+        solve(&g.instance, &o, &mut |_| {}).unwrap()
+    };
+    let (fast, slow) = (run(0.001), run(slow));
+    assert!(fast.nodes > 0, "the branch and bound ran");
+    assert_eq!(fast.lower_bound, slow.lower_bound);
+    assert_eq!(fast.nodes, slow.nodes);
+    assert_eq!(fast.moves, slow.moves);
+    assert_eq!(fast.schedule, slow.schedule);
+}
+
 /// With a move and a node limit the clock plays no part: a 1 ms and a 30 s time limit give
 /// the same plan and bound, branch and bound included (14 tasks: it runs and is cut by
 /// its node limit).
 #[test]
 fn work_limits_make_a_solve_reproducible_whatever_the_clock() {
-    let g = generate(&GeneratorConfig {
-        tasks: 14,
-        seed: 11,
-        ..GeneratorConfig::default()
-    })
-    .unwrap();
-    let run = |secs: f64| {
-        let o = SolveOptions {
-            time_limit: Duration::from_secs_f64(secs),
-            move_limit: Some(2000),
-            node_limit: Some(20_000),
-            ..SolveOptions::default()
-        };
-        solve(&g.instance, &o, &mut |_| {}).unwrap()
-    };
-    let (fast, slow) = (run(0.001), run(30.0));
-    assert!(fast.nodes > 0, "the branch and bound ran");
-    assert_eq!(fast.nodes, slow.nodes);
-    assert_eq!(fast.moves, slow.moves);
-    assert_eq!(fast.schedule, slow.schedule);
-    assert_eq!(fast.lower_bound, slow.lower_bound);
+    assert_clock_free(14, 11, 2000, 20_000, 30.0);
 }
 
 /// The same beyond the tasks whose tour tables are built with the other bounds (17
-/// tasks): whether they are built, and how wide, is not left to the time left.
+/// tasks, 60 s): whether they are built, and how wide, is not left to the time left.
 #[test]
 fn work_limits_make_the_tour_tables_independent_of_the_clock() {
-    let g = generate(&GeneratorConfig {
-        tasks: 17,
-        seed: 2,
-        ..GeneratorConfig::default()
-    })
-    .unwrap();
-    let run = |secs: f64| {
-        let o = SolveOptions {
-            time_limit: Duration::from_secs_f64(secs),
-            move_limit: Some(500),
-            node_limit: Some(200),
-            ..SolveOptions::default()
-        };
-        solve(&g.instance, &o, &mut |_| {}).unwrap()
-    };
-    let (fast, slow) = (run(0.001), run(60.0));
-    assert!(fast.nodes > 0, "the branch and bound ran");
-    assert_eq!(fast.lower_bound, slow.lower_bound);
-    assert_eq!(fast.nodes, slow.nodes);
-    assert_eq!(fast.schedule, slow.schedule);
+    assert_clock_free(17, 2, 500, 200, 60.0);
 }
 
 /// Certified (time-scaled) travel times need not obey the triangle inequality: here going
