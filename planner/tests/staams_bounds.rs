@@ -7,7 +7,7 @@ mod common;
 use common::{brute_force, opts};
 
 use duet_planner::staams::{
-    Bounds, ClashOracle, GeneratorConfig, NoClash, Occupancy, generate, solve, validate,
+    Bounds, ClashOracle, GeneratorConfig, NoClash, Occupancy, PartTiming, generate, solve, validate,
 };
 
 /// The static bound (precedence-aware travel: a bolt's place at `p` never comes right
@@ -339,6 +339,80 @@ fn serial_bound_holds_against_brute_force_on_crowded_cells() {
     assert!(
         leaves >= 16,
         "the solver's bound is within 20 % on only {leaves} of {seen} boards"
+    );
+}
+
+/// [`Dense`] with every travel in three timed parts (windows over 0-40, 30-70 and 60-100 %
+/// of its duration, as `duet plan` splits travels along their time-scalings): the part
+/// next to home clashes with nothing, the others as the whole travel. A departure from home
+/// then never surely clashes with anything.
+struct DenseSplit(Dense);
+
+const THIRDS: [PartTiming; 3] = [
+    PartTiming { from: 0.0, to: 0.4 },
+    PartTiming { from: 0.3, to: 0.7 },
+    PartTiming { from: 0.6, to: 1.0 },
+];
+
+impl ClashOracle for DenseSplit {
+    fn clash(&self, a: Occupancy, b: Occupancy) -> bool {
+        self.0.clash(a, b)
+    }
+
+    fn travel_parts(&self, _: usize, from: usize, to: usize) -> &[PartTiming] {
+        if from == to { &[] } else { &THIRDS }
+    }
+
+    fn clash_part(&self, a: Occupancy, ka: usize, b: Occupancy, kb: usize) -> bool {
+        let near_home = |o: Occupancy, k: usize| matches!(o, Occupancy::Travel(f, t) if (f == 0 && k == 0) || (t == 0 && k == 2));
+        self.0.clash(a, b) && !near_home(a, ka) && !near_home(b, kb)
+    }
+}
+
+/// With split travels the serial bound follows the arms part by part: where everything but
+/// the parts next to home clashes, the arms are serial but for those parts. The bound stays
+/// below the brute-force optimum (the decoder's, checking part against part) and lifts
+/// the boards far above the parallel bound; judged by whole travels (a departure from home
+/// never surely clashes) it claimed nothing there.
+#[test]
+fn serial_bound_follows_split_travels_part_by_part() {
+    let (mut seen, mut lifted) = (0, 0);
+    for seed in 0..8 {
+        for p in [0.97, 1.0] {
+            let base = crowded(seed, p, false);
+            let inst = base.with_clash(std::sync::Arc::new(DenseSplit(Dense {
+                seed,
+                p,
+                calm_storage: false,
+            })));
+            let Some(bf) = brute_force(&inst) else {
+                continue;
+            };
+            seen += 1;
+            let lb = Bounds::new(&inst).lower_bound;
+            assert!(
+                lb <= bf + 1e-6,
+                "seed {seed} p {p}: bound {lb} > optimum {bf}"
+            );
+            let parallel = Bounds::new(&inst.with_clash(std::sync::Arc::new(NoClash))).lower_bound;
+            let out = solve(&inst, &opts(2.0), &mut |_| {}).unwrap();
+            validate(&inst, &out.schedule).unwrap();
+            assert!(
+                out.lower_bound <= bf + 1e-6,
+                "seed {seed} p {p}: solver bound {} > optimum {bf}",
+                out.lower_bound
+            );
+            if p == 1.0 && lb >= 1.5 * parallel && lb >= 0.85 * bf {
+                lifted += 1;
+            }
+        }
+    }
+    assert!(seen >= 12, "only {seen} boards solved");
+    // (Measured: all eight at 100 %, 1.61-1.73 times the parallel bound, 0.89-0.96 of the
+    // optimum; at 97 % within 1.3 times, where the parts' few clash-free pairs chain far.)
+    assert!(
+        lifted >= 7,
+        "the serial bound lifted only {lifted} of the boards at 100 %"
     );
 }
 

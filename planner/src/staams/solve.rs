@@ -270,6 +270,17 @@ fn prove_alone(
     out
 }
 
+/// How many pairs of occupancies the serial bound's search of split travels may reach
+/// (per region, each on a thread of its own): about a tenth of the time limit at the 4
+/// million pairs a second the showcase cells' searches run at, within 0.1-4 million; with
+/// both work limits, where the time limit is to play no part, the default 2 million.
+fn serial_states(opts: &SolveOptions) -> usize {
+    if opts.move_limit.is_some() && opts.node_limit.is_some() {
+        return super::serial::STATES;
+    }
+    (opts.time_limit.as_secs_f64() * 400_000.0).clamp(100_000.0, 4_000_000.0) as usize
+}
+
 /// Solves `inst` for minimum makespan within `opts.time_limit`, reporting progress.
 pub fn solve(
     inst: &Instance,
@@ -322,7 +333,12 @@ pub fn solve(
     // The local searches' travel-only bounds use the closure too; the one-arm instances
     // below have the same arms and durations.
     let closed = inst.metric_closure();
-    let mut bounds = Bounds::with_closure(inst, &closed, Some(best.schedule.makespan));
+    let mut bounds = Bounds::with_closure_within(
+        inst,
+        &closed,
+        Some(best.schedule.makespan),
+        serial_states(opts),
+    );
     let mut lb = bounds.lower_bound;
     let mut method = Method::Constructive;
     let report = |inc: Option<f64>, lb: f64, progress: &mut dyn FnMut(&Progress)| {

@@ -198,8 +198,19 @@ impl Bounds {
 
     /// [`Bounds::with_upper`] on `closed`, the metric closure of `orig`
     /// ([`Instance::metric_closure`]), for a caller that needs the closure too.
-    #[allow(clippy::needless_range_loop)]
     pub fn with_closure(orig: &Instance, closed: &Instance, upper: Option<f64>) -> Bounds {
+        Self::with_closure_within(orig, closed, upper, super::serial::STATES)
+    }
+
+    /// [`Bounds::with_closure`], the serial bound's search of the pairs of occupancies
+    /// within `serial_states` per region (with split travels it can run to millions).
+    #[allow(clippy::needless_range_loop)]
+    pub(crate) fn with_closure_within(
+        orig: &Instance,
+        closed: &Instance,
+        upper: Option<f64>,
+        serial_states: usize,
+    ) -> Bounds {
         // every bound below reasons about routes, so it needs the triangle inequality
         let inst = closed;
         let n = inst.tasks.len();
@@ -457,7 +468,7 @@ impl Bounds {
                 both = both.max(forced_load(inst, &cost, &ret_min));
                 hk = hk.min(both);
                 // Where the arms can hardly work at once, their loads add up.
-                serial = super::serial::bound(orig, &never, upper);
+                serial = super::serial::bound(orig, &never, upper, serial_states);
                 if let Some(v) = serial {
                     lb = lb.max(v.min(single));
                 }

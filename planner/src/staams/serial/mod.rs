@@ -34,9 +34,14 @@
 
 mod cover;
 mod overlap;
+mod phases;
 
 use super::instance::{ArmId, HOME, Instance, StationId};
 use overlap::{Shares, overlap};
+
+/// Pairs of occupancies an overlap search of split travels reaches before giving up, by
+/// default ([`bound`]'s `states`): about half a second on the showcase cells.
+pub(crate) const STATES: usize = 2_000_000;
 
 /// Per arm, the least time of every route between two stations that counts on the serial
 /// load: arm `a`'s travel `f → t` counts `shares.travel[a][f * n + t]` of its time. Legs
@@ -83,7 +88,12 @@ fn share(shares: &Shares, a: ArmId, s: StationId) -> f64 {
 /// The serial bound of a two-arm instance for the case where both arms work (see the module
 /// doc), or `None` when [`overlap`] claims nothing. `never` is [`super::bounds::never_next`];
 /// `upper`, a known plan's makespan, steers the Held–Karp ascent.
-pub(super) fn bound(inst: &Instance, never: &[Vec<bool>], upper: Option<f64>) -> Option<f64> {
+pub(super) fn bound(
+    inst: &Instance,
+    never: &[Vec<bool>],
+    upper: Option<f64>,
+    states: usize,
+) -> Option<f64> {
     if inst.arms.len() != 2 {
         return None;
     }
@@ -103,22 +113,35 @@ pub(super) fn bound(inst: &Instance, never: &[Vec<bool>], upper: Option<f64>) ->
     };
     let all = region(false);
     let board = region(true);
-    let mut ways: Vec<Shares> = Vec::new();
-    for r in [Some(all.clone()), (board != all).then_some(board)]
-        .into_iter()
-        .flatten()
-    {
-        let Some(o) = overlap(inst, &r) else {
-            continue;
+    // Each region's overlap (and its covers) on a thread of its own: with split travels a
+    // search runs to hundreds of thousands of pairs (0.1-0.5 s on the showcase cells).
+    let shares_of = |r: &[Vec<bool>; 2]| -> Vec<Shares> {
+        let Some(o) = overlap(inst, r, states) else {
+            return Vec::new();
         };
-        ways.extend([0.0, 0.5, 1.0].iter().map(|&l| o.uniform(l)));
+        let mut ways: Vec<Shares> = [0.0, 0.5, 1.0].iter().map(|&l| o.uniform(l)).collect();
         if !o.pairs.is_empty() {
             let n = inst.arms[0].stations.len().max(2) as f64;
-            for factor in [1.0, 1.0 / (n - 1.0), 0.0] {
-                ways.push(o.cover(inst, factor));
-            }
+            ways.extend(o.covers(inst, &[1.0, 1.0 / (n - 1.0), 0.0]));
         }
-    }
+        ways
+    };
+    let ways: Vec<Shares> = if board == all {
+        shares_of(&all)
+    } else {
+        std::thread::scope(|scope| {
+            let other = scope.spawn(|| shares_of(&board));
+            let mut ways = shares_of(&all);
+            // a panic is re-raised: the search is deterministic, running it again would
+            // repeat it
+            ways.extend(
+                other
+                    .join()
+                    .unwrap_or_else(|e| std::panic::resume_unwind(e)),
+            );
+            ways
+        })
+    };
     if ways.is_empty() {
         return None;
     }
@@ -214,7 +237,7 @@ mod tests {
     fn strictly_serial_arms_are_proven_no_faster_than_one_arm() {
         // In parallel each arm would take 4 s; serially two arms take 8 s and one arm 7 s.
         let inst = two_points(Serial(vec![]));
-        let o = overlap(&inst, &everywhere(&inst)).unwrap();
+        let o = overlap(&inst, &everywhere(&inst), STATES).unwrap();
         assert!(
             o.dwell
                 .iter()
@@ -238,7 +261,7 @@ mod tests {
             (Occupancy::Dwell(2), d1),
             (Occupancy::Travel(2, HOME), d1),
         ]));
-        let o = overlap(&inst, &everywhere(&inst)).unwrap();
+        let o = overlap(&inst, &everywhere(&inst), STATES).unwrap();
         assert_eq!(o.dwell[0], vec![false, false, true]);
         assert_eq!(o.dwell[1], vec![false, true, false]);
         let n = 3;

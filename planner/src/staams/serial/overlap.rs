@@ -3,29 +3,36 @@
 
 use std::collections::VecDeque;
 
-use super::cover::min_cover;
-use crate::staams::clash::Occupancy;
+use super::cover::Twins;
+use super::phases::{Occs, compatible};
 use crate::staams::instance::Instance;
 
-/// Pair states explored before giving up (then no serial bound is claimed).
+/// Pair states explored before giving up (then no serial bound is claimed), where no
+/// travel is split; with split travels an overlap runs phase by phase, and a cell whose arms
+/// take turns has many more of them: the caller says how many.
 const STATE_CAP: usize = 20_000;
 /// Occupancy pair tables up to this size are always searched; larger ones only when at
-/// most a quarter of the ways into the region can start an overlap.
+/// most a quarter of the ways into the region can start an overlap (unsplit travels).
 const SMALL: usize = 1 << 16;
-/// Largest occupancy pair table built (arm 0 occupancies × arm 1 occupancies).
+/// Largest occupancy pair table built (arm 0 occupancies × arm 1 occupancies, a byte each).
 const PAIR_CAP: usize = 1 << 21;
+/// The same with split travels (their phases: ~3 500 occupancies an arm on the showcase
+/// cells).
+const SPLIT_PAIR_CAP: usize = 1 << 25;
 
 /// Occupancies of each arm that can be part of an overlap.
 #[derive(Debug, Clone)]
 pub(super) struct Overlap {
     /// `[arm][s]`: dwelling at station `s` can overlap.
     pub(super) dwell: [Vec<bool>; 2],
-    /// `[arm][f * n + t]`: travelling `f → t` can overlap.
+    /// `[arm][f * n + t]`: some phase of travelling `f → t` can overlap.
     pub(super) travel: [Vec<bool>; 2],
-    /// Every reachable pair `(arm 0 occupancy, arm 1 occupancy)`, numbered as [`occ`].
+    /// `[arm][i]`: occupancy `i` ([`Occs`]) can overlap.
+    phase: [Vec<bool>; 2],
+    /// Every reachable pair `(arm 0 occupancy, arm 1 occupancy)`, numbered as [`Occs`].
     pub(super) pairs: Vec<(usize, usize)>,
-    /// Stations per arm.
-    n: [usize; 2],
+    /// Each arm's occupancies.
+    occs: [Occs; 2],
     /// `[arm][s]`: station `s` is in the region.
     region: [Vec<bool>; 2],
 }
@@ -38,58 +45,25 @@ pub(super) struct Shares {
     pub(super) travel: [Vec<f64>; 2],
 }
 
-/// Occupancy `i` of an arm with `n` stations: `0..n` dwell at `i` (0, home, unused),
-/// `n + f * n + t` travel `f → t`.
-fn occ(n: usize, i: usize) -> Occupancy {
-    if i < n {
-        Occupancy::Dwell(i)
-    } else {
-        let k = i - n;
-        Occupancy::Travel(k / n, k % n)
-    }
-}
-
-/// The occupancies that follow occupancy `i` (itself included): a dwell's travels out of
-/// its station, a travel's dwell at its end and travels on from there.
-fn next(n: usize, i: usize, out: &mut Vec<usize>) {
-    out.clear();
-    out.push(i);
-    let from = if i < n {
-        i
-    } else {
-        let t = (i - n) % n;
-        out.push(t);
-        t
-    };
-    for t in 0..n {
-        if t != from {
-            out.push(n + from * n + t);
-        }
-    }
-}
-
-/// Whether occupancy `i` (of an arm with `n` stations) is in the region: a dwell at one of
-/// its stations, or a travel from or to one.
-fn inside(region: &[bool], n: usize, i: usize) -> bool {
-    if i < n {
-        region[i]
-    } else {
-        let (f, t) = ((i - n) / n, (i - n) % n);
-        f != t && (region[f] || region[t])
-    }
-}
-
 /// The overlap sets of a two-arm instance within a region (per arm, the stations it
-/// covers; never home), or `None` when the arms overlap freely (in a large instance more
-/// than a quarter of the ways into the region can start an overlap, or the search grows
-/// too large): such cells gain nothing from this bound.
-pub(super) fn overlap(inst: &Instance, region: &[Vec<bool>; 2]) -> Option<Overlap> {
+/// covers; never home), or `None` when the arms overlap freely (in a large instance of
+/// unsplit travels more than a quarter of the ways into the region can start an overlap,
+/// or the search grows too large): such cells gain nothing from this bound.
+/// With split travels, at most `split_states` pairs are searched.
+pub(super) fn overlap(
+    inst: &Instance,
+    region: &[Vec<bool>; 2],
+    split_states: usize,
+) -> Option<Overlap> {
     if inst.arms.len() != 2 {
         return None;
     }
-    let n = [inst.arms[0].stations.len(), inst.arms[1].stations.len()];
-    let m = [n[0] + n[0] * n[0], n[1] + n[1] * n[1]];
-    if m[0].saturating_mul(m[1]) > PAIR_CAP || region[0].len() != n[0] || region[1].len() != n[1] {
+    let occs = [Occs::new(inst, 0), Occs::new(inst, 1)];
+    let n = [occs[0].n, occs[1].n];
+    let m = [occs[0].count(), occs[1].count()];
+    let split = occs[0].split || occs[1].split;
+    let pair_cap = if split { SPLIT_PAIR_CAP } else { PAIR_CAP };
+    if m[0].saturating_mul(m[1]) > pair_cap || region[0].len() != n[0] || region[1].len() != n[1] {
         return None;
     }
     // state[i * m1 + j]: 0 not looked at, 1 clash (or not both inside), 2 reached.
@@ -98,9 +72,9 @@ pub(super) fn overlap(inst: &Instance, region: &[Vec<bool>; 2]) -> Option<Overla
     let mut push = |i: usize, j: usize, queue: &mut VecDeque<_>| -> bool {
         let k = i * m[1] + j;
         if state[k] == 0 {
-            let free = inside(&region[0], n[0], i)
-                && inside(&region[1], n[1], j)
-                && !inst.clashes_surely(0, occ(n[0], i), occ(n[1], j));
+            let free = occs[0].inside(&region[0], i)
+                && occs[1].inside(&region[1], j)
+                && compatible(inst, &occs, i, j);
             state[k] = if free { 2 } else { 1 };
             if free {
                 queue.push_back((i, j));
@@ -110,12 +84,15 @@ pub(super) fn overlap(inst: &Instance, region: &[Vec<bool>; 2]) -> Option<Overla
     };
     // An overlap starts when one arm enters the region (travels from a station outside to
     // one inside) while the other is inside. Where many ways in allow that, the arms
-    // overlap freely: give up early.
+    // overlap freely: give up early (not with split travels, where the first phase out of
+    // home is mostly clear of the other arm, which need not say much about the rest).
     let (mut open, mut ways) = (0, 0);
     for x in 0..2 {
         for p in (0..n[x]).filter(|&p| !region[x][p]) {
             for q in (0..n[x]).filter(|&q| region[x][q]) {
-                let e = n[x] + p * n[x] + q;
+                let Some(e) = occs[x].first(p, q) else {
+                    continue;
+                };
                 let mut any = false;
                 for o in 0..m[1 - x] {
                     any |= if x == 0 {
@@ -129,20 +106,25 @@ pub(super) fn overlap(inst: &Instance, region: &[Vec<bool>; 2]) -> Option<Overla
             }
         }
     }
-    if 4 * open > ways && m[0] * m[1] > SMALL {
+    if !split && 4 * open > ways && m[0] * m[1] > SMALL {
         return None;
     }
+    let cap = if split { split_states } else { STATE_CAP };
     let (mut ni, mut nj) = (Vec::new(), Vec::new());
     let mut states = 0;
     while let Some((i, j)) = queue.pop_front() {
         states += 1;
-        if states > STATE_CAP {
+        if states > cap {
             return None;
         }
-        next(n[0], i, &mut ni);
-        next(n[1], j, &mut nj);
-        for &a in &ni {
-            for &b in &nj {
+        // One arm moves on, or both at once: that is needed only where neither can alone
+        // (from a pair one arm's move reaches, the other's follows).
+        occs[0].next(i, &mut ni);
+        occs[1].next(j, &mut nj);
+        ni.retain(|&a| a == i || !push(a, j, &mut queue));
+        nj.retain(|&b| b == j || !push(i, b, &mut queue));
+        for &a in ni.iter().filter(|&&a| a != i) {
+            for &b in nj.iter().filter(|&&b| b != j) {
                 push(a, b, &mut queue);
             }
         }
@@ -150,8 +132,9 @@ pub(super) fn overlap(inst: &Instance, region: &[Vec<bool>; 2]) -> Option<Overla
     let mut o = Overlap {
         dwell: [vec![false; n[0]], vec![false; n[1]]],
         travel: [vec![false; n[0] * n[0]], vec![false; n[1] * n[1]]],
+        phase: [vec![false; m[0]], vec![false; m[1]]],
         pairs: Vec::new(),
-        n,
+        occs,
         region: region.clone(),
     };
     for i in 0..m[0] {
@@ -159,10 +142,12 @@ pub(super) fn overlap(inst: &Instance, region: &[Vec<bool>; 2]) -> Option<Overla
             if state[i * m[1] + j] == 2 {
                 o.pairs.push((i, j));
                 for (x, k) in [(0, i), (1, j)] {
+                    o.phase[x][k] = true;
                     if k < n[x] {
                         o.dwell[x][k] = true;
                     } else {
-                        o.travel[x][k - n[x]] = true;
+                        let (f, t) = o.occs[x].travel_of(k);
+                        o.travel[x][f * n[x] + t] = true;
                     }
                 }
             }
@@ -176,30 +161,26 @@ impl Overlap {
     /// `1 - λ`, arm 1's `λ`, the rest in full.
     pub(super) fn uniform(&self, lambda: f64) -> Shares {
         let w = [1.0 - lambda, lambda];
-        let mut sh = self.outside_free();
-        for (a, &wa) in w.iter().enumerate() {
-            for (x, &o) in sh.dwell[a].iter_mut().zip(&self.dwell[a]) {
-                if o {
-                    *x *= wa;
-                }
-            }
-            for (x, &o) in sh.travel[a].iter_mut().zip(&self.travel[a]) {
-                if o {
-                    *x *= wa;
-                }
-            }
-        }
-        sh
+        self.shares(|a, i| if self.phase[a][i] { w[a] } else { 1.0 })
     }
 
-    /// Everything in the region counts in full, nothing outside it.
-    fn outside_free(&self) -> Shares {
+    /// The shares of the occupancies in the region, `count(arm, occupancy)` each (a
+    /// travel's the sum over its phases), nothing outside it.
+    fn shares(&self, count: impl Fn(usize, usize) -> f64) -> Shares {
         let f = |a: usize| -> (Vec<f64>, Vec<f64>) {
-            let n = self.n[a];
+            let occs = &self.occs[a];
+            let n = occs.n;
             let r = &self.region[a];
-            let d = r.iter().map(|&x| if x { 1.0 } else { 0.0 }).collect();
+            let d = (0..n)
+                .map(|s| if r[s] { count(a, s) } else { 0.0 })
+                .collect();
             let t = (0..n * n)
-                .map(|k| if inside(r, n, n + k) { 1.0 } else { 0.0 })
+                .map(|k| {
+                    occs.phases(k / n, k % n)
+                        .filter(|&i| occs.inside(r, i))
+                        .map(|i| occs.share(i) * count(a, i))
+                        .sum()
+                })
                 .collect();
             (d, t)
         };
@@ -214,11 +195,12 @@ impl Overlap {
     /// at an instant in `W_0 ∩ W_1` one of the two arms is in `C`, so
     /// `|W_0 ∩ W_1| <= w(C)`. Occupancies in `C` count nothing, the rest in full. `C` is
     /// a minimum weight cover (a minimum cut, König), weighing a dwell by the longest action
-    /// at its station and a travel by `travel_factor` times its time.
-    pub(super) fn cover(&self, inst: &Instance, travel_factor: f64) -> Shares {
-        let n = self.n;
-        let weight = |a: usize, k: usize| -> f64 {
-            if k < n[a] {
+    /// at its station and a travel's phase by a factor (one set of shares per factor) times
+    /// its share of the travel's time.
+    pub(super) fn covers(&self, inst: &Instance, travel_factors: &[f64]) -> Vec<Shares> {
+        let weight = |a: usize, k: usize, factor: f64| -> f64 {
+            let occs = &self.occs[a];
+            if k < occs.n {
                 let mut w: f64 = 0.0;
                 for t in 0..inst.tasks.len() {
                     for (i, _) in inst.tasks[t].actions.iter().enumerate() {
@@ -229,43 +211,45 @@ impl Overlap {
                 }
                 w
             } else {
-                let (f, t) = ((k - n[a]) / n[a], (k - n[a]) % n[a]);
-                travel_factor * inst.arms[a].travel(f, t)
+                let (f, t) = occs.travel_of(k);
+                factor * occs.share(k) * inst.arms[a].travel(f, t)
             }
         };
-        let mut left: Vec<usize> = self.pairs.iter().map(|p| p.0).collect();
-        let mut right: Vec<usize> = self.pairs.iter().map(|p| p.1).collect();
-        left.sort_unstable();
-        left.dedup();
-        right.sort_unstable();
-        right.dedup();
-        let caps: Vec<f64> = left
-            .iter()
-            .map(|&k| weight(0, k))
-            .chain(right.iter().map(|&k| weight(1, k)))
+        // The nodes: each arm's occupancies in some pair, arm 0's first.
+        let nodes: Vec<(usize, usize)> = (0..2)
+            .flat_map(|a| {
+                (0..self.occs[a].count())
+                    .filter(move |&i| self.phase[a][i])
+                    .map(move |i| (a, i))
+            })
             .collect();
+        let split = nodes.iter().filter(|n| n.0 == 0).count();
+        let mut index = [
+            vec![usize::MAX; self.occs[0].count()],
+            vec![usize::MAX; self.occs[1].count()],
+        ];
+        for (v, &(a, i)) in nodes.iter().enumerate() {
+            index[a][i] = v;
+        }
         let edges: Vec<(usize, usize)> = self
             .pairs
             .iter()
-            .filter_map(|&(i, j)| {
-                Some((
-                    left.binary_search(&i).ok()?,
-                    left.len() + right.binary_search(&j).ok()?,
-                ))
-            })
+            .map(|&(i, j)| (index[0][i], index[1][j]))
             .collect();
-        let cut = min_cover(left.len(), &caps, &edges);
-        let mut sh = self.outside_free();
-        for (idx, &k) in left.iter().chain(&right).enumerate() {
-            if cut[idx] {
-                let a = usize::from(idx >= left.len());
-                if k < n[a] {
-                    sh.dwell[a][k] = 0.0;
-                } else {
-                    sh.travel[a][k - n[a]] = 0.0;
-                }
-            }
-        }
-        sh
+        let twins = Twins::new(split, nodes.len(), &edges);
+        travel_factors
+            .iter()
+            .map(|&factor| {
+                let caps: Vec<f64> = nodes.iter().map(|&(a, i)| weight(a, i, factor)).collect();
+                let cut = twins.cover(&caps);
+                self.shares(|a, i| {
+                    if index[a][i] != usize::MAX && cut[index[a][i]] {
+                        0.0
+                    } else {
+                        1.0
+                    }
+                })
+            })
+            .collect()
     }
 }
