@@ -29,8 +29,15 @@
 //!
 //! Any set `C` of occupancies meeting every reachable pair works as well as `O_d`: at an
 //! instant in `W_0 ∩ W_1` one arm is in `C`, so `|W_0 ∩ W_1| <= w(C)`. Besides the uniform
-//! shares above, minimum weight covers (`Overlap::cover`) are tried; the best bound
+//! shares above, minimum weight covers (`Overlap::covers`) are tried; the best bound
 //! counts.
+//!
+//! A split travel (timed parts, [`super::PartTiming`]) is a chain of occupancies, its
+//! *phases* ([`phases`]): cut at every part's window ends, each with the parts that may be
+//! occupied in it. Two phases of the arms can be under way at once only where none of
+//! their parts clash (what the schedule validator checks), so an overlap follows each arm
+//! phase by phase, and a travel counts the shares of its phases outside the cover. The
+//! search then runs to millions of pairs: the caller says how many (`states`).
 
 mod cover;
 mod overlap;
