@@ -11,6 +11,9 @@
 //! - `prove_board_one_thread/10-S`: the same on one worker, the same search every sample.
 //! - `tour_tables/N-S`: both arms' tour tables of every task of the default N-task board of
 //!   seed S, and their root bound (`Bounds::tour_root`).
+//! - `static_bounds/CELL-K`: every static bound of showcase K on a workcell, its travels
+//!   split into timed parts as `duet plan` splits them (`Bounds::new`; mostly the serial
+//!   bound's search of the arms' phases).
 
 #![allow(missing_docs)] // criterion_group! generates an undocumented function
 
@@ -112,9 +115,27 @@ fn tour_tables(c: &mut Criterion) {
     }
 }
 
+fn static_bounds(c: &mut Criterion) {
+    use duet_planner::language::{compile, showcases::showcase};
+    use duet_planner::plan::{PlanOptions, raise_travel_times};
+    use duet_planner::staams::ground_on_workcell;
+    use duet_robots::Workcell;
+    for (cell, k) in [("bench", 1), ("cell-b", 3)] {
+        let path = format!("{}/../workcells/{cell}.toml", env!("CARGO_MANIFEST_DIR"));
+        let wc = Workcell::load(&path).expect("workcell");
+        let opts = PlanOptions::default();
+        let problem = compile(&showcase(k)).expect("showcase");
+        let mut g = ground_on_workcell(&problem, &wc, &opts.roadmap).expect("grounding");
+        raise_travel_times(&mut g, &wc, &opts);
+        c.bench_function(&format!("static_bounds/{cell}-{k}"), |b| {
+            b.iter(|| black_box(Bounds::new(&g.instance).lower_bound))
+        });
+    }
+}
+
 criterion_group! {
     name = staams;
     config = Criterion::default().sample_size(10).measurement_time(Duration::from_secs(3));
-    targets = benches, tour_tables
+    targets = benches, tour_tables, static_bounds
 }
 criterion_main!(staams);

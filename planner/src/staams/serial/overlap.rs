@@ -4,7 +4,7 @@
 use std::collections::VecDeque;
 
 use super::cover::Twins;
-use super::phases::{Occs, compatible};
+use super::phases::{Compat, Occs};
 use crate::staams::instance::Instance;
 
 /// Pair states explored before giving up (then no serial bound is claimed), where no
@@ -68,16 +68,18 @@ pub(super) fn overlap(
     }
     // state[i * m1 + j]: 0 not looked at, 1 clash (or not both inside), 2 reached.
     let mut state = vec![0u8; m[0] * m[1]];
-    let mut queue = VecDeque::new();
+    let mut queue: VecDeque<(u32, u32)> = VecDeque::new();
+    let inside: [Vec<bool>; 2] =
+        [0, 1].map(|a| (0..m[a]).map(|i| occs[a].inside(&region[a], i)).collect());
+    let mut compat = Compat::new(inst, &occs);
     let mut push = |i: usize, j: usize, queue: &mut VecDeque<_>| -> bool {
         let k = i * m[1] + j;
         if state[k] == 0 {
-            let free = occs[0].inside(&region[0], i)
-                && occs[1].inside(&region[1], j)
-                && compatible(inst, &occs, i, j);
+            let free = inside[0][i] && inside[1][j] && compat.ok(i, j);
             state[k] = if free { 2 } else { 1 };
             if free {
-                queue.push_back((i, j));
+                // both below the pair table's 2^25
+                queue.push_back((i as u32, j as u32));
             }
         }
         state[k] == 2
@@ -113,6 +115,7 @@ pub(super) fn overlap(
     let (mut ni, mut nj) = (Vec::new(), Vec::new());
     let mut states = 0;
     while let Some((i, j)) = queue.pop_front() {
+        let (i, j) = (i as usize, j as usize);
         states += 1;
         if states > cap {
             return None;

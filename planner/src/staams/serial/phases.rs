@@ -183,17 +183,99 @@ impl Occs {
 
 /// Whether arm 0 in occupancy `i` and arm 1 in `j` can be under way at once: the whole
 /// occupancies do not clash, or no part that may be occupied in one clashes with one that
-/// may be in the other.
-pub(super) fn compatible(inst: &Instance, occs: &[Occs; 2], i: usize, j: usize) -> bool {
-    let (o0, o1) = (occs[0].occupancy(i), occs[1].occupancy(j));
-    if !inst.clashes(0, o0, o1) {
-        return true;
-    }
-    match (occs[0].active(i), occs[1].active(j)) {
-        (Active::Parts(m0), Active::Parts(m1)) => {
-            bits(m0).all(|k0| bits(m1).all(|k1| !inst.clashes_part(0, o0, k0, o1, k1)))
+/// may be in the other. The answers of the oracle are kept per pair of whole occupancies
+/// and per pair of their parts (a travel's phases share them), in tables, not hashed: a
+/// search asks millions of times.
+pub(super) struct Compat<'a> {
+    inst: &'a Instance,
+    occs: &'a [Occs; 2],
+    /// Whole occupancies per arm: `n` dwells, then `n * n` travels.
+    wholes: [usize; 2],
+    /// `whole[w0 * wholes[1] + w1]`: 0 not asked, 1 no clash, 2 clash.
+    whole: Vec<u8>,
+    /// Parts per whole occupancy in `part` (the most any travel has), where that table is
+    /// kept.
+    parts: usize,
+    /// `part[(w0 * parts + k0) * wholes[1] * parts + w1 * parts + k1]`, as `whole`.
+    part: Vec<u8>,
+}
+
+/// The largest part table kept (bytes).
+const PART_TABLE: usize = 1 << 25;
+
+impl<'a> Compat<'a> {
+    /// The answers for the two arms' occupancies `occs`.
+    pub(super) fn new(inst: &'a Instance, occs: &'a [Occs; 2]) -> Compat<'a> {
+        let wholes = [0, 1].map(|a| occs[a].n + occs[a].n * occs[a].n);
+        let parts = (0..2)
+            .flat_map(|a| occs[a].active.iter())
+            .map(|x| match x {
+                Active::Parts(m) => 64 - m.leading_zeros() as usize,
+                Active::Whole => 65,
+            })
+            .max()
+            .unwrap_or(1)
+            .max(1);
+        let size = (wholes[0] * parts).saturating_mul(wholes[1] * parts);
+        let (parts, part) = if parts <= 64 && size <= PART_TABLE {
+            (parts, vec![0u8; size])
+        } else {
+            (0, Vec::new())
+        };
+        Compat {
+            inst,
+            occs,
+            wholes,
+            whole: vec![0u8; wholes[0] * wholes[1]],
+            parts,
+            part,
         }
-        _ => !inst.clashes_surely(0, o0, o1),
+    }
+
+    /// The whole occupancy of occupancy `i` of arm `a`.
+    fn whole_of(&self, a: usize, i: usize) -> usize {
+        let o = &self.occs[a];
+        if i < o.n { i } else { o.n + o.travel[i - o.n] }
+    }
+
+    /// Whether arm 0 in `i` and arm 1 in `j` can be under way at once.
+    pub(super) fn ok(&mut self, i: usize, j: usize) -> bool {
+        let (w0, w1) = (self.whole_of(0, i), self.whole_of(1, j));
+        let (o0, o1) = (self.occs[0].occupancy(i), self.occs[1].occupancy(j));
+        let k = w0 * self.wholes[1] + w1;
+        if self.whole[k] == 0 {
+            self.whole[k] = if self.inst.clashes(0, o0, o1) { 2 } else { 1 };
+        }
+        if self.whole[k] == 1 {
+            return true;
+        }
+        match (self.occs[0].active(i), self.occs[1].active(j)) {
+            (Active::Parts(m0), Active::Parts(m1)) => {
+                let (p, row) = (self.parts, self.wholes[1] * self.parts);
+                for k0 in bits(m0) {
+                    for k1 in bits(m1) {
+                        let clash = if p == 0 {
+                            self.inst.clashes_part(0, o0, k0, o1, k1)
+                        } else {
+                            let x = (w0 * p + k0) * row + w1 * p + k1;
+                            if self.part[x] == 0 {
+                                self.part[x] = if self.inst.clashes_part(0, o0, k0, o1, k1) {
+                                    2
+                                } else {
+                                    1
+                                };
+                            }
+                            self.part[x] == 2
+                        };
+                        if clash {
+                            return false;
+                        }
+                    }
+                }
+                true
+            }
+            _ => !self.inst.clashes_surely(0, o0, o1),
+        }
     }
 }
 
@@ -283,9 +365,13 @@ mod tests {
         assert_eq!(next, vec![HOME, 2]);
         // Arm 1 dwelling at 1 can be there while arm 0 is on part 0 only.
         let d1 = 1;
-        assert!(compatible(&inst, &occs, 2, d1));
-        assert!(!compatible(&inst, &occs, 3, d1));
-        assert!(!compatible(&inst, &occs, 4, d1));
-        assert!(compatible(&inst, &occs, 5, d1));
+        let mut c = Compat::new(&inst, &occs);
+        for _ in 0..2 {
+            // asked twice: the second answers come from the tables
+            assert!(c.ok(2, d1));
+            assert!(!c.ok(3, d1));
+            assert!(!c.ok(4, d1));
+            assert!(c.ok(5, d1));
+        }
     }
 }
