@@ -1,7 +1,9 @@
 //! Development probe: a showcase's static bounds on a workcell, with its travels split into
 //! timed parts as `duet plan` splits them (or whole), and how long they take.
 //!
-//! `cargo run --release -p duet-planner --example serial_probe -- SHOWCASE WORKCELL.toml [whole]`
+//! `cargo run --release -p duet-planner --example serial_probe -- SHOWCASE WORKCELL.toml [whole|split] [PAIRS]`
+//! (`PAIRS`: how many pairs of occupancies the serial bound's search may reach, 2 million
+//! by default; a solve allows 400 000 per second of its time limit)
 #![allow(missing_docs)]
 use std::time::Instant;
 
@@ -22,8 +24,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let problem = compile(&showcase(n))?;
     let mut g = ground_on_workcell(&problem, &cell, &opts.roadmap)?;
     raise_travel_times(&mut g, &cell, &opts);
+    let pairs: usize = a.get(3).map_or(Ok(2_000_000), |s| s.parse())?;
     let t0 = Instant::now();
-    let b = Bounds::new(&g.instance);
+    let closed = g.instance.metric_closure();
+    let b = Bounds::with_closure_within(&g.instance, &closed, None, pairs);
     println!(
         "showcase {n}: lower bound {:.2} in {:.3} s",
         b.lower_bound,

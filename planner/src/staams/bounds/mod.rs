@@ -203,9 +203,10 @@ impl Bounds {
     }
 
     /// [`Bounds::with_closure`], the serial bound's search of the pairs of occupancies
-    /// within `serial_states` per region (with split travels it can run to millions).
+    /// within `serial_states` per region (with split travels it can run to millions;
+    /// [`Bounds::with_closure`] allows 2 million).
     #[allow(clippy::needless_range_loop)]
-    pub(crate) fn with_closure_within(
+    pub fn with_closure_within(
         orig: &Instance,
         closed: &Instance,
         upper: Option<f64>,

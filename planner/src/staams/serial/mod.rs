@@ -120,78 +120,105 @@ pub(super) fn bound(
     };
     let all = region(false);
     let board = region(true);
-    // Each region's overlap (and its covers) on a thread of its own: with split travels a
-    // search runs to hundreds of thousands of pairs (0.1-0.5 s on the showcase cells).
-    let shares_of = |r: &[Vec<bool>; 2]| -> Vec<Shares> {
+    // The ways of a region: with split travels only the covers (the uniform shares came
+    // out 1-40 s below them on all eight showcase cases, and each way is a Held-Karp bound).
+    let ways_of = |r: &[Vec<bool>; 2]| -> Vec<Shares> {
         let Some(o) = overlap(inst, r, states) else {
             return Vec::new();
         };
-        let mut ways: Vec<Shares> = [0.0, 0.5, 1.0].iter().map(|&l| o.uniform(l)).collect();
+        let mut ways: Vec<Shares> = if o.split() {
+            Vec::new()
+        } else {
+            [0.0, 0.5, 1.0].iter().map(|&l| o.uniform(l)).collect()
+        };
         if !o.pairs.is_empty() {
             let n = inst.arms[0].stations.len().max(2) as f64;
             ways.extend(o.covers(inst, &[1.0, 1.0 / (n - 1.0), 0.0]));
         }
         ways
     };
-    let ways: Vec<Shares> = if board == all {
-        shares_of(&all)
-    } else {
-        std::thread::scope(|scope| {
-            let other = scope.spawn(|| shares_of(&board));
-            let mut ways = shares_of(&all);
-            // a panic is re-raised: the search is deterministic, running it again would
-            // repeat it
-            ways.extend(
-                other
-                    .join()
-                    .unwrap_or_else(|e| std::panic::resume_unwind(e)),
-            );
-            ways
-        })
+    let best = |ways: &[Shares]| -> Option<f64> {
+        ways.iter()
+            .map(|w| load(inst, never, upper, w))
+            .try_fold(0.0f64, |b, x| Some(b.max(x?)))
     };
-    if ways.is_empty() {
+    // Each region on a thread of its own, its ways' loads too: with split travels a search
+    // runs to hundreds of thousands of pairs (0.1-0.5 s on the showcase cells). A panic is
+    // re-raised: the search is deterministic, running it again would repeat it.
+    fn join<T>(h: std::thread::ScopedJoinHandle<'_, T>) -> T {
+        h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))
+    }
+    let one = if board == all {
+        ways_of(&all)
+    } else {
+        Vec::new()
+    };
+    let (found, bound) = std::thread::scope(|scope| {
+        if board == all {
+            let ways = &one;
+            let (first, second) = ways.split_at(ways.len() / 2);
+            let other = scope.spawn(|| best(second));
+            let mine = best(first);
+            let theirs: Option<f64> = join(other);
+            (!ways.is_empty(), mine.zip(theirs).map(|(a, b)| a.max(b)))
+        } else {
+            let other = scope.spawn(|| {
+                let ways = ways_of(&board);
+                (!ways.is_empty(), best(&ways))
+            });
+            let ways = ways_of(&all);
+            let mine = best(&ways);
+            let (found, theirs): (bool, Option<f64>) = join(other);
+            (
+                found || !ways.is_empty(),
+                mine.zip(theirs).map(|(a, b)| a.max(b)),
+            )
+        }
+    });
+    if !found {
         return None;
     }
+    bound
+}
+
+/// The serial load of one way of counting (`shares`): least processing per task plus a
+/// Held-Karp bound on the hops, the counted shares only; `None` where a task cannot be done.
+fn load(inst: &Instance, never: &[Vec<bool>], upper: Option<f64>, shares: &Shares) -> Option<f64> {
     let n = inst.tasks.len();
-    let mut best: f64 = 0.0;
-    for shares in &ways {
-        let dist = serial_travel(inst, shares);
-        let travel = |a: ArmId, p: StationId, q: StationId| {
-            let m = inst.arms[a].stations.len();
-            if p < m && q < m {
-                dist[a][p * m + q]
-            } else {
-                f64::INFINITY
-            }
-        };
-        // Least processing per task: counted durations plus counted travel between actions.
-        let mut sum_p = 0.0;
-        for t in 0..n {
-            if inst.tasks[t].actions.is_empty() {
-                continue;
-            }
-            let mut least = f64::INFINITY;
-            for a in (0..2).filter(|&a| inst.can_do(t, a)) {
-                let ends = super::bounds::chain_with(
-                    inst,
-                    t,
-                    a,
-                    &|_| 0.0,
-                    &|p, q| travel(a, p, q),
-                    &|k, s| share(shares, a, s) * inst.duration(t, k),
-                );
-                least = ends.iter().map(|e| e.1).fold(least, f64::min);
-            }
-            if !least.is_finite() {
-                return None;
-            }
-            sum_p += least;
+    let dist = serial_travel(inst, shares);
+    let travel = |a: ArmId, p: StationId, q: StationId| {
+        let m = inst.arms[a].stations.len();
+        if p < m && q < m {
+            dist[a][p * m + q]
+        } else {
+            f64::INFINITY
         }
-        let (hops, _) =
-            super::bounds::two_arm_travel(inst, never, &travel, upper.map(|u| u - sum_p));
-        best = best.max(sum_p + hops);
+    };
+    // Least processing per task: counted durations plus counted travel between actions.
+    let mut sum_p = 0.0;
+    for t in 0..n {
+        if inst.tasks[t].actions.is_empty() {
+            continue;
+        }
+        let mut least = f64::INFINITY;
+        for a in (0..2).filter(|&a| inst.can_do(t, a)) {
+            let ends = super::bounds::chain_with(
+                inst,
+                t,
+                a,
+                &|_| 0.0,
+                &|p, q| travel(a, p, q),
+                &|k, s| share(shares, a, s) * inst.duration(t, k),
+            );
+            least = ends.iter().map(|e| e.1).fold(least, f64::min);
+        }
+        if !least.is_finite() {
+            return None;
+        }
+        sum_p += least;
     }
-    Some(best)
+    let (hops, _) = super::bounds::two_arm_travel(inst, never, &travel, upper.map(|u| u - sum_p));
+    Some(sum_p + hops)
 }
 
 #[cfg(test)]

@@ -88,6 +88,7 @@ pub(super) fn overlap(
     // one inside) while the other is inside. Where many ways in allow that, the arms
     // overlap freely: give up early (not with split travels, where the first phase out of
     // home is mostly clear of the other arm, which need not say much about the rest).
+    let cap = if split { split_states } else { STATE_CAP };
     let (mut open, mut ways) = (0, 0);
     for x in 0..2 {
         for p in (0..n[x]).filter(|&p| !region[x][p]) {
@@ -95,6 +96,11 @@ pub(super) fn overlap(
                 let Some(e) = occs[x].first(p, q) else {
                     continue;
                 };
+                // with split travels the ways in alone can reach the cap (bench 3's
+                // workpiece: 580 000 pairs)
+                if split && queue.len() > cap {
+                    return None;
+                }
                 let mut any = false;
                 for o in 0..m[1 - x] {
                     any |= if x == 0 {
@@ -111,7 +117,6 @@ pub(super) fn overlap(
     if !split && 4 * open > ways && m[0] * m[1] > SMALL {
         return None;
     }
-    let cap = if split { split_states } else { STATE_CAP };
     let (mut ni, mut nj) = (Vec::new(), Vec::new());
     let mut states = 0;
     while let Some((i, j)) = queue.pop_front() {
@@ -160,6 +165,11 @@ pub(super) fn overlap(
 }
 
 impl Overlap {
+    /// True where some travel of either arm is split into phases.
+    pub(super) fn split(&self) -> bool {
+        self.occs[0].split || self.occs[1].split
+    }
+
     /// `|W_0 ∩ W_1| <= λ w_0(O_0) + (1 - λ) w_1(O_1)`: arm 0's overlap parts count
     /// `1 - λ`, arm 1's `λ`, the rest in full.
     pub(super) fn uniform(&self, lambda: f64) -> Shares {
