@@ -2,6 +2,8 @@
 
 use std::collections::{HashMap, VecDeque};
 
+use super::bits::Bits;
+
 /// A minimum weight vertex cover of a bipartite graph: nodes `0..split` on the left,
 /// `split..caps.len()` on the right, `edges` left → right. Max flow from a source through
 /// the left nodes (capacity = weight) and the edges (unbounded) to the right nodes and a
@@ -116,20 +118,14 @@ pub(super) fn min_cover(split: usize, caps: &[f64], edges: &[(usize, usize)]) ->
         .collect()
 }
 
-/// The groups of `nodes` nodes with the same neighbours, from `(node, neighbour)` pairs,
-/// numbered from 0 in the order of their first node.
-fn twins(nodes: usize, pairs: impl Iterator<Item = (usize, usize)>) -> Vec<usize> {
-    let mut adj: Vec<Vec<usize>> = vec![Vec::new(); nodes];
-    for (mine, theirs) in pairs {
-        adj[mine].push(theirs);
-    }
-    let mut ids: HashMap<Vec<usize>, usize> = HashMap::new();
-    adj.into_iter()
-        .map(|mut a| {
-            a.sort_unstable();
-            a.dedup();
+/// The groups of the rows of `b` with the same bits, numbered from 0 in the order of their
+/// first row.
+fn twins(b: &Bits) -> Vec<usize> {
+    let mut ids: HashMap<&[u64], usize> = HashMap::new();
+    (0..b.rows())
+        .map(|r| {
             let next = ids.len();
-            *ids.entry(a).or_insert(next)
+            *ids.entry(b.row(r)).or_insert(next)
         })
         .collect()
 }
@@ -141,7 +137,7 @@ fn twins(nodes: usize, pairs: impl Iterator<Item = (usize, usize)>) -> Vec<usize
 /// then the left over the merged right; the pairs of a cell's occupancies shrink to a
 /// fraction.
 pub(super) struct Twins {
-    /// Left nodes: `0..split`.
+    /// Left nodes.
     split: usize,
     /// Per node (left, then right): its group (right groups numbered from `lefts`).
     group: Vec<usize>,
@@ -149,35 +145,52 @@ pub(super) struct Twins {
     lefts: usize,
     /// Groups in all.
     groups: usize,
-    /// The edges between groups, left → right.
+    /// The edges between groups, left → right, in order.
     edges: Vec<(usize, usize)>,
 }
 
 impl Twins {
-    /// The graph of `m` nodes, `0..split` on the left, and `edges` left → right.
-    pub(super) fn new(split: usize, m: usize, edges: &[(usize, usize)]) -> Twins {
-        let right = twins(m - split, edges.iter().map(|&(u, v)| (v - split, u)));
+    /// The graph of `adj`: its rows the left nodes, its columns the right ones (nodes
+    /// `adj.rows()..` in [`Twins::cover`]), a bit per edge.
+    pub(super) fn new(adj: &Bits) -> Twins {
+        let split = adj.rows();
+        let right = twins(&adj.transpose());
         let rights = right.iter().max().map_or(0, |&g| g + 1);
-        let left = twins(split, edges.iter().map(|&(u, v)| (u, right[v - split])));
+        // each left node's neighbours as right groups
+        let mut merged = Bits::new(split, rights);
+        for i in 0..split {
+            for j in adj.ones(i) {
+                merged.set(i, right[j]);
+            }
+        }
+        let left = twins(&merged);
         let lefts = left.iter().max().map_or(0, |&g| g + 1);
+        let mut first = vec![usize::MAX; lefts];
+        for (i, &g) in left.iter().enumerate() {
+            if first[g] == usize::MAX {
+                first[g] = i;
+            }
+        }
+        let edges = first
+            .iter()
+            .enumerate()
+            .flat_map(|(g, &i)| merged.ones(i).map(move |r| (g, lefts + r)))
+            .collect();
         let group: Vec<usize> = left
             .into_iter()
             .chain(right.into_iter().map(|g| lefts + g))
             .collect();
-        let mut gedges: Vec<(usize, usize)> =
-            edges.iter().map(|&(u, v)| (group[u], group[v])).collect();
-        gedges.sort_unstable();
-        gedges.dedup();
         Twins {
             split,
             group,
             lefts,
             groups: lefts + rights,
-            edges: gedges,
+            edges,
         }
     }
 
-    /// A minimum weight cover of the graph (node weights `caps`), as [`min_cover`].
+    /// A minimum weight cover of the graph (node weights `caps`, left nodes first), as
+    /// [`min_cover`].
     pub(super) fn cover(&self, caps: &[f64]) -> Vec<bool> {
         let mut gcaps = vec![0.0; self.groups];
         for (v, &c) in caps.iter().enumerate() {
@@ -235,7 +248,11 @@ mod tests {
                 .map(|c| weight(&c))
                 .fold(f64::INFINITY, f64::min);
             let flow = min_cover(l, &caps, &edges);
-            let twins = Twins::new(l, m, &edges).cover(&caps);
+            let mut adj = Bits::new(l, r);
+            for &(u, v) in &edges {
+                adj.set(u, v - l);
+            }
+            let twins = Twins::new(&adj).cover(&caps);
             for c in [&flow, &twins] {
                 assert!(covers(c), "{edges:?} {c:?}");
                 assert!((weight(c) - least).abs() < 1e-9, "{} vs {least}", weight(c));

@@ -39,6 +39,7 @@
 //! phase by phase, and a travel counts the shares of its phases outside the cover. The
 //! search then runs to millions of pairs: the caller says how many (`states`).
 
+mod bits;
 mod cover;
 mod overlap;
 mod phases;
@@ -131,7 +132,7 @@ pub(super) fn bound(
         } else {
             [0.0, 0.5, 1.0].iter().map(|&l| o.uniform(l)).collect()
         };
-        if !o.pairs.is_empty() {
+        if !o.is_empty() {
             let n = inst.arms[0].stations.len().max(2) as f64;
             ways.extend(o.covers(inst, &[1.0, 1.0 / (n - 1.0), 0.0]));
         }
@@ -273,10 +274,9 @@ mod tests {
         let inst = two_points(Serial(vec![]));
         let o = overlap(&inst, &everywhere(&inst), STATES).unwrap();
         assert!(
-            o.dwell
+            [0, 1]
                 .iter()
-                .flatten()
-                .chain(o.travel.iter().flatten())
+                .flat_map(|&a| o.dwell(a).into_iter().chain(o.travel(a)))
                 .all(|x| !x)
         );
         let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
@@ -296,15 +296,15 @@ mod tests {
             (Occupancy::Travel(2, HOME), d1),
         ]));
         let o = overlap(&inst, &everywhere(&inst), STATES).unwrap();
-        assert_eq!(o.dwell[0], vec![false, false, true]);
-        assert_eq!(o.dwell[1], vec![false, true, false]);
+        assert_eq!(o.dwell(0), vec![false, false, true]);
+        assert_eq!(o.dwell(1), vec![false, true, false]);
         let n = 3;
         let travels: Vec<(usize, usize)> = (0..n * n)
-            .filter(|&k| o.travel[0][k])
+            .filter(|&k| o.travel(0)[k])
             .map(|k| (k / n, k % n))
             .collect();
         assert_eq!(travels, vec![(HOME, 2), (2, HOME)]);
-        assert!(o.travel[1].iter().all(|x| !x));
+        assert!(o.travel(1).iter().all(|x| !x));
         // Arm 1 glues at 1 (1–3 s) while arm 0 goes to 2 and back (1–5 s); arm 1 may leave
         // only then: 6 s, against 7 s for one arm. The bound is exactly that: 4 + 4 s of work
         // and travel, less arm 1's 2 s that may overlap. (The decoder used to send arm 0 out

@@ -3,6 +3,7 @@
 
 use std::collections::VecDeque;
 
+use super::bits::Bits;
 use super::cover::Twins;
 use super::phases::{Compat, Occs};
 use crate::staams::instance::Instance;
@@ -23,14 +24,11 @@ const SPLIT_PAIR_CAP: usize = 1 << 25;
 /// Occupancies of each arm that can be part of an overlap.
 #[derive(Debug, Clone)]
 pub(super) struct Overlap {
-    /// `[arm][s]`: dwelling at station `s` can overlap.
-    pub(super) dwell: [Vec<bool>; 2],
-    /// `[arm][f * n + t]`: some phase of travelling `f → t` can overlap.
-    pub(super) travel: [Vec<bool>; 2],
     /// `[arm][i]`: occupancy `i` ([`Occs`]) can overlap.
     phase: [Vec<bool>; 2],
-    /// Every reachable pair `(arm 0 occupancy, arm 1 occupancy)`, numbered as [`Occs`].
-    pub(super) pairs: Vec<(usize, usize)>,
+    /// Every reachable pair: row an arm 0 occupancy, column an arm 1 one, numbered as
+    /// [`Occs`].
+    pairs: Bits,
     /// Each arm's occupancies.
     occs: [Occs; 2],
     /// `[arm][s]`: station `s` is in the region.
@@ -66,23 +64,20 @@ pub(super) fn overlap(
     if m[0].saturating_mul(m[1]) > pair_cap || region[0].len() != n[0] || region[1].len() != n[1] {
         return None;
     }
-    // state[i * m1 + j]: 0 not looked at, 1 clash (or not both inside), 2 reached.
-    let mut state = vec![0u8; m[0] * m[1]];
+    let mut seen = Seen::new(m[0], m[1]);
     let mut queue: VecDeque<(u32, u32)> = VecDeque::new();
     let inside: [Vec<bool>; 2] =
         [0, 1].map(|a| (0..m[a]).map(|i| occs[a].inside(&region[a], i)).collect());
     let mut compat = Compat::new(inst, &occs);
     let mut push = |i: usize, j: usize, queue: &mut VecDeque<_>| -> bool {
-        let k = i * m[1] + j;
-        if state[k] == 0 {
+        seen.look(i, j, || {
             let free = inside[0][i] && inside[1][j] && compat.ok(i, j);
-            state[k] = if free { 2 } else { 1 };
             if free {
                 // both below the pair table's 2^25
                 queue.push_back((i as u32, j as u32));
             }
-        }
-        state[k] == 2
+            free
+        })
     };
     // An overlap starts when one arm enters the region (travels from a station outside to
     // one inside) while the other is inside. Where many ways in allow that, the arms
@@ -137,34 +132,94 @@ pub(super) fn overlap(
             }
         }
     }
-    let mut o = Overlap {
-        dwell: [vec![false; n[0]], vec![false; n[1]]],
-        travel: [vec![false; n[0] * n[0]], vec![false; n[1] * n[1]]],
-        phase: [vec![false; m[0]], vec![false; m[1]]],
-        pairs: Vec::new(),
+    let pairs = seen.reached();
+    let mut phase = [vec![false; m[0]], vec![false; m[1]]];
+    for i in 0..m[0] {
+        for j in pairs.ones(i) {
+            phase[0][i] = true;
+            phase[1][j] = true;
+        }
+    }
+    Some(Overlap {
+        phase,
+        pairs,
         occs,
         region: region.clone(),
-    };
-    for i in 0..m[0] {
-        for j in 0..m[1] {
-            if state[i * m[1] + j] == 2 {
-                o.pairs.push((i, j));
-                for (x, k) in [(0, i), (1, j)] {
-                    o.phase[x][k] = true;
-                    if k < n[x] {
-                        o.dwell[x][k] = true;
-                    } else {
-                        let (f, t) = o.occs[x].travel_of(k);
-                        o.travel[x][f * n[x] + t] = true;
-                    }
+    })
+}
+
+/// Which pairs an overlap search has looked at and which it reached, two bits a pair, the
+/// two words of one stretch of a row side by side (one cache line for both reads).
+struct Seen {
+    words: usize,
+    /// `[2 * (i * words + j / 64)]`: looked at; `[… + 1]`: reached.
+    data: Vec<u64>,
+    rows: usize,
+    cols: usize,
+}
+
+impl Seen {
+    fn new(rows: usize, cols: usize) -> Seen {
+        let words = cols.div_ceil(64);
+        Seen {
+            words,
+            data: vec![0; 2 * rows * words],
+            rows,
+            cols,
+        }
+    }
+
+    /// Whether pair `(i, j)` is reached; the first time it is asked, `reach` says.
+    fn look(&mut self, i: usize, j: usize, reach: impl FnOnce() -> bool) -> bool {
+        let k = 2 * (i * self.words + (j >> 6));
+        let bit = 1u64 << (j & 63);
+        if self.data[k] & bit == 0 {
+            self.data[k] |= bit;
+            if reach() {
+                self.data[k + 1] |= bit;
+            }
+        }
+        self.data[k + 1] & bit != 0
+    }
+
+    /// The pairs reached.
+    fn reached(&self) -> Bits {
+        let mut b = Bits::new(self.rows, self.cols);
+        for i in 0..self.rows {
+            for w in 0..self.words {
+                let mut x = self.data[2 * (i * self.words + w) + 1];
+                while x != 0 {
+                    b.set(i, w * 64 + x.trailing_zeros() as usize);
+                    x &= x - 1;
                 }
             }
         }
+        b
     }
-    Some(o)
 }
 
 impl Overlap {
+    /// True where no pair of occupancies can be under way at once.
+    pub(super) fn is_empty(&self) -> bool {
+        self.pairs.is_empty()
+    }
+
+    /// `[s]`: arm `a` dwelling at station `s` can overlap.
+    #[cfg(test)]
+    pub(super) fn dwell(&self, a: usize) -> Vec<bool> {
+        self.phase[a][..self.occs[a].n].to_vec()
+    }
+
+    /// `[f * n + t]`: some phase of arm `a` travelling `f → t` can overlap.
+    #[cfg(test)]
+    pub(super) fn travel(&self, a: usize) -> Vec<bool> {
+        let occs = &self.occs[a];
+        let n = occs.n;
+        (0..n * n)
+            .map(|k| occs.phases(k / n, k % n).any(|i| self.phase[a][i]))
+            .collect()
+    }
+
     /// True where some travel of either arm is split into phases.
     pub(super) fn split(&self) -> bool {
         self.occs[0].split || self.occs[1].split
@@ -244,12 +299,13 @@ impl Overlap {
         for (v, &(a, i)) in nodes.iter().enumerate() {
             index[a][i] = v;
         }
-        let edges: Vec<(usize, usize)> = self
-            .pairs
-            .iter()
-            .map(|&(i, j)| (index[0][i], index[1][j]))
-            .collect();
-        let twins = Twins::new(split, nodes.len(), &edges);
+        let mut adj = Bits::new(split, nodes.len() - split);
+        for i in 0..self.pairs.rows() {
+            for j in self.pairs.ones(i) {
+                adj.set(index[0][i], index[1][j] - split);
+            }
+        }
+        let twins = Twins::new(&adj);
         travel_factors
             .iter()
             .map(|&factor| {
