@@ -43,6 +43,7 @@ mod bits;
 mod cover;
 mod overlap;
 mod phases;
+mod reach;
 
 use super::instance::{ArmId, HOME, Instance, StationId};
 use overlap::{Shares, overlap};

@@ -1,11 +1,10 @@
 //! Which occupancies of the two arms can take part in an overlap (both arms in a region at
 //! once), and the shares of their time a serial load counts.
 
-use std::collections::VecDeque;
-
 use super::bits::Bits;
 use super::cover::Twins;
 use super::phases::{Compat, Occs};
+use super::reach::{Reach, Succ, free_pairs};
 use crate::staams::instance::Instance;
 
 /// Pair states explored before giving up (then no serial bound is claimed), where no
@@ -64,21 +63,12 @@ pub(super) fn overlap(
     if m[0].saturating_mul(m[1]) > pair_cap || region[0].len() != n[0] || region[1].len() != n[1] {
         return None;
     }
-    let mut seen = Seen::new(m[0], m[1]);
-    let mut queue: VecDeque<(u32, u32)> = VecDeque::new();
+    let mut reach = Reach::new(m);
+    let mut stack: Vec<(u32, u32)> = Vec::new();
     let inside: [Vec<bool>; 2] =
         [0, 1].map(|a| (0..m[a]).map(|i| occs[a].inside(&region[a], i)).collect());
     let mut compat = Compat::new(inst, &occs);
-    let mut push = |i: usize, j: usize, queue: &mut VecDeque<_>| -> bool {
-        seen.look(i, j, || {
-            let free = inside[0][i] && inside[1][j] && compat.ok(i, j);
-            if free {
-                // both below the pair table's 2^25
-                queue.push_back((i as u32, j as u32));
-            }
-            free
-        })
-    };
+    let mut free = free_pairs(&inside, &mut compat);
     // An overlap starts when one arm enters the region (travels from a station outside to
     // one inside) while the other is inside. Where many ways in allow that, the arms
     // overlap freely: give up early (not with split travels, where the first phase out of
@@ -93,16 +83,13 @@ pub(super) fn overlap(
                 };
                 // with split travels the ways in alone can reach the cap (bench 3's
                 // workpiece: 580 000 pairs)
-                if split && queue.len() > cap {
+                if split && stack.len() > cap {
                     return None;
                 }
                 let mut any = false;
                 for o in 0..m[1 - x] {
-                    any |= if x == 0 {
-                        push(e, o, &mut queue)
-                    } else {
-                        push(o, e, &mut queue)
-                    };
+                    let (i, j) = if x == 0 { (e, o) } else { (o, e) };
+                    any |= reach.look(i, j, &mut stack, &mut free);
                 }
                 open += usize::from(any);
                 ways += 1;
@@ -112,27 +99,27 @@ pub(super) fn overlap(
     if !split && 4 * open > ways && m[0] * m[1] > SMALL {
         return None;
     }
-    let (mut ni, mut nj) = (Vec::new(), Vec::new());
+    // One arm moves on, or both at once: that is needed only where neither can alone
+    // (from a pair one arm's move reaches, the other's follows). The pairs reached are the
+    // same in any order: a stack.
+    let succ = [Succ::new(&occs[0]), Succ::new(&occs[1])];
+    let mut stuck = [Vec::new(), Vec::new()];
     let mut states = 0;
-    while let Some((i, j)) = queue.pop_front() {
-        let (i, j) = (i as usize, j as usize);
+    while let Some((i, j)) = stack.pop() {
         states += 1;
         if states > cap {
             return None;
         }
-        // One arm moves on, or both at once: that is needed only where neither can alone
-        // (from a pair one arm's move reaches, the other's follows).
-        occs[0].next(i, &mut ni);
-        occs[1].next(j, &mut nj);
-        ni.retain(|&a| a == i || !push(a, j, &mut queue));
-        nj.retain(|&b| b == j || !push(i, b, &mut queue));
-        for &a in ni.iter().filter(|&&a| a != i) {
-            for &b in nj.iter().filter(|&&b| b != j) {
-                push(a, b, &mut queue);
-            }
-        }
+        reach.step(
+            (i as usize, j as usize),
+            &succ,
+            &mut stack,
+            &mut free,
+            &mut stuck,
+        );
     }
-    let pairs = seen.reached();
+    drop(free);
+    let pairs = reach.pairs();
     let mut phase = [vec![false; m[0]], vec![false; m[1]]];
     for i in 0..m[0] {
         for j in pairs.ones(i) {
@@ -146,56 +133,6 @@ pub(super) fn overlap(
         occs,
         region: region.clone(),
     })
-}
-
-/// Which pairs an overlap search has looked at and which it reached, two bits a pair, the
-/// two words of one stretch of a row side by side (one cache line for both reads).
-struct Seen {
-    words: usize,
-    /// `[2 * (i * words + j / 64)]`: looked at; `[… + 1]`: reached.
-    data: Vec<u64>,
-    rows: usize,
-    cols: usize,
-}
-
-impl Seen {
-    fn new(rows: usize, cols: usize) -> Seen {
-        let words = cols.div_ceil(64);
-        Seen {
-            words,
-            data: vec![0; 2 * rows * words],
-            rows,
-            cols,
-        }
-    }
-
-    /// Whether pair `(i, j)` is reached; the first time it is asked, `reach` says.
-    fn look(&mut self, i: usize, j: usize, reach: impl FnOnce() -> bool) -> bool {
-        let k = 2 * (i * self.words + (j >> 6));
-        let bit = 1u64 << (j & 63);
-        if self.data[k] & bit == 0 {
-            self.data[k] |= bit;
-            if reach() {
-                self.data[k + 1] |= bit;
-            }
-        }
-        self.data[k + 1] & bit != 0
-    }
-
-    /// The pairs reached.
-    fn reached(&self) -> Bits {
-        let mut b = Bits::new(self.rows, self.cols);
-        for i in 0..self.rows {
-            for w in 0..self.words {
-                let mut x = self.data[2 * (i * self.words + w) + 1];
-                while x != 0 {
-                    b.set(i, w * 64 + x.trailing_zeros() as usize);
-                    x &= x - 1;
-                }
-            }
-        }
-        b
-    }
 }
 
 impl Overlap {

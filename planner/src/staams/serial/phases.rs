@@ -184,28 +184,51 @@ impl Occs {
 /// Whether arm 0 in occupancy `i` and arm 1 in `j` can be under way at once: the whole
 /// occupancies do not clash, or no part that may be occupied in one clashes with one that
 /// may be in the other. The answers of the oracle are kept per pair of whole occupancies
-/// and per pair of their parts (a travel's phases share them), in tables, not hashed: a
-/// search asks millions of times.
+/// and per pair of their parts (a travel's phases share them), in tables of two bits an
+/// answer, not hashed: a search asks millions of times.
 pub(super) struct Compat<'a> {
     inst: &'a Instance,
-    occs: &'a [Occs; 2],
-    /// Whole occupancies per arm: `n` dwells, then `n * n` travels.
-    wholes: [usize; 2],
-    /// `whole[w0 * wholes[1] + w1]`: 0 not asked, 1 no clash, 2 clash.
-    whole: Vec<u8>,
+    /// Per arm and occupancy: its whole occupancy (`n` dwells, then `n * n` travels) and
+    /// what may be occupied in it.
+    of: [Vec<(usize, Occupancy, Active)>; 2],
+    /// Whole occupancies of arm 1.
+    wholes: usize,
+    /// `whole[w0 * wholes + w1]`: the oracle's answer ([`Answers`]).
+    whole: Answers,
     /// Parts per whole occupancy in `part` (the most any travel has), where that table is
-    /// kept.
+    /// kept (else 0).
     parts: usize,
-    /// `part[(w0 * parts + k0) * wholes[1] * parts + w1 * parts + k1]`, as `whole`.
-    part: Vec<u8>,
+    /// `part[(w0 * parts + k0) * wholes * parts + w1 * parts + k1]`, as `whole`.
+    part: Answers,
 }
 
-/// The largest part table kept (bytes).
-const PART_TABLE: usize = 1 << 25;
+/// Answers of the oracle, two bits each: not asked yet, or asked and whether they clash.
+struct Answers(Vec<u64>);
+
+impl Answers {
+    fn new(n: usize) -> Answers {
+        Answers(vec![0; n.div_ceil(32)])
+    }
+
+    /// Whether `x` clashes; the first time, `ask` says.
+    fn get(&mut self, x: usize, ask: impl FnOnce() -> bool) -> bool {
+        let (w, s) = (x >> 5, 2 * (x & 31));
+        let v = self.0[w] >> s & 3;
+        if v != 0 {
+            return v == 2;
+        }
+        let clash = ask();
+        self.0[w] |= (if clash { 2 } else { 1 }) << s;
+        clash
+    }
+}
+
+/// The largest part table kept (answers).
+const PART_TABLE: usize = 1 << 27;
 
 impl<'a> Compat<'a> {
     /// The answers for the two arms' occupancies `occs`.
-    pub(super) fn new(inst: &'a Instance, occs: &'a [Occs; 2]) -> Compat<'a> {
+    pub(super) fn new(inst: &'a Instance, occs: &[Occs; 2]) -> Compat<'a> {
         let wholes = [0, 1].map(|a| occs[a].n + occs[a].n * occs[a].n);
         let parts = (0..2)
             .flat_map(|a| occs[a].active.iter())
@@ -218,54 +241,50 @@ impl<'a> Compat<'a> {
             .max(1);
         let size = (wholes[0] * parts).saturating_mul(wholes[1] * parts);
         let (parts, part) = if parts <= 64 && size <= PART_TABLE {
-            (parts, vec![0u8; size])
+            (parts, Answers::new(size))
         } else {
-            (0, Vec::new())
+            (0, Answers::new(0))
         };
+        let of = [0, 1].map(|a| {
+            let o = &occs[a];
+            (0..o.count())
+                .map(|i| {
+                    let w = if i < o.n { i } else { o.n + o.travel[i - o.n] };
+                    (w, o.occupancy(i), o.active(i))
+                })
+                .collect()
+        });
         Compat {
             inst,
-            occs,
-            wholes,
-            whole: vec![0u8; wholes[0] * wholes[1]],
+            of,
+            wholes: wholes[1],
+            whole: Answers::new(wholes[0] * wholes[1]),
             parts,
             part,
         }
     }
 
-    /// The whole occupancy of occupancy `i` of arm `a`.
-    fn whole_of(&self, a: usize, i: usize) -> usize {
-        let o = &self.occs[a];
-        if i < o.n { i } else { o.n + o.travel[i - o.n] }
-    }
-
     /// Whether arm 0 in `i` and arm 1 in `j` can be under way at once.
     pub(super) fn ok(&mut self, i: usize, j: usize) -> bool {
-        let (w0, w1) = (self.whole_of(0, i), self.whole_of(1, j));
-        let (o0, o1) = (self.occs[0].occupancy(i), self.occs[1].occupancy(j));
-        let k = w0 * self.wholes[1] + w1;
-        if self.whole[k] == 0 {
-            self.whole[k] = if self.inst.clashes(0, o0, o1) { 2 } else { 1 };
-        }
-        if self.whole[k] == 1 {
+        let (w0, o0, a0) = self.of[0][i];
+        let (w1, o1, a1) = self.of[1][j];
+        let inst = self.inst;
+        if !self
+            .whole
+            .get(w0 * self.wholes + w1, || inst.clashes(0, o0, o1))
+        {
             return true;
         }
-        match (self.occs[0].active(i), self.occs[1].active(j)) {
+        match (a0, a1) {
             (Active::Parts(m0), Active::Parts(m1)) => {
-                let (p, row) = (self.parts, self.wholes[1] * self.parts);
+                let (p, row) = (self.parts, self.wholes * self.parts);
                 for k0 in bits(m0) {
                     for k1 in bits(m1) {
+                        let ask = || inst.clashes_part(0, o0, k0, o1, k1);
                         let clash = if p == 0 {
-                            self.inst.clashes_part(0, o0, k0, o1, k1)
+                            ask()
                         } else {
-                            let x = (w0 * p + k0) * row + w1 * p + k1;
-                            if self.part[x] == 0 {
-                                self.part[x] = if self.inst.clashes_part(0, o0, k0, o1, k1) {
-                                    2
-                                } else {
-                                    1
-                                };
-                            }
-                            self.part[x] == 2
+                            self.part.get((w0 * p + k0) * row + w1 * p + k1, ask)
                         };
                         if clash {
                             return false;
@@ -274,7 +293,7 @@ impl<'a> Compat<'a> {
                 }
                 true
             }
-            _ => !self.inst.clashes_surely(0, o0, o1),
+            _ => !inst.clashes_surely(0, o0, o1),
         }
     }
 }
