@@ -293,9 +293,9 @@ mod tests {
                 );
             }
             let got = r.pairs();
-            for i in 0..m[0] {
-                for j in 0..m[1] {
-                    assert_eq!(got.get(i, j), want[i][j], "pair ({i}, {j}) of {m:?}");
+            for (i, row) in want.iter().enumerate() {
+                for (j, &w) in row.iter().enumerate() {
+                    assert_eq!(got.get(i, j), w, "pair ({i}, {j}) of {m:?}");
                 }
             }
         }
