@@ -3,7 +3,7 @@
 //!
 //! `cargo run --release -p duet-planner --example serial_probe -- SHOWCASE WORKCELL.toml [whole|split] [PAIRS]`
 //! (`PAIRS`: how many pairs of occupancies the serial bound's search may reach, 2 million
-//! by default; a solve allows 400 000 per second of its time limit)
+//! by default; a solve allows a million per second of its time limit, up to 8 million)
 #![allow(missing_docs)]
 use std::time::Instant;
 

@@ -271,14 +271,16 @@ fn prove_alone(
 }
 
 /// How many pairs of occupancies the serial bound's search of split travels may reach
-/// (per region, each on a thread of its own): about a tenth of the time limit at the 4
-/// million pairs a second the showcase cells' searches run at, within 0.1-4 million; with
-/// both work limits, where the time limit is to play no part, the default 2 million.
+/// (per region, each on a thread of its own): a million per second of the time limit,
+/// within 0.1-8 million (the whole bound of a showcase cell, searches, covers and loads,
+/// takes 0.3-0.4 s at 2 million and 0.35-0.6 s at 8 million, where its searches end
+/// at 1.8-4.4 million); with both work limits, where the time limit is to play no part,
+/// the default 2 million.
 fn serial_states(opts: &SolveOptions) -> usize {
     if opts.move_limit.is_some() && opts.node_limit.is_some() {
         return super::serial::STATES;
     }
-    (opts.time_limit.as_secs_f64() * 400_000.0).clamp(100_000.0, 4_000_000.0) as usize
+    (opts.time_limit.as_secs_f64() * 1_000_000.0).clamp(100_000.0, 8_000_000.0) as usize
 }
 
 /// Solves `inst` for minimum makespan within `opts.time_limit`, reporting progress.

@@ -49,7 +49,7 @@ use super::instance::{ArmId, HOME, Instance, StationId};
 use overlap::{Shares, overlap};
 
 /// Pairs of occupancies an overlap search of split travels reaches before giving up, by
-/// default ([`bound`]'s `states`): about half a second on the showcase cells.
+/// default ([`bound`]'s `states`): 0.2-0.35 s on the showcase cells.
 pub(crate) const STATES: usize = 2_000_000;
 
 /// Per arm, the least time of every route between two stations that counts on the serial
