@@ -30,7 +30,11 @@
 //! Any set `C` of occupancies meeting every reachable pair works as well as `O_d`: at an
 //! instant in `W_0 ∩ W_1` one arm is in `C`, so `|W_0 ∩ W_1| <= w(C)`. Besides the uniform
 //! shares above, minimum weight covers (`Overlap::covers`) are tried; the best bound
-//! counts.
+//! counts. `w(C)` counts some instants that are surely no overlap, or twice: where every
+//! first phase out of home and last phase into home of both arms is in `C`, while the arm
+//! that leaves home first is in its first phase the other is at home or in its own first
+//! phase (and likewise backwards from the last return), so the load adds the least such
+//! phase (`Overlap::slack`); one cover is built with those phases in it for that.
 //!
 //! A split travel (timed parts, [`super::PartTiming`]) is a chain of occupancies, its
 //! *phases* ([`phases`]): cut at every part's window ends, each with the parts that may be
@@ -219,8 +223,13 @@ fn load(inst: &Instance, never: &[Vec<bool>], upper: Option<f64>, shares: &Share
         }
         sum_p += least;
     }
-    let (hops, _) = super::bounds::two_arm_travel(inst, never, &travel, upper.map(|u| u - sum_p));
-    Some(sum_p + hops)
+    let (hops, _) = super::bounds::two_arm_travel(
+        inst,
+        never,
+        &travel,
+        upper.map(|u| u - sum_p - shares.slack),
+    );
+    Some(sum_p + hops + shares.slack)
 }
 
 #[cfg(test)]
@@ -251,6 +260,11 @@ mod tests {
 
     /// Two glue points 1 s from home and from each other, 2 s of glue each.
     fn two_points(oracle: Serial) -> Instance {
+        two_points_with(Arc::new(oracle))
+    }
+
+    /// [`two_points`] with any oracle.
+    fn two_points_with(oracle: Arc<dyn ClashOracle>) -> Instance {
         let mut b = InstanceBuilder::new();
         let arms = [b.arm("left"), b.arm("right")];
         let locs = [b.location("loc_1", None), b.location("loc_2", None)];
@@ -266,7 +280,7 @@ mod tests {
                 vec![ActionSpec::new("glue", None, vec![l])],
             );
         }
-        b.build(|_, _, _| 1.0, Arc::new(oracle)).unwrap()
+        b.build(|_, _, _| 1.0, oracle).unwrap()
     }
 
     #[test]
@@ -315,6 +329,70 @@ mod tests {
         let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
         validate(&inst, &out.schedule).unwrap();
         assert!((out.makespan - 6.0).abs() < 1e-9, "{}", out.makespan);
+        assert!(out.optimal, "bound {}", out.lower_bound);
+    }
+
+    /// Every travel in thirds; away from home everything clashes with everything, except
+    /// the first third of a travel out of home and the last third of one into home.
+    struct HomeThirds;
+
+    const THIRDS: [crate::staams::PartTiming; 3] = [
+        crate::staams::PartTiming {
+            from: 0.0,
+            to: 1.0 / 3.0,
+        },
+        crate::staams::PartTiming {
+            from: 1.0 / 3.0,
+            to: 2.0 / 3.0,
+        },
+        crate::staams::PartTiming {
+            from: 2.0 / 3.0,
+            to: 1.0,
+        },
+    ];
+
+    /// Part `k` of `o` is near home, clear of the other arm.
+    fn clear(o: Occupancy, k: usize) -> bool {
+        match o {
+            Occupancy::Travel(HOME, _) => k == 0,
+            Occupancy::Travel(_, HOME) => k == 2,
+            Occupancy::Travel(..) | Occupancy::Dwell(_) => false,
+        }
+    }
+
+    impl ClashOracle for HomeThirds {
+        fn clash(&self, a: Occupancy, b: Occupancy) -> bool {
+            a != Occupancy::Dwell(HOME) && b != Occupancy::Dwell(HOME)
+        }
+
+        fn travel_parts(
+            &self,
+            _arm: usize,
+            from: StationId,
+            to: StationId,
+        ) -> &[crate::staams::PartTiming] {
+            if from == to { &[] } else { &THIRDS }
+        }
+
+        fn clash_part(&self, a: Occupancy, ka: usize, b: Occupancy, kb: usize) -> bool {
+            self.clash(a, b) && !clear(a, ka) && !clear(b, kb)
+        }
+    }
+
+    #[test]
+    fn the_first_way_out_of_home_and_the_last_way_in_are_no_overlap() {
+        // One arm: out 1 s, glue 2 s, across 1 s, glue 2 s, home 1 s: 7 s. Both arms: 4 s
+        // each, of which only the third of a travel next to home may overlap the other
+        // arm (its best plan takes 7.33 s). The cover of the overlaps is those thirds
+        // (4/3 s in all, so 8 - 4/3 = 6.67 s), but while the arm that leaves first is in
+        // its first third, the other is at home or in its own first third, which the
+        // cover counts twice: 1/3 s more, and the one-arm plan is proven at the bound.
+        let inst = two_points_with(std::sync::Arc::new(HomeThirds));
+        let lb = crate::staams::Bounds::new(&inst).lower_bound;
+        assert!((lb - 7.0).abs() < 1e-9, "{lb}");
+        let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
+        validate(&inst, &out.schedule).unwrap();
+        assert!((out.makespan - 7.0).abs() < 1e-9, "{}", out.makespan);
         assert!(out.optimal, "bound {}", out.lower_bound);
     }
 

@@ -5,7 +5,7 @@ use super::bits::Bits;
 use super::cover::Twins;
 use super::phases::{Compat, Occs};
 use super::reach::{Reach, Succ, free_pairs};
-use crate::staams::instance::Instance;
+use crate::staams::instance::{HOME, Instance};
 
 /// Pair states explored before giving up (then no serial bound is claimed), where no
 /// travel is split; with split travels an overlap runs phase by phase, and a cell whose arms
@@ -35,11 +35,13 @@ pub(super) struct Overlap {
 }
 
 /// How much of each occupancy's time counts on a serial load, per arm: `dwell[a][s]` of
-/// actions at station `s`, `travel[a][f * n + t]` of travelling `f → t`.
+/// actions at station `s`, `travel[a][f * n + t]` of travelling `f → t`; and `slack`, time
+/// the load adds on top (a cover's time that is surely no overlap: [`Overlap::covers`]).
 #[derive(Debug, Clone)]
 pub(super) struct Shares {
     pub(super) dwell: [Vec<f64>; 2],
     pub(super) travel: [Vec<f64>; 2],
+    pub(super) slack: f64,
 }
 
 /// The overlap sets of a two-arm instance within a region (per arm, the stations it
@@ -136,6 +138,54 @@ pub(super) fn overlap(
 }
 
 impl Overlap {
+    /// Time that a cover `covered` counts surely beyond the overlap, where the region is
+    /// every station but home. Both arms start at home. Let arm `x` leave first, at `t*`:
+    /// while it is in the first phase of that travel, the other arm is at home (no overlap
+    /// there, but `x`'s cover time) or left after `t*` and is in the first phase of its own
+    /// (counted twice, once overlap), until that phase ends. Where every first phase out of
+    /// home of both arms is in the cover, that is at least the shorter of the two arms'
+    /// least first phases (`δ_a`, a share of the least travel out of home; a travel can
+    /// take longer, never less). Backwards in time the same holds for the last phases into
+    /// home at the end (`ε_a`). The two stretches may be the same instants (an arm creeping
+    /// home while the other does all of its work), so the larger counts, not their sum.
+    fn slack(&self, inst: &Instance, covered: &dyn Fn(usize, usize) -> bool) -> f64 {
+        let home = HOME;
+        if !self.home_region() {
+            return 0.0;
+        }
+        // the least covered first (`out`) or last (`!out`) phase of the travels out of or
+        // into home, or 0 where one of them is not covered
+        let least = |a: usize, out: bool| -> f64 {
+            let occs = &self.occs[a];
+            let mut m = f64::INFINITY;
+            for q in (0..occs.n).filter(|&q| q != home) {
+                let (f, t) = if out { (home, q) } else { (q, home) };
+                let d = inst.arms[a].travel(f, t);
+                let mut phases = occs.phases(f, t);
+                let phase = if out {
+                    phases.next()
+                } else {
+                    phases.next_back()
+                };
+                let Some(i) = phase else {
+                    continue;
+                };
+                if !d.is_finite() {
+                    continue;
+                }
+                m = m.min(if covered(a, i) {
+                    occs.share(i) * d
+                } else {
+                    0.0
+                });
+            }
+            if m.is_finite() { m } else { 0.0 }
+        };
+        let start = least(0, true).min(least(1, true));
+        let end = least(0, false).min(least(1, false));
+        start.max(end)
+    }
+
     /// True where no pair of occupancies can be under way at once.
     pub(super) fn is_empty(&self) -> bool {
         self.pairs.is_empty()
@@ -193,6 +243,7 @@ impl Overlap {
         Shares {
             dwell: [d0, d1],
             travel: [t0, t1],
+            slack: 0.0,
         }
     }
 
@@ -243,19 +294,61 @@ impl Overlap {
             }
         }
         let twins = Twins::new(&adj);
-        travel_factors
+        // A cover's shares: its occupancies free, and its slack where it has any.
+        let ways = |caps: &[f64], forced: &dyn Fn(usize, usize) -> bool| -> Shares {
+            let cut = twins.cover(caps);
+            let covered =
+                |a: usize, i: usize| forced(a, i) || index[a][i] != usize::MAX && cut[index[a][i]];
+            let mut shares = self.shares(|a, i| if covered(a, i) { 0.0 } else { 1.0 });
+            shares.slack = self.slack(inst, &covered);
+            shares
+        };
+        let none = |_: usize, _: usize| false;
+        let mut out: Vec<Shares> = travel_factors
             .iter()
             .map(|&factor| {
                 let caps: Vec<f64> = nodes.iter().map(|&(a, i)| weight(a, i, factor)).collect();
-                let cut = twins.cover(&caps);
-                self.shares(|a, i| {
-                    if index[a][i] != usize::MAX && cut[index[a][i]] {
+                ways(&caps, &none)
+            })
+            .collect();
+        // The same at the first factor with every phase out of or into home in the cover
+        // (free to take: the least cover of the rest), for its slack: on the showcase
+        // cells at the bench 0.3 s.
+        if let (Some(&factor), true) = (travel_factors.first(), self.home_region()) {
+            let home = |a: usize, i: usize| self.home_phase(a, i);
+            let caps: Vec<f64> = nodes
+                .iter()
+                .map(|&(a, i)| {
+                    if home(a, i) {
                         0.0
                     } else {
-                        1.0
+                        weight(a, i, factor)
                     }
                 })
-            })
-            .collect()
+                .collect();
+            out.push(ways(&caps, &home));
+        }
+        out
+    }
+
+    /// True where the region is every station but home, for both arms.
+    fn home_region(&self) -> bool {
+        self.region.iter().all(|r| {
+            r.iter()
+                .enumerate()
+                .all(|(s, &inside)| inside == (s != HOME))
+        })
+    }
+
+    /// True where occupancy `i` of arm `a` is the first phase of a travel out of home or
+    /// the last of one into home.
+    fn home_phase(&self, a: usize, i: usize) -> bool {
+        let o = &self.occs[a];
+        if i < o.n {
+            return false;
+        }
+        let (f, t) = o.travel_of(i);
+        let phases = o.phases(f, t);
+        (f == HOME && phases.start == i) || (t == HOME && phases.end == i + 1)
     }
 }
