@@ -33,8 +33,9 @@
 //! counts. `w(C)` counts some instants that are surely no overlap, or twice: where every
 //! first phase out of home and last phase into home of both arms is in `C`, while the arm
 //! that leaves home first is in its first phase the other is at home or in its own first
-//! phase (and likewise backwards from the last return), so the load adds the least such
-//! phase (`Overlap::slack`); one cover is built with those phases in it for that.
+//! phase (and likewise backwards from the last return), so the load adds the least first
+//! and the least last phase (`Overlap::slack`); one cover is built with those phases in it
+//! for that.
 //!
 //! A split travel (timed parts, [`super::PartTiming`]) is a chain of occupancies, its
 //! *phases* ([`phases`]): cut at every part's window ends, each with the parts that may be
@@ -265,6 +266,11 @@ mod tests {
 
     /// [`two_points`] with any oracle.
     fn two_points_with(oracle: Arc<dyn ClashOracle>) -> Instance {
+        two_points_travel(oracle, 1.0)
+    }
+
+    /// [`two_points_with`], the points `hop` seconds apart.
+    fn two_points_travel(oracle: Arc<dyn ClashOracle>, hop: f64) -> Instance {
         let mut b = InstanceBuilder::new();
         let arms = [b.arm("left"), b.arm("right")];
         let locs = [b.location("loc_1", None), b.location("loc_2", None)];
@@ -280,7 +286,10 @@ mod tests {
                 vec![ActionSpec::new("glue", None, vec![l])],
             );
         }
-        b.build(|_, _, _| 1.0, oracle).unwrap()
+        let travel = move |_, f: StationId, t: StationId| {
+            if f == HOME || t == HOME { 1.0 } else { hop }
+        };
+        b.build(travel, oracle).unwrap()
     }
 
     #[test]
@@ -381,19 +390,26 @@ mod tests {
 
     #[test]
     fn the_first_way_out_of_home_and_the_last_way_in_are_no_overlap() {
-        // One arm: out 1 s, glue 2 s, across 1 s, glue 2 s, home 1 s: 7 s. Both arms: 4 s
-        // each, of which only the third of a travel next to home may overlap the other
-        // arm (its best plan takes 7.33 s). The cover of the overlaps is those thirds
-        // (4/3 s in all, so 8 - 4/3 = 6.67 s), but while the arm that leaves first is in
-        // its first third, the other is at home or in its own first third, which the
-        // cover counts twice: 1/3 s more, and the one-arm plan is proven at the bound.
-        let inst = two_points_with(std::sync::Arc::new(HomeThirds));
-        let lb = crate::staams::Bounds::new(&inst).lower_bound;
-        assert!((lb - 7.0).abs() < 1e-9, "{lb}");
-        let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
-        validate(&inst, &out.schedule).unwrap();
-        assert!((out.makespan - 7.0).abs() < 1e-9, "{}", out.makespan);
-        assert!(out.optimal, "bound {}", out.lower_bound);
+        // Both arms: out 1 s, glue 2 s, home 1 s each, of which only the third of a travel
+        // next to home may overlap the other arm. The cover of the overlaps is those
+        // thirds (4/3 s in all, so 8 - 4/3 = 6.67 s), but while the arm that leaves first
+        // is in its first third, the other is at home or in its own first third, which the
+        // cover counts twice, and the same at the end: 2/3 s more, 7.33 s, which is the
+        // best plan with both arms (one glues, the other leaves as the first comes home).
+        // With a 3 s hop between the points one arm takes 1 + 2 + 3 + 2 + 1 = 9 s, and the
+        // two-arm plan is proven at the bound; with a 1 s hop (7 s) the one-arm plan.
+        for (hop, best) in [(3.0, 22.0 / 3.0), (1.0, 7.0)] {
+            let inst = two_points_travel(Arc::new(HomeThirds), hop);
+            let serial = crate::staams::Bounds::new(&inst).serial;
+            assert!(
+                serial.is_some_and(|s| (s - 22.0 / 3.0).abs() < 1e-9),
+                "{serial:?}"
+            );
+            let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
+            validate(&inst, &out.schedule).unwrap();
+            assert!((out.makespan - best).abs() < 1e-9, "{}", out.makespan);
+            assert!(out.optimal, "bound {}", out.lower_bound);
+        }
     }
 
     #[test]

@@ -146,8 +146,10 @@ impl Overlap {
     /// home of both arms is in the cover, that is at least the shorter of the two arms'
     /// least first phases (`δ_a`, a share of the least travel out of home; a travel can
     /// take longer, never less). Backwards in time the same holds for the last phases into
-    /// home at the end (`ε_a`). The two stretches may be the same instants (an arm creeping
-    /// home while the other does all of its work), so the larger counts, not their sum.
+    /// home at the end (`ε_a`): while the arm that comes home last is in the last phase of
+    /// its way in, the other is at home again or in its own last phase. The two stretches
+    /// are apart: in the first, arm `x` is on its first way out, in the second it is home
+    /// for good or on its last way in (whichever arm comes home last), so they add.
     fn slack(&self, inst: &Instance, covered: &dyn Fn(usize, usize) -> bool) -> f64 {
         let home = HOME;
         if !self.home_region() {
@@ -183,7 +185,7 @@ impl Overlap {
         };
         let start = least(0, true).min(least(1, true));
         let end = least(0, false).min(least(1, false));
-        start.max(end)
+        start + end
     }
 
     /// True where no pair of occupancies can be under way at once.
