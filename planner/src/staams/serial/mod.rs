@@ -30,12 +30,12 @@
 //! Any set `C` of occupancies meeting every reachable pair works as well as `O_d`: at an
 //! instant in `W_0 ∩ W_1` one arm is in `C`, so `|W_0 ∩ W_1| <= w(C)`. Besides the uniform
 //! shares above, minimum weight covers (`Overlap::covers`) are tried; the best bound
-//! counts. `w(C)` counts some instants that are surely no overlap, or twice: where every
-//! first phase out of home and last phase into home of both arms is in `C`, while the arm
-//! that leaves home first is in its first phase the other is at home or in its own first
-//! phase (and likewise backwards from the last return), so the load adds the least first
-//! and the least last phase (`Overlap::slack`); one cover is built with those phases in it
-//! for that.
+//! counts. `w(C)` counts some instants that are surely no overlap, or twice: where the
+//! first phase of every way into the region and the last of every way out, of both arms,
+//! are in `C`, while the arm that comes in first is in its first phase the other is
+//! outside or in its own first phase (and likewise backwards from the last way out), so
+//! the load adds the least first and the least last phase (`Overlap::slack`); one cover is
+//! built with those phases in it for that.
 //!
 //! A split travel (timed parts, [`super::PartTiming`]) is a chain of occupancies, its
 //! *phases* ([`phases`]): cut at every part's window ends, each with the parts that may be

@@ -5,7 +5,7 @@ use super::bits::Bits;
 use super::cover::Twins;
 use super::phases::{Compat, Occs};
 use super::reach::{Reach, Succ, free_pairs};
-use crate::staams::instance::{HOME, Instance};
+use crate::staams::instance::Instance;
 
 /// Pair states explored before giving up (then no serial bound is claimed), where no
 /// travel is split; with split travels an overlap runs phase by phase, and a cell whose arms
@@ -138,48 +138,48 @@ pub(super) fn overlap(
 }
 
 impl Overlap {
-    /// Time that a cover `covered` counts surely beyond the overlap, where the region is
-    /// every station but home. Both arms start at home. Let arm `x` leave first, at `t*`:
-    /// while it is in the first phase of that travel, the other arm is at home (no overlap
-    /// there, but `x`'s cover time) or left after `t*` and is in the first phase of its own
-    /// (counted twice, once overlap), until that phase ends. Where every first phase out of
-    /// home of both arms is in the cover, that is at least the shorter of the two arms'
-    /// least first phases (`δ_a`, a share of the least travel out of home; a travel can
-    /// take longer, never less). Backwards in time the same holds for the last phases into
-    /// home at the end (`ε_a`): while the arm that comes home last is in the last phase of
-    /// its way in, the other is at home again or in its own last phase. The two stretches
-    /// are apart: in the first, arm `x` is on its first way out, in the second it is home
-    /// for good or on its last way in (whichever arm comes home last), so they add.
+    /// Time that a cover `covered` counts surely beyond the overlap. Both arms start
+    /// outside the region (at home). Let arm `x` come in first, at `t*`: while it is in
+    /// the first phase of that way in (a travel from a station outside to one inside),
+    /// the other arm is outside (no overlap there, but `x`'s cover time) or came in after
+    /// `t*` and is in the first phase of its own way in (counted twice, once overlap),
+    /// until that phase ends. Where every first phase of a way in of both arms is in the
+    /// cover, that is at least the shorter of the two arms' least such phases (a share of
+    /// the least travel; a travel can take longer, never less). Backwards in time the same
+    /// holds for the last phases of the ways out at the end: while the arm that leaves the
+    /// region last is in the last phase of its way out, the other is outside for good or
+    /// in its own last phase. The two stretches are apart: in the first, arm `x` is on its
+    /// first way in, in the second outside for good or on its last way out (whichever arm
+    /// leaves last), so they add.
     fn slack(&self, inst: &Instance, covered: &dyn Fn(usize, usize) -> bool) -> f64 {
-        let home = HOME;
-        if !self.home_region() {
-            return 0.0;
-        }
-        // the least covered first (`out`) or last (`!out`) phase of the travels out of or
-        // into home, or 0 where one of them is not covered
-        let least = |a: usize, out: bool| -> f64 {
+        // the least covered first phase of a way in (`into`) or last phase of a way out,
+        // or 0 where one of them is not covered
+        let least = |a: usize, into: bool| -> f64 {
             let occs = &self.occs[a];
+            let r = &self.region[a];
             let mut m = f64::INFINITY;
-            for q in (0..occs.n).filter(|&q| q != home) {
-                let (f, t) = if out { (home, q) } else { (q, home) };
-                let d = inst.arms[a].travel(f, t);
-                let mut phases = occs.phases(f, t);
-                let phase = if out {
-                    phases.next()
-                } else {
-                    phases.next_back()
-                };
-                let Some(i) = phase else {
-                    continue;
-                };
-                if !d.is_finite() {
-                    continue;
+            for p in (0..occs.n).filter(|&p| !r[p]) {
+                for q in (0..occs.n).filter(|&q| r[q]) {
+                    let (f, t) = if into { (p, q) } else { (q, p) };
+                    let d = inst.arms[a].travel(f, t);
+                    let mut phases = occs.phases(f, t);
+                    let phase = if into {
+                        phases.next()
+                    } else {
+                        phases.next_back()
+                    };
+                    let Some(i) = phase else {
+                        continue;
+                    };
+                    if !d.is_finite() {
+                        continue;
+                    }
+                    m = m.min(if covered(a, i) {
+                        occs.share(i) * d
+                    } else {
+                        0.0
+                    });
                 }
-                m = m.min(if covered(a, i) {
-                    occs.share(i) * d
-                } else {
-                    0.0
-                });
             }
             if m.is_finite() { m } else { 0.0 }
         };
@@ -313,44 +313,35 @@ impl Overlap {
                 ways(&caps, &none)
             })
             .collect();
-        // The same at the first factor with every phase out of or into home in the cover
-        // (free to take: the least cover of the rest), for its slack: on the showcase
-        // cells at the bench 0.3 s.
-        if let (Some(&factor), true) = (travel_factors.first(), self.home_region()) {
-            let home = |a: usize, i: usize| self.home_phase(a, i);
+        // The same at the first factor with the first phase of every way into the region
+        // and the last of every way out in the cover (free to take: the least cover of the
+        // rest), for its slack: on the showcase cells at the bench 0.6 s.
+        if let Some(&factor) = travel_factors.first() {
+            let edge = |a: usize, i: usize| self.edge_phase(a, i);
             let caps: Vec<f64> = nodes
                 .iter()
                 .map(|&(a, i)| {
-                    if home(a, i) {
+                    if edge(a, i) {
                         0.0
                     } else {
                         weight(a, i, factor)
                     }
                 })
                 .collect();
-            out.push(ways(&caps, &home));
+            out.push(ways(&caps, &edge));
         }
         out
     }
 
-    /// True where the region is every station but home, for both arms.
-    fn home_region(&self) -> bool {
-        self.region.iter().all(|r| {
-            r.iter()
-                .enumerate()
-                .all(|(s, &inside)| inside == (s != HOME))
-        })
-    }
-
-    /// True where occupancy `i` of arm `a` is the first phase of a travel out of home or
-    /// the last of one into home.
-    fn home_phase(&self, a: usize, i: usize) -> bool {
+    /// True where occupancy `i` of arm `a` is the first phase of a way into the region
+    /// (a travel from a station outside it to one inside) or the last of a way out.
+    fn edge_phase(&self, a: usize, i: usize) -> bool {
         let o = &self.occs[a];
         if i < o.n {
             return false;
         }
         let (f, t) = o.travel_of(i);
-        let phases = o.phases(f, t);
-        (f == HOME && phases.start == i) || (t == HOME && phases.end == i + 1)
+        let (r, phases) = (&self.region[a], o.phases(f, t));
+        (!r[f] && r[t] && phases.start == i) || (r[f] && !r[t] && phases.end == i + 1)
     }
 }
