@@ -128,38 +128,55 @@ impl Reach {
         free: &mut impl FnMut(usize, usize) -> bool,
         stuck: &mut [Vec<usize>; 2],
     ) {
-        stuck[0].clear();
-        stuck[1].clear();
-        // arm 1 moves: row i
-        for &(w, mask) in succ[1].of(j) {
-            let k = 2 * (i * self.words[0] + w);
-            for b in bits(mask & !self.rows[k]) {
-                let jb = w * 64 + b;
-                let f = free(i, jb);
-                self.mark(i, jb, f);
-                if f {
-                    stack.push((i as u32, jb as u32));
-                }
-            }
-            stuck[1].extend(bits(mask & !self.rows[k + 1]).map(|b| w * 64 + b));
-        }
-        // arm 0 moves: column j
-        for &(w, mask) in succ[0].of(i) {
-            let c = 2 * (j * self.words[1] + w);
-            for b in bits(mask & !self.cols[c]) {
-                let ia = w * 64 + b;
-                let f = free(ia, j);
-                self.mark(ia, j, f);
-                if f {
-                    stack.push((ia as u32, j as u32));
-                }
-            }
-            stuck[0].extend(bits(mask & !self.cols[c + 1]).map(|b| w * 64 + b));
-        }
+        // arm 1 moves along row i, arm 0 along column j
+        self.fan(1, (i, j), succ[1].of(j), stack, free, &mut stuck[1]);
+        self.fan(0, (i, j), succ[0].of(i), stack, free, &mut stuck[0]);
         for &a in &stuck[0] {
             for &b in &stuck[1] {
                 self.look(a, b, stack, free);
             }
+        }
+    }
+
+    /// Arm `arm` moves from `(i, j)` to each of `words` (its successors), the other arm
+    /// staying: the pairs not looked at yet are looked at, and `stuck` gets the
+    /// successors whose pair is not reached.
+    fn fan(
+        &mut self,
+        arm: usize,
+        (i, j): (usize, usize),
+        words: &[(usize, u64)],
+        stack: &mut Vec<(u32, u32)>,
+        free: &mut impl FnMut(usize, usize) -> bool,
+        stuck: &mut Vec<usize>,
+    ) {
+        stuck.clear();
+        for &(w, mask) in words {
+            // arm 1's successors are in row i, arm 0's in column j
+            let k = if arm == 1 {
+                2 * (i * self.words[0] + w)
+            } else {
+                2 * (j * self.words[1] + w)
+            };
+            let looked = if arm == 1 { self.rows[k] } else { self.cols[k] };
+            for b in bits(mask & !looked) {
+                let (a, c) = if arm == 1 {
+                    (i, w * 64 + b)
+                } else {
+                    (w * 64 + b, j)
+                };
+                let f = free(a, c);
+                self.mark(a, c, f);
+                if f {
+                    stack.push((a as u32, c as u32));
+                }
+            }
+            let reached = if arm == 1 {
+                self.rows[k + 1]
+            } else {
+                self.cols[k + 1]
+            };
+            stuck.extend(bits(mask & !reached).map(|b| w * 64 + b));
         }
     }
 
