@@ -52,16 +52,10 @@ impl Bits {
 
     /// The set columns of row `r`, lowest first.
     pub(super) fn ones(&self, r: usize) -> impl Iterator<Item = usize> + '_ {
-        self.row(r).iter().enumerate().flat_map(|(w, &x)| {
-            let mut x = x;
-            std::iter::from_fn(move || {
-                (x != 0).then(|| {
-                    let b = x.trailing_zeros() as usize;
-                    x &= x - 1;
-                    w * 64 + b
-                })
-            })
-        })
+        self.row(r)
+            .iter()
+            .enumerate()
+            .flat_map(|(w, &x)| bits(x).map(move |b| w * 64 + b))
     }
 
     /// True where no bit is set.
@@ -79,6 +73,17 @@ impl Bits {
         }
         t
     }
+}
+
+/// The set bits of `m`, lowest first.
+pub(super) fn bits(mut m: u64) -> impl Iterator<Item = usize> {
+    std::iter::from_fn(move || {
+        (m != 0).then(|| {
+            let k = m.trailing_zeros() as usize;
+            m &= m - 1;
+            k
+        })
+    })
 }
 
 #[cfg(test)]

@@ -8,6 +8,7 @@
 //! at once only where none of their parts clash. A dwell and an unsplit travel are one phase
 //! of one part.
 
+use super::bits::bits;
 use crate::staams::clash::Occupancy;
 use crate::staams::instance::{ArmId, Instance, StationId};
 
@@ -296,17 +297,6 @@ impl<'a> Compat<'a> {
             _ => !inst.clashes_surely(0, o0, o1),
         }
     }
-}
-
-/// The set bits of `m`, lowest first.
-fn bits(mut m: u64) -> impl Iterator<Item = usize> {
-    std::iter::from_fn(move || {
-        (m != 0).then(|| {
-            let k = m.trailing_zeros() as usize;
-            m &= m - 1;
-            k
-        })
-    })
 }
 
 #[cfg(test)]

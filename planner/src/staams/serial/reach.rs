@@ -9,7 +9,7 @@
 //! rows of arm 0 and by columns of arm 1: a fan-out of either arm reads a few words of one
 //! row for what is new, where a pair at a time took a read each (and missed the caches).
 
-use super::bits::Bits;
+use super::bits::{Bits, bits};
 use super::phases::{Compat, Occs};
 
 /// Each occupancy's successors (itself left out), as `(word, bits)` of a bit row.
@@ -58,17 +58,6 @@ pub(super) struct Reach {
     words: [usize; 2],
     rows: Vec<u64>,
     cols: Vec<u64>,
-}
-
-/// The set bits of `m`, lowest first.
-fn bits(mut m: u64) -> impl Iterator<Item = usize> {
-    std::iter::from_fn(move || {
-        (m != 0).then(|| {
-            let k = m.trailing_zeros() as usize;
-            m &= m - 1;
-            k
-        })
-    })
 }
 
 impl Reach {
