@@ -412,6 +412,52 @@ mod tests {
         }
     }
 
+    /// Only the two arms at the same tray slot clash.
+    struct SameSlot;
+
+    impl ClashOracle for SameSlot {
+        fn clash(&self, a: Occupancy, b: Occupancy) -> bool {
+            a == b && matches!(a, Occupancy::Dwell(2 | 3))
+        }
+    }
+
+    #[test]
+    fn a_region_no_task_needs_adds_no_slack() {
+        // Two glue points in a tray; the workpiece's one location (the board region) is
+        // 5 s away and no task needs it. Each arm glues one: 1 + 2 + 1 = 4 s. The arms
+        // need never come into the board region, so its ways in and out are no slack (they
+        // would claim 10 s).
+        let mut b = InstanceBuilder::new();
+        let arms = [b.arm("left"), b.arm("right")];
+        let far = b.location("loc_far", None);
+        let slots = [
+            b.location("tray_1", Some("tray")),
+            b.location("tray_2", Some("tray")),
+        ];
+        for a in arms {
+            b.station(a, far);
+            for l in slots {
+                b.station(a, l);
+            }
+        }
+        for (i, l) in slots.into_iter().enumerate() {
+            b.task(
+                &format!("o{}", i + 1),
+                vec![],
+                vec![ActionSpec::new("glue", None, vec![l])],
+            );
+        }
+        // stations: home, the far one (1), the tray's (2, 3)
+        let travel = |_, f: StationId, t: StationId| if f == 1 || t == 1 { 5.0 } else { 1.0 };
+        let inst = b.build(travel, Arc::new(SameSlot)).unwrap();
+        let lb = crate::staams::Bounds::new(&inst).lower_bound;
+        assert!(lb <= 4.0 + 1e-9, "{lb}");
+        let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
+        validate(&inst, &out.schedule).unwrap();
+        assert!((out.makespan - 4.0).abs() < 1e-9, "{}", out.makespan);
+        assert!(out.optimal, "bound {}", out.lower_bound);
+    }
+
     #[test]
     fn arms_that_never_clash_claim_nothing_beyond_the_parallel_bound() {
         // No clash at all: every pair is reachable, each arm's overlap set is everything.

@@ -150,8 +150,21 @@ impl Overlap {
     /// region last is in the last phase of its way out, the other is outside for good or
     /// in its own last phase. The two stretches are apart: in the first, arm `x` is on its
     /// first way in, in the second outside for good or on its last way out (whichever arm
-    /// leaves last), so they add.
+    /// leaves last), so they add. All of that needs an arm to come in at all: some action
+    /// of some task must be done in the region (all of its stations on every arm that can
+    /// do it are inside), else there is no slack.
     fn slack(&self, inst: &Instance, covered: &dyn Fn(usize, usize) -> bool) -> f64 {
+        let needed = (0..inst.tasks.len()).any(|t| {
+            let arms: Vec<usize> = (0..2).filter(|&a| inst.can_do(t, a)).collect();
+            !arms.is_empty()
+                && (0..inst.tasks[t].actions.len()).any(|k| {
+                    arms.iter()
+                        .all(|&a| inst.stations(t, a, k).iter().all(|&s| self.region[a][s]))
+                })
+        });
+        if !needed {
+            return 0.0;
+        }
         // the least covered first phase of a way in (`into`) or last phase of a way out,
         // or 0 where one of them is not covered
         let least = |a: usize, into: bool| -> f64 {
