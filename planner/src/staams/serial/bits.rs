@@ -23,6 +23,18 @@ impl Bits {
         }
     }
 
+    /// The matrix whose rows are `data`, `cols.div_ceil(64)` words each.
+    pub(super) fn from_words(rows: usize, cols: usize, data: Vec<u64>) -> Bits {
+        let words = cols.div_ceil(64);
+        debug_assert_eq!(data.len(), rows * words);
+        Bits {
+            rows,
+            cols,
+            words,
+            data,
+        }
+    }
+
     /// Rows.
     pub(super) fn rows(&self) -> usize {
         self.rows

@@ -169,17 +169,10 @@ impl Reach {
         }
     }
 
-    /// The pairs reached.
+    /// The pairs reached: the rows' second words, which are laid out as [`Bits`] rows.
     pub(super) fn pairs(&self) -> Bits {
-        let mut b = Bits::new(self.m[0], self.m[1]);
-        for i in 0..self.m[0] {
-            for w in 0..self.words[0] {
-                for x in bits(self.rows[2 * (i * self.words[0] + w) + 1]) {
-                    b.set(i, w * 64 + x);
-                }
-            }
-        }
-        b
+        let reached = self.rows.iter().skip(1).step_by(2).copied().collect();
+        Bits::from_words(self.m[0], self.m[1], reached)
     }
 }
 
