@@ -335,11 +335,12 @@ pub fn solve(
     // The local searches' travel-only bounds use the closure too; the one-arm instances
     // below have the same arms and durations.
     let closed = inst.metric_closure();
-    let mut bounds = Bounds::with_closure_within(
+    let mut bounds = Bounds::with_closure_budget(
         inst,
         &closed,
         Some(best.schedule.makespan),
         serial_states(opts),
+        opts.table_memory,
     );
     let mut lb = bounds.lower_bound;
     let mut method = Method::Constructive;

@@ -25,7 +25,7 @@ use super::explain::topo_order;
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use slots::slot_excess;
 use tours::TourBuild;
-pub(in crate::staams) use tours::{Aim, Tours};
+pub(in crate::staams) use tours::{Aim, Costs, Tours};
 pub(in crate::staams) use tours::{Candidate, TABLE_BYTES, TABLE_WIDTH, beside_seconds};
 pub(in crate::staams) use travel::{hk_graph, never_next, two_arm_travel};
 
@@ -205,12 +205,24 @@ impl Bounds {
     /// [`Bounds::with_closure`], the serial bound's search of the pairs of occupancies
     /// within `serial_states` per region (with split travels it can run to millions;
     /// [`Bounds::with_closure`] allows 2 million).
-    #[allow(clippy::needless_range_loop)]
     pub fn with_closure_within(
         orig: &Instance,
         closed: &Instance,
         upper: Option<f64>,
         serial_states: usize,
+    ) -> Bounds {
+        Self::with_closure_budget(orig, closed, upper, serial_states, TABLE_BYTES)
+    }
+
+    /// [`Bounds::with_closure_within`], the serial bound's tour tables within
+    /// `table_bytes` of memory (both regions' at once; `SolveOptions::table_memory`).
+    #[allow(clippy::needless_range_loop)]
+    pub fn with_closure_budget(
+        orig: &Instance,
+        closed: &Instance,
+        upper: Option<f64>,
+        serial_states: usize,
+        table_bytes: u64,
     ) -> Bounds {
         // every bound below reasons about routes, so it needs the triangle inequality
         let inst = closed;
@@ -469,7 +481,7 @@ impl Bounds {
                 both = both.max(forced_load(inst, &cost, &ret_min));
                 hk = hk.min(both);
                 // Where the arms can hardly work at once, their loads add up.
-                serial = super::serial::bound(orig, &never, upper, serial_states);
+                serial = super::serial::bound(orig, &never, upper, serial_states, table_bytes);
                 if let Some(v) = serial {
                     lb = lb.max(v.min(single));
                 }

@@ -37,6 +37,17 @@
 //! the load adds the least first and the least last phase (`Overlap::slack`); one cover is
 //! built with those phases in it for that.
 //!
+//! The load's Held–Karp bound relaxes how the tasks split between the arms' tours, and
+//! where the arms take turns that costs a lot: showcase 2 at cell-b with every share
+//! counted has a least sum of two exact tours of 50.81 s, its best plan, where the
+//! Held–Karp load says 43.65 s. So the best way of each region is counted again on both
+//! arms' exact tour tables ([`super::bounds::Tours::serial_sum`], the tables built on the
+//! way's shares): the least sum, over the splits where both arms work, of each arm's
+//! least tour through its part with only the counted shares of its travels and actions.
+//! The tables are as wide as their estimated time allows (a tenth of a second per
+//! million pairs the caller allows the search); a task they leave out adds what it must
+//! add to any tour.
+//!
 //! A split travel (timed parts, [`super::PartTiming`]) is a chain of occupancies, its
 //! *phases* ([`phases`]): cut at every part's window ends, each with the parts that may be
 //! occupied in it. Two phases of the arms can be under way at once only where none of
@@ -50,7 +61,10 @@ mod overlap;
 mod phases;
 mod reach;
 
-use super::instance::{ArmId, HOME, Instance, StationId};
+use std::sync::atomic::AtomicBool;
+
+use super::bounds::{Costs, Tours};
+use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use overlap::{Shares, overlap};
 
 /// Pairs of occupancies an overlap search of split travels reaches before giving up, by
@@ -107,7 +121,14 @@ pub(super) fn bound(
     never: &[Vec<bool>],
     upper: Option<f64>,
     states: usize,
+    table_bytes: u64,
 ) -> Option<f64> {
+    // each region's tour tables: a tenth of a second per million pairs the caller allows
+    // the searches, and half the memory (the regions build theirs at once)
+    let tables = (
+        states as f64 * SERIAL_SECONDS_PER_STATE,
+        (table_bytes as f64 / 2.0).min(SERIAL_BYTES),
+    );
     if inst.arms.len() != 2 {
         return None;
     }
@@ -144,10 +165,24 @@ pub(super) fn bound(
         }
         ways
     };
+    // Each way's load; and the best one's again with exact tours in place of the
+    // Held-Karp bound on its hops.
     let best = |ways: &[Shares]| -> Option<f64> {
-        ways.iter()
-            .map(|w| load(inst, never, upper, w))
-            .try_fold(0.0f64, |b, x| Some(b.max(x?)))
+        let mut top: Option<(f64, &Shares)> = None;
+        for w in ways {
+            let x = load(inst, never, upper, w)?;
+            if top.is_none_or(|t| x > t.0) {
+                top = Some((x, w));
+            }
+        }
+        let Some((x, w)) = top else {
+            return Some(0.0);
+        };
+        // (where the load reaches the known plan, no tables can claim more that counts)
+        if upper.is_some_and(|u| x >= u) {
+            return Some(x);
+        }
+        Some(tour_load(inst, w, tables).map_or(x, |t| t.max(x)))
     };
     // Each region on a thread of its own, its ways' loads too: with split travels a search
     // runs to hundreds of thousands of pairs (0.1-0.5 s on the showcase cells). A panic is
@@ -187,6 +222,54 @@ pub(super) fn bound(
     }
     bound
 }
+
+/// The shares of a way of counting as tour costs: the counted travels (closed under
+/// stops, [`serial_travel`]) and the counted shares of the actions.
+struct ShareCosts<'a> {
+    inst: &'a Instance,
+    dist: Vec<Vec<f64>>,
+    shares: &'a Shares,
+}
+
+impl Costs for ShareCosts<'_> {
+    fn travel(&self, a: ArmId, p: StationId, q: StationId) -> f64 {
+        let m = self.inst.arms[a].stations.len();
+        if p < m && q < m {
+            self.dist[a][p * m + q]
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    fn duration(&self, t: TaskId, k: usize, a: ArmId, s: StationId) -> f64 {
+        share(self.shares, a, s) * self.inst.duration(t, k)
+    }
+}
+
+/// The serial load of `shares` on both arms' exact tours ([`Tours::serial_sum`]): the
+/// least over the splits where both arms work of their tours' counted time, plus the
+/// slack; `None` where the tables are out of reach (more than [`SERIAL_FREE`] tasks
+/// both arms can do).
+fn tour_load(inst: &Instance, shares: &Shares, (seconds, bytes): (f64, f64)) -> Option<f64> {
+    let width = Tours::serial_width(inst, seconds, bytes)?;
+    let costs = ShareCosts {
+        inst,
+        dist: serial_travel(inst, shares),
+        shares,
+    };
+    let tours = Tours::serial_tables(inst, &costs, width, &AtomicBool::new(false))?;
+    Some(tours.serial_sum()? + shares.slack)
+}
+
+/// The estimated time of one region's tour tables ([`tour_load`]) per pair of
+/// occupancies the caller allows its search: 0.2 s at a 2 s solve's 2 million pairs (the
+/// estimate is the tour bound's, [`Tours::build_seconds`]; on the showcase cells those
+/// tables took 0.12-0.29 s), 0.03 s at 0.3 s, 0.8 s at 8 s and beyond.
+const SERIAL_SECONDS_PER_STATE: f64 = 1e-7;
+
+/// The most memory one region's tour tables take ([`tour_load`]), within half the
+/// caller's.
+const SERIAL_BYTES: f64 = 300e6;
 
 /// The serial load of one way of counting (`shares`): least processing per task plus a
 /// Held-Karp bound on the hops, the counted shares only; `None` where a task cannot be done.
@@ -290,6 +373,48 @@ mod tests {
             if f == HOME || t == HOME { 1.0 } else { hop }
         };
         b.build(travel, oracle).unwrap()
+    }
+
+    /// Where every overlap clashes (the arms strictly serial), the exact tours count the
+    /// load at least as well as its Held–Karp bound, better on some boards, and never
+    /// above a plan of both arms the solver finds.
+    #[test]
+    fn exact_tours_bound_a_serial_load_at_least_as_well_as_held_karp() {
+        let (mut better, mut both) = (0, 0);
+        for seed in 0..8u64 {
+            let g = crate::staams::generate(&crate::staams::GeneratorConfig {
+                tasks: 5 + seed as usize % 3,
+                seed,
+                ..crate::staams::GeneratorConfig::default()
+            })
+            .unwrap();
+            let inst = g.instance.with_clash(Arc::new(Serial(vec![])));
+            let o = overlap(&inst, &everywhere(&inst), STATES).unwrap();
+            let shares = o.uniform(1.0);
+            let topo = crate::staams::topo_order(&inst).unwrap();
+            let never = super::super::bounds::never_next(&inst, &topo);
+            let held_karp = load(&inst, &never, None, &shares).unwrap();
+            let tours = tour_load(&inst, &shares, (10.0, 1e9)).unwrap();
+            assert!(
+                tours >= held_karp - 1e-6,
+                "seed {seed}: {tours} < {held_karp}"
+            );
+            better += usize::from(tours > held_karp + 0.01);
+            let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
+            validate(&inst, &out.schedule).unwrap();
+            // (the bound is of the plans where both arms work; the brute-force tests of
+            // `tests/staams_bounds.rs` hold the whole bound against the optimum)
+            if out.schedule.sequences.arms.iter().all(|s| !s.is_empty()) {
+                both += 1;
+                assert!(
+                    out.makespan >= tours - 1e-6,
+                    "seed {seed}: plan {} < {tours}",
+                    out.makespan
+                );
+            }
+        }
+        assert!(better > 0, "the tours never counted more than Held-Karp");
+        assert!(both > 0, "no plan used both arms");
     }
 
     #[test]

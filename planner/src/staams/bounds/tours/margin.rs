@@ -13,6 +13,7 @@
 //! had only the processing.
 
 use super::super::super::instance::{ArmId, HOME, Instance, StationId};
+use super::Costs;
 
 /// One way a task ends: the column of its last station, and per entry station the least
 /// processing from there to that last station.
@@ -32,17 +33,18 @@ pub(super) struct Margins {
 }
 
 impl Margins {
-    /// The margins of arm `a`'s tasks; `exits[t]`: how task `t` ends on the arm,
+    /// The margins of arm `a`'s tasks on `costs`; `exits[t]`: how task `t` ends on the arm,
     /// `station_of[c]`: column `c`'s station, `pred[t]`: the tasks that must end before `t`.
     pub(super) fn new(
         inst: &Instance,
+        costs: &dyn Costs,
         a: ArmId,
         exits: &[Vec<Exit>],
         station_of: &[StationId],
         pred: &[u32],
     ) -> Margins {
         let n = inst.tasks.len();
-        let arm = &inst.arms[a];
+        let travel = |p: StationId, q: StationId| costs.travel(a, p, q);
         let inf = f64::INFINITY;
         let entries = |u: usize| -> Vec<StationId> {
             exits[u]
@@ -79,7 +81,7 @@ impl Margins {
                 from.map(|s| {
                     after
                         .iter()
-                        .map(|&s2| arm.travel(s, e) + arm.travel(x, s2) - arm.travel(s, s2))
+                        .map(|&s2| travel(s, e) + travel(x, s2) - travel(s, s2))
                         .fold(inf, f64::min)
                 })
                 .fold(inf, f64::min)
@@ -87,7 +89,7 @@ impl Margins {
             for (xc, from) in &exits[t] {
                 let x = station_of[*xc];
                 for &(e, p) in from {
-                    let floor = (p - arm.travel(e, x)).max(0.0);
+                    let floor = (p - travel(e, x)).max(0.0);
                     let o = (p + least(&mut before.iter().copied(), e, x)).max(floor);
                     let y = (p + least(&mut station_of.iter().copied(), e, x)).max(floor);
                     own[t] = own[t].min(o);

@@ -30,6 +30,7 @@ mod beside;
 mod fill;
 mod margin;
 mod memory;
+mod serial;
 mod split;
 mod table;
 #[cfg(test)]
@@ -37,9 +38,7 @@ mod tests;
 
 use std::sync::atomic::AtomicBool;
 
-#[cfg(test)]
-use super::super::instance::ArmId;
-use super::super::instance::{HOME, Instance, StationId, TaskId};
+use super::super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 pub(in crate::staams) use beside::{TourBuild, beside_seconds};
 use split::{Part, Place, Side, SplitSearch, left_from};
 use table::{ArmTours, likeliest, predecessors};
@@ -84,6 +83,30 @@ impl Aim {
         stop: f64::NEG_INFINITY,
         cap: f64::INFINITY,
     };
+}
+
+/// What the tables count for a tour: its travels and its actions' times. The tour bounds
+/// count the instance's own ([`Plain`], on its metric closure); the serial bound counts
+/// only the shares of them that cannot overlap the other arm (`staams/serial`).
+pub(in crate::staams) trait Costs: Sync {
+    /// Arm `a`'s travel `p → q`; tables need it metric (closed under stops): a task the
+    /// table leaves out counts what it must add to any tour on that assumption.
+    fn travel(&self, a: ArmId, p: StationId, q: StationId) -> f64;
+    /// Action `k` of task `t` on arm `a` at station `s`.
+    fn duration(&self, t: TaskId, k: usize, a: ArmId, s: StationId) -> f64;
+}
+
+/// The instance's own travels and durations.
+struct Plain<'a>(&'a Instance);
+
+impl Costs for Plain<'_> {
+    fn travel(&self, a: ArmId, p: StationId, q: StationId) -> f64 {
+        self.0.arms[a].travel(p, q)
+    }
+
+    fn duration(&self, t: TaskId, k: usize, _: ArmId, _: StationId) -> f64 {
+        self.0.duration(t, k)
+    }
 }
 
 /// Every task arm `a` can do with each station its last action can take there: the
@@ -133,6 +156,11 @@ impl Tours {
         if inst.arms.len() != 2 || n > TOURS_UP_TO || n == 0 {
             return None;
         }
+        Some(Tours::work_seconds(inst, width))
+    }
+
+    /// [`Tours::build_seconds`] of any two-arm instance.
+    fn work_seconds(inst: &Instance, width: usize) -> f64 {
         let steps: f64 = (0..2)
             .map(|a| {
                 let tabled = likeliest(inst, a, width);
@@ -155,7 +183,7 @@ impl Tours {
                 (1u64 << m) as f64 * columns * m.max(1) as f64
             })
             .sum();
-        Some(steps * SECONDS_PER_STEP)
+        steps * SECONDS_PER_STEP
     }
 
     /// The memory the two arms' tables of at most `width` tasks take: per arm, its sets
@@ -214,11 +242,21 @@ impl Tours {
 
     /// The tables of arm `a` over the tasks of `tabled[a]` (`None` once `stop` is set).
     fn with_tabled(inst: &Instance, tabled: [Vec<TaskId>; 2], stop: &AtomicBool) -> Option<Tours> {
+        Tours::with_costs(inst, &Plain(inst), tabled, stop)
+    }
+
+    /// [`Tours::with_tabled`] on `costs`.
+    fn with_costs(
+        inst: &Instance,
+        costs: &dyn Costs,
+        tabled: [Vec<TaskId>; 2],
+        stop: &AtomicBool,
+    ) -> Option<Tours> {
         let n = inst.tasks.len();
         let pred = predecessors(inst);
         let arms = [
-            ArmTours::new(inst, 0, &pred, &tabled[0], stop)?,
-            ArmTours::new(inst, 1, &pred, &tabled[1], stop)?,
+            ArmTours::new(inst, costs, 0, &pred, &tabled[0], stop)?,
+            ArmTours::new(inst, costs, 1, &pred, &tabled[1], stop)?,
         ];
         let places = (0..n)
             .map(|t| Place {

@@ -5,6 +5,7 @@ use std::sync::atomic::AtomicBool;
 
 use super::super::super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use super::super::chain_with;
+use super::Costs;
 use super::fill::Dp;
 use super::margin::{Exit, Margins};
 use super::memory::Floats;
@@ -46,12 +47,13 @@ pub(super) struct ArmTours {
 }
 
 impl ArmTours {
-    /// The tour table of arm `a` over the tasks of `tabled`; `pred[t]`: the tasks that
-    /// must (transitively) end before `t` starts. `None` once `stop` is set (read every
-    /// 4096 sets).
+    /// The tour table of arm `a` over the tasks of `tabled`, on `costs`; `pred[t]`: the
+    /// tasks that must (transitively) end before `t` starts. `None` once `stop` is set
+    /// (read every 4096 sets).
     #[allow(clippy::needless_range_loop)]
     pub(super) fn new(
         inst: &Instance,
+        costs: &dyn Costs,
         a: ArmId,
         pred: &[u32],
         tabled: &[TaskId],
@@ -60,6 +62,7 @@ impl ArmTours {
         let n = inst.tasks.len();
         let inf = f64::INFINITY;
         let arm = &inst.arms[a];
+        let travel = |p: StationId, q: StationId| costs.travel(a, p, q);
         // Columns: home first, then each station some task ends at.
         let mut col = vec![u32::MAX; arm.stations.len()];
         let mut station_of: Vec<StationId> = vec![HOME];
@@ -76,8 +79,8 @@ impl ArmTours {
                 .iter()
                 .map(|&e| {
                     let only = |s| if s == e { 0.0 } else { inf };
-                    chain_with(inst, t, a, &only, &|p, q| arm.travel(p, q), &|k, _| {
-                        inst.duration(t, k)
+                    chain_with(inst, t, a, &only, &travel, &|k, s| {
+                        costs.duration(t, k, a, s)
                     })
                 })
                 .collect();
@@ -97,7 +100,7 @@ impl ArmTours {
             }
         }
         let cols = station_of.len();
-        let margins = Margins::new(inst, a, &exits, &station_of, pred);
+        let margins = Margins::new(inst, costs, a, &exits, &station_of, pred);
         // The table's own numbering of its tasks, and what each task left out adds: on
         // metric travel, taking task t (entered at e, left at x after processing p) out of
         // a tour saves at least p - travel(e, x).
@@ -114,7 +117,7 @@ impl ArmTours {
                     .iter()
                     .flat_map(|(x, from)| {
                         from.iter()
-                            .map(|&(e, p)| (p - arm.travel(e, station_of[*x])).max(0.0))
+                            .map(|&(e, p)| (p - travel(e, station_of[*x])).max(0.0))
                     })
                     .fold(inf, f64::min)
             })
@@ -146,7 +149,7 @@ impl ArmTours {
                     .flat_map(|(_, from)| {
                         station_of.iter().map(move |&s| {
                             from.iter()
-                                .map(|&(e, p)| arm.travel(s, e) + p)
+                                .map(|&(e, p)| travel(s, e) + p)
                                 .fold(inf, f64::min)
                         })
                     })
@@ -192,7 +195,7 @@ impl ArmTours {
             local_pred: &local_pred,
             doable,
             owners: &owners,
-            home: station_of.iter().map(|&s| arm.travel(s, HOME)).collect(),
+            home: station_of.iter().map(|&s| travel(s, HOME)).collect(),
         };
         let (g, h, stride) = dp.fill(stop)?;
         Some(ArmTours {
