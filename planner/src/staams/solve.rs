@@ -271,16 +271,25 @@ fn prove_alone(
 }
 
 /// How many pairs of occupancies the serial bound's search of split travels may reach
-/// (per region, each on a thread of its own): a million per second of the time limit,
-/// within 0.1-8 million (the whole bound of a showcase cell, searches, covers and loads,
-/// takes 0.3-0.4 s at 2 million and 0.35-0.6 s at 8 million, where its searches end
-/// at 1.8-4.4 million); with both work limits, where the time limit is to play no part,
-/// the default 2 million.
+/// (per region, each on a thread of its own): a million per second of the time limit up
+/// to 1 s, 2.2 million per second beyond, within 0.1-8 million; with both work limits,
+/// where the time limit is to play no part, the default 2 million. The showcase cells'
+/// searches end at 1.8-4.4 million, so a 2 s solve (3.2 million) gets every one of them:
+/// bench showcases 3 and 4 at 2 s, 58.00 / 46.89 -> 67.06 / 59.04 s, at the price of
+/// 0.82-0.92 s of static bounds, searches, covers, loads and tour tables (their plans
+/// converge well before the deadline). Below 1 s the rate stays low: a 0.3 s solve, where
+/// the searches give up, is the teach-to-trajectories path.
 fn serial_states(opts: &SolveOptions) -> usize {
     if opts.move_limit.is_some() && opts.node_limit.is_some() {
         return super::serial::STATES;
     }
-    (opts.time_limit.as_secs_f64() * 1_000_000.0).clamp(100_000.0, 8_000_000.0) as usize
+    let t = opts.time_limit.as_secs_f64();
+    let states = if t <= 1.0 {
+        t * 1_000_000.0
+    } else {
+        1_000_000.0 + (t - 1.0) * 2_200_000.0
+    };
+    states.clamp(100_000.0, 8_000_000.0) as usize
 }
 
 /// Solves `inst` for minimum makespan within `opts.time_limit`, reporting progress.
