@@ -400,7 +400,13 @@ mod tests {
                 "seed {seed}: {tours} < {held_karp}"
             );
             better += usize::from(tours > held_karp + 0.01);
-            let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
+            // work limits: the same plans on any machine
+            let opts = SolveOptions {
+                move_limit: Some(2_000),
+                node_limit: Some(20_000),
+                ..SolveOptions::default()
+            };
+            let out = solve(&inst, &opts, &mut |_| {}).unwrap();
             validate(&inst, &out.schedule).unwrap();
             // (the bound is of the plans where both arms work; the brute-force tests of
             // `tests/staams_bounds.rs` hold the whole bound against the optimum)
