@@ -38,12 +38,13 @@
 //! built with those phases in it for that.
 //!
 //! The load's Held–Karp bound relaxes how the tasks split between the arms' tours, and
-//! where the arms take turns that costs a lot: showcase 2 at cell-b with every share
-//! counted has a least sum of two exact tours of 50.81 s, its best plan, where the
-//! Held–Karp load says 43.65 s. So the best way of each region is counted again on both
-//! arms' exact tour tables ([`super::bounds::Tours::serial_sum`], the tables built on the
-//! way's shares): the least sum, over the splits where both arms work, of each arm's
-//! least tour through its part with only the counted shares of its travels and actions.
+//! where the arms take turns that costs a lot: on the best way of showcase 2 at cell-b
+//! (split travels) the Held–Karp load is 42.95 s and the least sum of the two arms' exact
+//! tours 47.85 s (all 20 tasks in the tables). So the best way of each region is
+//! counted again on both arms' exact tour tables ([`super::bounds::Tours::serial_sum`],
+//! the tables built on the way's shares): the least sum, over the splits where both arms
+//! work, of each arm's least tour through its part with only the counted shares of its
+//! travels and actions.
 //! The tables are as wide as their estimated time allows (a tenth of a second per
 //! million pairs the caller allows the search); a task they leave out adds what it must
 //! add to any tour.

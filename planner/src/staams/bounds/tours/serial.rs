@@ -1,14 +1,14 @@
 //! The least sum of the two arms' tours over the splits where both work: where the arms
 //! take turns, their busy times add up (`staams/serial`), and exact tours bound that sum
-//! better than a Held–Karp bound on the hops does (showcase 2 with every share counted:
-//! 50.81 s, the best plan known, at cell-b, where the Held–Karp load says 42.95 s).
+//! better than a Held–Karp bound on the hops does (showcase 2 at cell-b, split travels:
+//! 47.85 s on its best way of counting, where the Held–Karp load says 42.95 s).
 
 use super::super::super::instance::{ArmId, HOME, Instance, TaskId};
 use super::{Costs, Tours, likeliest};
 use std::sync::atomic::AtomicBool;
 
 /// At most this many tasks both arms can do: the sum visits every split of them (a Gray
-/// code, one task moved per step: 2^22 steps, a few milliseconds a million).
+/// code, one task moved per step: at most 2^24 steps, a few milliseconds a million).
 const SERIAL_FREE: usize = 24;
 
 /// The narrowest serial tables worth building: a task a table leaves out counts only what
