@@ -29,9 +29,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let closed = g.instance.metric_closure();
     let b = Bounds::with_closure_within(&g.instance, &closed, None, pairs);
     println!(
-        "showcase {n}: lower bound {:.2} in {:.3} s",
+        "showcase {n}: lower bound {:.2} in {:.3} s (serial, both arms working: {}; one arm alone: {:.2})",
         b.lower_bound,
-        t0.elapsed().as_secs_f64()
+        t0.elapsed().as_secs_f64(),
+        b.serial.map_or("none".into(), |v| format!("{v:.2}")),
+        b.single_arm,
     );
     Ok(())
 }
