@@ -4,7 +4,7 @@
 //! 47.85 s on its best way of counting, where the Held–Karp load says 42.95 s).
 
 use super::super::super::instance::{ArmId, HOME, Instance, TaskId};
-use super::{Costs, Tours, likeliest};
+use super::{Costs, Place, Tours, likeliest};
 use std::sync::atomic::AtomicBool;
 
 /// At most this many tasks both arms can do: the sum visits every split of them (a Gray
@@ -57,7 +57,6 @@ impl Tours {
     /// entry plus what a task it leaves out adds to a tour from a station). Infinite where
     /// no split is feasible; `None` beyond [`SERIAL_FREE`] tasks that both arms can do.
     pub(in crate::staams) fn serial_sum(&self) -> Option<f64> {
-        let n = self.places.len();
         let (Some(g0), Some(g1)) = (self.arms[0].column(HOME), self.arms[1].column(HOME)) else {
             return Some(f64::INFINITY);
         };
@@ -67,84 +66,86 @@ impl Tours {
         };
         // Each task's side: forced where one arm alone can do it.
         let mut free: Vec<TaskId> = Vec::new();
-        let mut set = [0usize; 2];
-        let mut extra = [0.0f64; 2];
-        let mut count = [0usize; 2];
-        let mut forced: Vec<(TaskId, ArmId)> = Vec::new();
-        for t in 0..n {
+        let mut base = Parts::default();
+        for t in 0..self.places.len() {
             match (doable(t, 0), doable(t, 1)) {
                 (true, true) => free.push(t),
-                (true, false) => forced.push((t, 0)),
-                (false, true) => forced.push((t, 1)),
+                (true, false) => base.put(&self.places[t], 0),
+                (false, true) => base.put(&self.places[t], 1),
                 (false, false) => return Some(f64::INFINITY),
             }
         }
         if free.len() > SERIAL_FREE {
             return None;
         }
-        for &(t, a) in &forced {
-            set[a] |= self.places[t].bit[a];
-            extra[a] += self.places[t].gextra[a];
-            count[a] += 1;
-        }
-        let base = (set, extra, count);
-        // The sum of a split `side` (bit i: free task i on arm 0), worked out whole.
-        let value = |side: u64| -> f64 {
-            let (mut set, mut extra, mut count) = base;
+        // A split: bit i set where free task i is on arm 0.
+        let whole = |side: u64| -> f64 {
+            let mut parts = base;
             for (i, &t) in free.iter().enumerate() {
-                let a = usize::from(side >> i & 1 == 0);
-                set[a] |= self.places[t].bit[a];
-                extra[a] += self.places[t].gextra[a];
-                count[a] += 1;
+                parts.put(&self.places[t], usize::from(side >> i & 1 == 0));
             }
-            if count[0] == 0 || count[1] == 0 {
-                return f64::INFINITY;
-            }
-            g[0][set[0]] + extra[0] + g[1][set[1]] + extra[1]
+            parts.sum(&g)
         };
         // Gray code from every free task on arm 1: one task changes arms per step. The
-        // running extras drift by rounding, so the best split is worked out whole again.
-        let (mut set, mut extra, mut count) = base;
+        // running extras drift by rounding, so the best split is worked out whole again
+        // (its sum is then within a rounding of the least one: less a hair).
+        let mut parts = base;
         for &t in &free {
-            set[1] |= self.places[t].bit[1];
-            extra[1] += self.places[t].gextra[1];
-            count[1] += 1;
+            parts.put(&self.places[t], 1);
         }
         let mut side = 0u64;
-        let mut best = (f64::INFINITY, 0u64);
-        let check = |set: &[usize; 2],
-                     extra: &[f64; 2],
-                     count: &[usize; 2],
-                     side: u64,
-                     best: &mut (f64, u64)| {
-            if count[0] > 0 && count[1] > 0 {
-                let v = g[0][set[0]] + extra[0] + g[1][set[1]] + extra[1];
-                if v < best.0 {
-                    *best = (v, side);
-                }
-            }
-        };
-        check(&set, &extra, &count, side, &mut best);
+        let mut best = (parts.sum(&g), side);
         for step in 1u64..1 << free.len() {
             let i = step.trailing_zeros() as usize;
-            let t = free[i];
-            let p = &self.places[t];
-            let (from, to) = if side >> i & 1 == 0 { (1, 0) } else { (0, 1) };
+            let p = &self.places[free[i]];
+            let to = usize::from(side >> i & 1 == 1);
             side ^= 1 << i;
-            set[from] &= !p.bit[from];
-            extra[from] -= p.gextra[from];
-            count[from] -= 1;
-            set[to] |= p.bit[to];
-            extra[to] += p.gextra[to];
-            count[to] += 1;
-            check(&set, &extra, &count, side, &mut best);
+            parts.take(p, 1 - to);
+            parts.put(p, to);
+            let v = parts.sum(&g);
+            if v < best.0 {
+                best = (v, side);
+            }
         }
-        // (the best split's own sum is within a rounding of the least one: less a hair)
         Some(if best.0.is_finite() {
-            value(best.1) - 1e-9
+            whole(best.1) - 1e-9
         } else {
             f64::INFINITY
         })
+    }
+}
+
+/// Both arms' parts of a split: each table's set, what the tasks it leaves out add, and
+/// how many tasks the arm has.
+#[derive(Debug, Clone, Copy, Default)]
+struct Parts {
+    set: [usize; 2],
+    extra: [f64; 2],
+    count: [usize; 2],
+}
+
+impl Parts {
+    /// Task `p` on arm `a`.
+    fn put(&mut self, p: &Place, a: ArmId) {
+        self.set[a] |= p.bit[a];
+        self.extra[a] += p.gextra[a];
+        self.count[a] += 1;
+    }
+
+    /// Task `p`, on arm `a`, off it.
+    fn take(&mut self, p: &Place, a: ArmId) {
+        self.set[a] &= !p.bit[a];
+        self.extra[a] -= p.gextra[a];
+        self.count[a] -= 1;
+    }
+
+    /// The two arms' tours from home (`g`: each table's home column), infinite where an
+    /// arm has no task (both work in this case).
+    fn sum(&self, g: &[&[f64]; 2]) -> f64 {
+        if self.count.contains(&0) {
+            return f64::INFINITY;
+        }
+        g[0][self.set[0]] + self.extra[0] + g[1][self.set[1]] + self.extra[1]
     }
 }
 
