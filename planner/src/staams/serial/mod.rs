@@ -249,8 +249,8 @@ impl Costs for ShareCosts<'_> {
 
 /// The serial load of `shares` on both arms' exact tours ([`Tours::serial_sum`]): the
 /// least over the splits where both arms work of their tours' counted time, plus the
-/// slack; `None` where the tables are out of reach (more than [`SERIAL_FREE`] tasks
-/// both arms can do).
+/// slack; `None` where the tables are out of reach (more than 32 tasks, or more than 24
+/// that both arms can do: [`Tours::serial_sum`]).
 fn tour_load(inst: &Instance, shares: &Shares, (seconds, bytes): (f64, f64)) -> Option<f64> {
     let width = Tours::serial_width(inst, seconds, bytes)?;
     let costs = ShareCosts {
@@ -263,9 +263,10 @@ fn tour_load(inst: &Instance, shares: &Shares, (seconds, bytes): (f64, f64)) -> 
 }
 
 /// The estimated time of one region's tour tables ([`tour_load`]) per pair of
-/// occupancies the caller allows its search: 0.2 s at a 2 s solve's 2 million pairs (the
+/// occupancies the caller allows its search: 0.2 s at the 2 million of work limits (the
 /// estimate is the tour bound's, [`Tours::build_seconds`]; on the showcase cells those
-/// tables took 0.12-0.29 s), 0.03 s at 0.3 s, 0.8 s at 8 s and beyond.
+/// tables took 0.12-0.29 s), 0.32 s at a 2 s solve's 3.2 million, 0.03 s at 0.3 s, 0.8 s
+/// at the most, 8 million.
 const SERIAL_SECONDS_PER_STATE: f64 = 1e-7;
 
 /// The most memory one region's tour tables take ([`tour_load`]), within half the
