@@ -165,6 +165,44 @@ fn lower_bound_never_exceeds_makespans() {
     }
 }
 
+/// The bound the progress shows is proven when shown: no later plan, and not the final
+/// one, is shorter. (The branch and bound showed the least bound of the leaves it had
+/// left open, or its incumbent when there was none yet, neither a bound on the subtrees
+/// it had not searched: crowded 12-task board 3 showed 18.636 s, then found a plan of
+/// 18.619 s.)
+#[test]
+fn the_bound_shown_while_solving_holds() {
+    for (seed, clearance) in [(3u64, 0.25), (7, 0.25), (1, 0.15), (6, 0.25)] {
+        let g = generate(&GeneratorConfig {
+            tasks: 12,
+            seed,
+            clearance,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let limits = duet_planner::staams::SolveOptions {
+            move_limit: Some(2_000),
+            node_limit: Some(5_000),
+            ..duet_planner::staams::SolveOptions::default()
+        };
+        let mut shown: Vec<(f64, Option<f64>)> = Vec::new();
+        let out = solve(&g.instance, &limits, &mut |p| {
+            shown.push((p.lower_bound, p.incumbent))
+        })
+        .unwrap();
+        for (k, &(bound, _)) in shown.iter().enumerate() {
+            let later = shown[k..]
+                .iter()
+                .filter_map(|s| s.1)
+                .fold(out.makespan, f64::min);
+            assert!(
+                bound <= later + 1e-9,
+                "seed {seed}: bound {bound} shown, a plan of {later} found later"
+            );
+        }
+    }
+}
+
 fn good() -> (Instance, Schedule) {
     let inst = line(Arc::new(LineClash), Some(30.0));
     let out = solve(&inst, &opts(1.0), &mut |_| {}).unwrap();

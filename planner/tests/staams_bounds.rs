@@ -7,7 +7,8 @@ mod common;
 use common::{brute_force, opts};
 
 use duet_planner::staams::{
-    Bounds, ClashOracle, GeneratorConfig, NoClash, Occupancy, PartTiming, generate, solve, validate,
+    Bounds, ClashOracle, GeneratorConfig, NoClash, Occupancy, PartTiming, SolveOptions, generate,
+    solve, validate,
 };
 
 /// The static bound (precedence-aware travel: a bolt's place at `p` never comes right
@@ -611,4 +612,82 @@ fn one_pick_per_slot_keeps_the_bound_below_the_optimum() {
     let lb = stored.lower_bound;
     assert!(lb <= bf + 1e-6, "bound {lb} > optimum {bf}");
     assert!(lb >= free.lower_bound - 1e-9);
+}
+
+/// Where the branch and bound with clashes is cut short, the one without them has a turn:
+/// every plan is a plan without clashes, so what it proves bounds every plan. On boards
+/// whose search with clashes does not finish under the work limits, the bound reaches the
+/// proven optimum without clashes (the search with clashes alone ended 0.07-0.65 s below
+/// it on these three: 16.612, 16.085 and 15.771 s).
+#[test]
+fn the_search_without_clashes_lifts_the_bound_to_its_optimum() {
+    let limits = SolveOptions {
+        move_limit: Some(2_000),
+        node_limit: Some(4_000),
+        ..SolveOptions::default()
+    };
+    for (seed, clearance) in [(2u64, 0.06), (4, 0.25), (6, 0.25)] {
+        let g = generate(&GeneratorConfig {
+            tasks: 10,
+            seed,
+            clearance,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let out = solve(&g.instance, &limits, &mut |_| {}).unwrap();
+        validate(&g.instance, &out.schedule).unwrap();
+        let free = g.instance.with_clash(std::sync::Arc::new(NoClash));
+        let relaxed = solve(
+            &free,
+            &SolveOptions {
+                node_limit: Some(200_000),
+                ..limits.clone()
+            },
+            &mut |_| {},
+        )
+        .unwrap();
+        assert!(relaxed.optimal, "seed {seed}: no optimum without clashes");
+        assert!(
+            out.lower_bound >= relaxed.makespan - 1e-6,
+            "seed {seed}: bound {} below the optimum without clashes {}",
+            out.lower_bound,
+            relaxed.makespan
+        );
+        assert!(out.lower_bound <= out.makespan + 1e-9);
+    }
+}
+
+/// The same turn on crowded 5-task boards, cut after a few nodes so that it is taken: the
+/// bound stays at or below the brute force (the best decoder-timed plan).
+#[test]
+fn the_search_without_clashes_keeps_the_bound_below_the_optimum() {
+    let limits = SolveOptions {
+        move_limit: Some(200),
+        node_limit: Some(40),
+        ..SolveOptions::default()
+    };
+    let mut checked = 0;
+    for seed in 0..6 {
+        for clearance in [0.25, 0.4] {
+            let g = generate(&GeneratorConfig {
+                tasks: 5,
+                seed,
+                ik_solutions: 1,
+                clearance,
+                ..GeneratorConfig::default()
+            })
+            .unwrap();
+            let Some(bf) = brute_force(&g.instance) else {
+                continue;
+            };
+            let out = solve(&g.instance, &limits, &mut |_| {}).unwrap();
+            assert!(
+                out.lower_bound <= bf + 1e-6,
+                "seed {seed} clearance {clearance}: bound {} above the optimum {bf}",
+                out.lower_bound
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 6, "only {checked} boards had a plan");
 }

@@ -191,6 +191,110 @@ fn lift(inst: &Instance, one: &Evaluation, best: &mut Evaluation) -> bool {
     }
 }
 
+/// What the branch and bound without clashes found ([`without_clashes`]).
+struct Free {
+    /// A bound on every plan (`-inf` where the search did not run).
+    lower_bound: f64,
+    /// Its plans, timed with the clashes, beat the incumbent.
+    improved: bool,
+    nodes: u64,
+    moves: u64,
+}
+
+/// Up to this many tasks the branch and bound is cut for [`without_clashes`]: on 14- and
+/// 17-task boards 0-7 at 1 s (`staams_probe -- N K 1`, one run each against the build
+/// before) it raised five bounds by 0.16-0.42 s and lost none of the proofs, where on
+/// 20-task boards at 10 s it raised board 1's by 0.09 s, lost 0.18 s on board 6 (the
+/// search without clashes did not finish) and slowed the proofs of boards 0 and 4 from
+/// 5.8 and 7.2 s to 7.1 and 9.1 s.
+const FREE_UP_TO: usize = 18;
+
+/// Where [`without_clashes`] may tell more than the search with clashes: two arms that may
+/// clash, no serial bound (where the arms take turns, a bound without clashes is far below
+/// it), at most [`FREE_UP_TO`] tasks.
+fn without_clashes_helps(inst: &Instance, bounds: &Bounds) -> bool {
+    inst.arms.len() == 2
+        && !inst.clash_oracle().never()
+        && bounds.serial.is_none()
+        && inst.tasks.len() <= FREE_UP_TO
+}
+
+/// The share of [`without_clashes`]'s time that its local search takes first.
+const FREE_LOCAL: u32 = 2;
+
+/// The branch and bound on `inst` without its clashes, until `deadline` (and for a quarter
+/// of the node limit): every plan is a plan without clashes, no shorter, so what that
+/// search proves bounds every plan. Without clashes its two dominance rules hold (a state
+/// no earlier than one visited, a storage-free chain ending sooner), which the search
+/// with clashes cannot use, and it settles in a few thousand nodes what the search with
+/// clashes does not settle in millions; where the clashes cost the best plan nothing,
+/// that proves it. Its plans are timed again with the clashes, and kept where they beat
+/// `best`. Only where [`without_clashes_helps`].
+fn without_clashes(
+    inst: &Instance,
+    closed: &Instance,
+    bounds: &Bounds,
+    best: &mut Evaluation,
+    deadline: Instant,
+    opts: &SolveOptions,
+) -> Free {
+    let mut out = Free {
+        lower_bound: f64::NEG_INFINITY,
+        improved: false,
+        nodes: 0,
+        moves: 0,
+    };
+    if !without_clashes_helps(inst, bounds) {
+        return out;
+    }
+    let free = inst.with_clash(std::sync::Arc::new(super::clash::NoClash));
+    let share = deadline.saturating_duration_since(Instant::now());
+    // Its own incumbent first, from a short local search without the clashes: against
+    // the plan with them (a few percent longer) the search prunes little, and its tours
+    // take longer per node (14-task board 1: 18 893 nodes from the plan with clashes).
+    let mut moves = 0;
+    let start = match evaluate(&free, &best.schedule.sequences) {
+        Ok(ev) if ev.feasible() => {
+            let search = Search {
+                inst: &free,
+                closed,
+                deadline: Instant::now() + share / FREE_LOCAL,
+                move_limit: opts.move_limit.map(|m| m / u64::from(4 * FREE_LOCAL)),
+                seed: opts.seed + 3,
+                stop_at: bounds.lower_bound,
+            };
+            let (b, m) = improve_all(&search, ev, opts.workers, &mut |_| {});
+            moves = m;
+            Some(b)
+        }
+        _ => None,
+    };
+    let r = branch_and_bound(
+        &free,
+        bounds,
+        start,
+        Budget {
+            deadline,
+            nodes: opts.node_limit.map(|n| n / 4),
+            workers: opts.workers,
+        },
+        &mut |_, _| {},
+    );
+    out.nodes = r.nodes;
+    out.moves = moves;
+    out.lower_bound = r.lower_bound;
+    if let Some(b) = r.best {
+        out.improved = lift(inst, &b, best);
+    }
+    tracing::debug!(
+        nodes = r.nodes,
+        complete = r.complete,
+        bound = r.lower_bound,
+        "branch and bound without clashes"
+    );
+    out
+}
+
 /// What the branch and bound on each arm alone found ([`prove_alone`]).
 struct Alone {
     /// The least of the arms' proven bounds (infinite when no arm can do everything).
@@ -610,35 +714,73 @@ pub fn solve(
             ),
         }
         lb = lb.max(bounds.lower_bound);
-        let mut on = |ub: f64, l: f64| {
-            progress(&Progress {
-                incumbent: Some(ub),
-                lower_bound: l,
-                elapsed: t0.elapsed().as_secs_f64(),
-            })
+        // The search with clashes first, for a tenth of the time (and nodes) left: it
+        // proves the small boards in milliseconds. Where it does not finish, the search
+        // without them ([`without_clashes`]) for up to a quarter of the time then left, and
+        // the search with clashes again, with the rest (from the start: its first tenth is
+        // done again).
+        let mut used = 0;
+        let stages = if without_clashes_helps(inst, &bounds) {
+            0..3
+        } else {
+            2..3
         };
-        let r = branch_and_bound(
-            inst,
-            &bounds,
-            Some(best.clone()),
-            Budget {
-                deadline,
-                nodes: opts.node_limit,
-                workers: opts.workers,
-            },
-            &mut on,
-        );
-        nodes = r.nodes;
-        exact_complete = r.complete;
-        if let Some(b) = r.best
-            && b.feasible()
-            && (!best.feasible() || b.schedule.makespan < best.schedule.makespan - 1e-9)
-        {
-            best = b;
-            method = Method::BranchAndBound;
-            time_to_first.get_or_insert(t0.elapsed().as_secs_f64());
+        for stage in stages {
+            let now = Instant::now();
+            let left = deadline.saturating_duration_since(now);
+            let nodes_left = opts.node_limit.map(|n| n.saturating_sub(used));
+            if stage == 1 {
+                let free = without_clashes(inst, &closed, &bounds, &mut best, now + left / 4, opts);
+                moves += free.moves;
+                used += free.nodes;
+                if free.improved {
+                    method = Method::BranchAndBound;
+                }
+                lb = lb.max(free.lower_bound);
+            } else {
+                // what is proven so far (the search's own bound only once it ends)
+                let known = lb;
+                let mut on = |ub: f64, l: f64| {
+                    progress(&Progress {
+                        incumbent: Some(ub),
+                        lower_bound: l.max(known).min(ub),
+                        elapsed: t0.elapsed().as_secs_f64(),
+                    })
+                };
+                let (end, cap) = if stage == 0 {
+                    (now + left / 10, nodes_left.map(|n| n / 10))
+                } else {
+                    (deadline, nodes_left)
+                };
+                let r = branch_and_bound(
+                    inst,
+                    &bounds,
+                    Some(best.clone()),
+                    Budget {
+                        deadline: end,
+                        nodes: cap,
+                        workers: opts.workers,
+                    },
+                    &mut on,
+                );
+                used += r.nodes;
+                exact_complete = r.complete;
+                if let Some(b) = r.best
+                    && b.feasible()
+                    && (!best.feasible() || b.schedule.makespan < best.schedule.makespan - 1e-9)
+                {
+                    best = b;
+                    method = Method::BranchAndBound;
+                    time_to_first.get_or_insert(t0.elapsed().as_secs_f64());
+                }
+                lb = lb.max(r.lower_bound);
+            }
+            if exact_complete || best.feasible() && best.schedule.makespan <= lb + 1e-6 {
+                exact_complete = true;
+                break;
+            }
         }
-        lb = lb.max(r.lower_bound);
+        nodes = used;
     }
     if !best.feasible() {
         return Err(StaamsError::NoSolution {

@@ -267,8 +267,9 @@ impl Search<'_> {
                 u.fetch_min(self.ub.to_bits(), Ordering::Relaxed);
             }
             self.best = Some(ev);
-            let lb = self.unresolved.min(self.ub);
-            (self.progress)(self.ub, lb);
+            // the static bound: the leaves left open so far say nothing of the subtrees
+            // not yet searched (the proven bound is known at the end)
+            (self.progress)(self.ub, self.b.lower_bound.min(self.ub));
         }
     }
 
@@ -456,7 +457,9 @@ pub struct Budget {
 
 /// Runs the branch and bound until it finishes or its budget is spent: on
 /// `budget.workers` threads ([`parallel`]) under a deadline, on this one under a node limit
-/// (then the search is the same on any machine).
+/// (then the search is the same on any machine). `progress` gets each better plan's
+/// makespan with the static bound (`bounds.lower_bound`, at most that makespan): what the
+/// search proves is known only when it ends.
 pub fn branch_and_bound(
     inst: &Instance,
     bounds: &Bounds,

@@ -74,8 +74,7 @@ impl Search<'_> {
             let v = f64::from_bits(u.load(Ordering::Relaxed));
             if v < self.ub - EPS {
                 self.ub = v;
-                let lb = self.unresolved.min(v);
-                (self.progress)(v, lb);
+                (self.progress)(v, self.b.lower_bound.min(v));
             }
         }
     }
