@@ -202,11 +202,12 @@ struct Free {
 }
 
 /// Up to this many tasks the branch and bound is cut for [`without_clashes`]: on 14- and
-/// 17-task boards 0-7 at 1 s (`staams_probe -- N K 1`, one run each against the build
-/// before) it raised five bounds by 0.16-0.42 s and lost none of the proofs, where on
-/// 20-task boards at 10 s it raised board 1's by 0.09 s, lost 0.18 s on board 6 (the
-/// search without clashes did not finish) and slowed the proofs of boards 0 and 4 from
-/// 5.8 and 7.2 s to 7.1 and 9.1 s.
+/// 17-task boards 0-7 at 1 s (`staams_probe -- N K 1`, against the build before) it raised
+/// the bounds of 14/1, 14/3, 17/2 and 17/6 by 0.16-0.47 s and kept the proofs of 14/2,
+/// 14/4, 14/5 and 17/5 (17/2 was proven in one of the old build's five runs, in none of
+/// three), where on 20-task boards at 10 s it raised board 1's by 0.09 s, lost 0.18 s on
+/// board 6 (the search without clashes did not finish) and slowed the proofs of boards 0
+/// and 4 from 5.8 and 7.2 s to 7.1 and 9.1 s.
 const FREE_UP_TO: usize = 18;
 
 /// Where [`without_clashes`] may tell more than the search with clashes: two arms that may
