@@ -32,9 +32,24 @@ pub struct Search<'a> {
     pub stop_at: f64,
 }
 
+/// How much hotter the odd-numbered workers of [`improve_all`] anneal, up to
+/// [`HOT_UP_TO`] tasks (session 31). One temperature does not suit every instance: the
+/// generated boards of 12-25 tasks sit in deep basins at the cold one (14-task board 1:
+/// 23.933 s after 0.2 s and still after 28 million moves, whatever the seed; a 22.200 s
+/// plan exists), while the showcases' long storage trips want it cold (bench showcase 3
+/// at 2 s: 88.00-88.56 s cold, 88.79-89.54 s with both workers three times as hot). So
+/// the workers are a portfolio: even ones cold, odd ones this much hotter, and the best
+/// plan of all is kept.
+pub const HOT_HEAT: f64 = 5.0;
+/// Up to this many tasks [`improve_all`]'s odd workers anneal hotter ([`HOT_HEAT`]):
+/// 200-task boards were the same with and without (274.94 / 274.95 s, boards 1-3 x seeds
+/// 0, 2 at 10 s), 50-task ones 0.2 % longer (boards 1-4 at 5 s).
+pub const HOT_UP_TO: usize = 30;
+
 /// Runs `workers` local searches from `start` at once, with seeds `seed`, `seed + 1`, …,
 /// each with the whole deadline and move limit, and keeps the best (on a tie the lowest
-/// seed's). The first runs on this thread and reports its new best plans to `on_best`; the
+/// seed's). Up to [`HOT_UP_TO`] tasks the odd-numbered ones anneal [`HOT_HEAT`] times
+/// hotter. The first runs on this thread and reports its new best plans to `on_best`; the
 /// others report theirs when they end. All stop once one reaches `stop_at`. Each search is
 /// deterministic under a move limit, so the result is too, on any number of cores.
 pub fn improve_all(
@@ -49,7 +64,12 @@ pub fn improve_all(
             seed: search.seed.wrapping_add(k as u64),
             ..*search
         };
-        let out = improve(&mine, start.clone(), Some(&stop), on);
+        let heat = if k % 2 == 1 && search.inst.tasks.len() <= HOT_UP_TO {
+            HOT_HEAT
+        } else {
+            1.0
+        };
+        let out = improve(&mine, start.clone(), Some(&stop), heat, on);
         if out.0.feasible() && out.0.schedule.makespan <= search.stop_at + 1e-9 {
             stop.store(true, Ordering::Relaxed);
         }
@@ -81,12 +101,13 @@ pub fn improve_all(
     (best.unwrap_or(start), moves)
 }
 
-/// Improves `start` until the deadline (or until `stop` is set); calls `on_best` on every
-/// new best feasible plan.
+/// Improves `start` until the deadline (or until `stop` is set), annealing from `heat`
+/// times the usual temperature; calls `on_best` on every new best feasible plan.
 pub fn improve(
     search: &Search,
     start: Evaluation,
     stop: Option<&AtomicBool>,
+    heat: f64,
     on_best: &mut dyn FnMut(&Evaluation),
 ) -> (Evaluation, u64) {
     let Search {
@@ -112,7 +133,7 @@ pub fn improve(
     // small instances, one hop (the makespan over the tasks) beyond 50 tasks, where the
     // makespan's share would let the search wander (200 tasks: 283.9 s against 285.6 s
     // after 10 s, mean of six runs).
-    let t0 = scale * 0.002_f64.min(0.1 / inst.tasks.len().max(1) as f64);
+    let t0 = heat * scale * 0.002_f64.min(0.1 / inst.tasks.len().max(1) as f64);
     let begin = Instant::now();
     let span = deadline
         .saturating_duration_since(begin)

@@ -23,8 +23,13 @@ const LOCAL_FIRST: Duration = Duration::from_millis(50);
 /// Beyond this many tasks (up to [`EXACT_FAST`]) the local search before the branch and
 /// bound gets [`LOCAL_LONGER`] instead (see [`solve`]).
 const LOCAL_LONGER_FROM: usize = 12;
-/// The local search's time before the branch and bound on 13 to 16 tasks.
+/// The local search's time before the branch and bound on 13 to 16 tasks, at most
+/// [`LOCAL_LONGER_SHARE`] of the time limit.
 const LOCAL_LONGER: Duration = Duration::from_millis(500);
+/// The most of the time limit [`LOCAL_LONGER`] takes: a quarter (it was a twentieth, 50
+/// ms of a 1 s solve; with the hotter workers of [`super::local::HOT_HEAT`] the local
+/// search finds in a quarter of a second what the branch and bound does not in the rest).
+const LOCAL_LONGER_SHARE: f64 = 0.25;
 
 /// Solver settings.
 #[derive(Debug, Clone)]
@@ -486,12 +491,12 @@ pub fn solve(
     // more than it gained: board 2's proof was lost to a worse plan, board 5's took 350
     // times the nodes.
     let ls_deadline = if small && inst.tasks.len() <= EXACT_FAST {
-        let first = if inst.tasks.len() > LOCAL_LONGER_FROM {
-            LOCAL_LONGER
+        let (first, share) = if inst.tasks.len() > LOCAL_LONGER_FROM {
+            (LOCAL_LONGER, LOCAL_LONGER_SHARE)
         } else {
-            LOCAL_FIRST
+            (LOCAL_FIRST, 0.05)
         };
-        (Instant::now() + opts.time_limit.mul_f64(0.05).min(first)).min(deadline)
+        (Instant::now() + opts.time_limit.mul_f64(share).min(first)).min(deadline)
     } else if small {
         (t0 + opts.time_limit.mul_f64(0.5)).min(deadline)
     } else {
@@ -718,19 +723,41 @@ pub fn solve(
         // The search with clashes first, for a tenth of the time (and nodes) left: it
         // proves the small boards in milliseconds. Where it does not finish, the search
         // without them ([`without_clashes`]) for up to a quarter of the time then left, and
-        // the search with clashes again, with the rest (from the start: its first tenth is
-        // done again).
+        // the local search again for half of the time then left, and the search with
+        // clashes again, with the rest (from the start: its first tenth is done again).
+        // The local search in between (session 31): where the branch and bound has not
+        // finished by then it rarely does, and the plan is what the user gets; a better
+        // incumbent also prunes more. 12-, 14- and 16-task boards 0-7 at 1 s, with the
+        // hotter workers and the longer first local search: mean makespans 19.31 / 23.31
+        // / 25.25 -> 19.05 / 22.88 / 24.82 s; proofs kept and 12/2, 16/4 (and 14/3 at 10 s)
+        // gained.
         let mut used = 0;
         let stages = if without_clashes_helps(inst, &bounds) {
-            0..3
+            0..4
         } else {
-            2..3
+            3..4
         };
         for stage in stages {
             let now = Instant::now();
             let left = deadline.saturating_duration_since(now);
             let nodes_left = opts.node_limit.map(|n| n.saturating_sub(used));
-            if stage == 1 {
+            if stage == 2 {
+                let search = Search {
+                    inst,
+                    closed: &closed,
+                    deadline: now + left / 2,
+                    move_limit: opts.move_limit.map(|m| m / 2),
+                    seed: opts.seed + 4,
+                    stop_at: lb,
+                };
+                let mut on_best = |e: &Evaluation| report(Some(e.schedule.makespan), lb, progress);
+                let (b, m) = improve_all(&search, best.clone(), opts.workers, &mut on_best);
+                moves += m;
+                if b.cost() < best.cost() - 1e-9 {
+                    best = b;
+                    method = Method::LocalSearch;
+                }
+            } else if stage == 1 {
                 let free = without_clashes(inst, &closed, &bounds, &mut best, now + left / 4, opts);
                 moves += free.moves;
                 used += free.nodes;
