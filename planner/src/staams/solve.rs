@@ -727,10 +727,10 @@ pub fn solve(
         // clashes again, with the rest (from the start: its first tenth is done again).
         // The local search in between (session 31): where the branch and bound has not
         // finished by then it rarely does, and the plan is what the user gets; a better
-        // incumbent also prunes more. 12-, 14- and 16-task boards 0-7 at 1 s, with the
-        // hotter workers and the longer first local search: mean makespans 19.31 / 23.31
-        // / 25.25 -> 19.05 / 22.88 / 24.82 s; proofs kept and 12/2, 16/4 (and 14/3 at 10 s)
-        // gained.
+        // incumbent also prunes more. With the hotter workers of `local::HOT_HEAT` and
+        // the longer first local search, 14- and 16-task boards 0-7 x seeds 0-1 at 1 s,
+        // mean makespans: 23.46 -> 22.93 and 25.11 -> 24.76 s, 14/4 and 16/0 proven in
+        // both seeds (before: neither), the other proofs kept.
         let mut used = 0;
         let stages = if without_clashes_helps(inst, &bounds) {
             0..4
