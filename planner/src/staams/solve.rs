@@ -44,7 +44,7 @@ pub struct SolveOptions {
     /// With several workers, each makes this many.
     pub move_limit: Option<u64>,
     /// Local searches run at once on both arms' plan (seeds `seed`, `seed + 1`, …; the best
-    /// is kept), and threads of the branch and bound under a deadline (under a node limit
+    /// is kept; up to 30 tasks the odd ones anneal hotter, `local::HOT_HEAT`), and threads of the branch and bound under a deadline (under a node limit
     /// it runs on one). A fixed number, not the machine's cores, so that a solve under work
     /// limits gives the same plan everywhere.
     pub workers: usize,
