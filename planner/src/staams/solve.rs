@@ -44,9 +44,10 @@ pub struct SolveOptions {
     /// With several workers, each makes this many.
     pub move_limit: Option<u64>,
     /// Local searches run at once on both arms' plan (seeds `seed`, `seed + 1`, …; the best
-    /// is kept; up to 30 tasks the odd ones anneal hotter, `local::HOT_HEAT`), and threads of the branch and bound under a deadline (under a node limit
-    /// it runs on one). A fixed number, not the machine's cores, so that a solve under work
-    /// limits gives the same plan everywhere.
+    /// is kept; up to 30 tasks the odd ones anneal hotter, `local::HOT_HEAT`), and threads
+    /// of the branch and bound under a deadline (under a node limit it runs on one). A
+    /// fixed number, not the machine's cores, so that a solve under work limits gives the
+    /// same plan everywhere.
     pub workers: usize,
     /// Stop the branch and bound after this many nodes (where each arm alone is searched,
     /// each of those searches); `None`: time only. With both
@@ -758,7 +759,8 @@ pub fn solve(
                     method = Method::LocalSearch;
                 }
             } else if stage == 1 {
-                let free = without_clashes(inst, &closed, &bounds, &mut best, now + left / 4, opts);
+                let end = now + left / 4;
+                let free = without_clashes(inst, &closed, &bounds, &mut best, end, opts);
                 moves += free.moves;
                 used += free.nodes;
                 if free.improved {
