@@ -2,7 +2,8 @@
 //! every neighbour is timed by the decoder (until its [`Floor`] shows it cannot come in
 //! under the search's limit), accepted by simulated annealing, the best kept.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::mpsc::{Sender, channel};
 use std::time::Instant;
 
 use rand::{Rng, SeedableRng};
@@ -49,9 +50,11 @@ pub const HOT_UP_TO: usize = 30;
 /// Runs `workers` local searches from `start` at once, with seeds `seed`, `seed + 1`, …,
 /// each with the whole deadline and move limit, and keeps the best (on a tie the lowest
 /// seed's). Up to [`HOT_UP_TO`] tasks the odd-numbered ones anneal [`HOT_HEAT`] times
-/// hotter. The first runs on this thread and reports its new best plans to `on_best`; the
-/// others report theirs when they end. All stop once one reaches `stop_at`. Each search is
-/// deterministic under a move limit, so the result is too, on any number of cores.
+/// hotter. Each worker's new best feasible plans that are shorter than every plan reported
+/// before reach `on_best` as they are found, on this thread, so a progress bar follows
+/// whichever worker leads. All stop once one reaches `stop_at`. Each search is
+/// deterministic under a move limit, so the result is too, on any number of cores (the
+/// reports between its start and its result depend on how the workers interleave).
 pub fn improve_all(
     search: &Search,
     start: Evaluation,
@@ -59,7 +62,10 @@ pub fn improve_all(
     on_best: &mut dyn FnMut(&Evaluation),
 ) -> (Evaluation, u64) {
     let stop = AtomicBool::new(false);
-    let run = |k: usize, on: &mut dyn FnMut(&Evaluation)| {
+    // The least makespan sent to this thread so far, as bits: non-negative finite f64s
+    // order as their bits do, so `fetch_min` keeps the least.
+    let sent = AtomicU64::new(f64::INFINITY.to_bits());
+    let run = |k: usize, tx: Sender<Evaluation>| {
         let mine = Search {
             seed: search.seed.wrapping_add(k as u64),
             ..*search
@@ -69,21 +75,46 @@ pub fn improve_all(
         } else {
             1.0
         };
-        let out = improve(&mine, start.clone(), Some(&stop), heat, on);
+        let mut on = |ev: &Evaluation| {
+            let bits = ev.schedule.makespan.max(0.0).to_bits();
+            if sent.fetch_min(bits, Ordering::Relaxed) > bits {
+                // The receiver only goes once every sender has been dropped.
+                let _ = tx.send(ev.clone());
+            }
+        };
+        let out = improve(&mine, start.clone(), Some(&stop), heat, &mut on);
         if out.0.feasible() && out.0.schedule.makespan <= search.stop_at + 1e-9 {
             stop.store(true, Ordering::Relaxed);
         }
         out
     };
     let results: Vec<(Evaluation, u64)> = std::thread::scope(|scope| {
-        let others: Vec<_> = (1..workers.max(1))
-            .map(|k| scope.spawn(move || run(k, &mut |_| {})))
+        let (tx, rx) = channel();
+        let handles: Vec<_> = (0..workers.max(1))
+            .map(|k| {
+                let tx = tx.clone();
+                let run = &run;
+                scope.spawn(move || run(k, tx))
+            })
             .collect();
-        let mut all = vec![run(0, on_best)];
-        for h in others {
-            // A worker that panicked leaves its share out; the others' plans stand.
-            if let Ok(r) = h.join() {
-                all.push(r);
+        drop(tx);
+        // Two workers may send out of order (each after its own `fetch_min`): only a plan
+        // shorter than the last reported one is reported.
+        let mut last = f64::INFINITY;
+        for ev in rx {
+            if ev.schedule.makespan < last - 1e-9 {
+                last = ev.schedule.makespan;
+                on_best(&ev);
+            }
+        }
+        let mut all = Vec::with_capacity(handles.len());
+        for (k, h) in handles.into_iter().enumerate() {
+            match h.join() {
+                Ok(r) => all.push(r),
+                // The first worker's panic is the caller's, as when it ran on this thread;
+                // another's leaves its share out, and the others' plans stand.
+                Err(e) if k == 0 => std::panic::resume_unwind(e),
+                Err(_) => {}
             }
         }
         all
@@ -92,9 +123,6 @@ pub fn improve_all(
     let mut best: Option<Evaluation> = None;
     for (ev, _) in results {
         if best.as_ref().is_none_or(|b| ev.cost() < b.cost() - 1e-9) {
-            if best.is_some() && ev.feasible() {
-                on_best(&ev);
-            }
             best = Some(ev);
         }
     }
@@ -217,4 +245,74 @@ pub fn improve(
         }
     }
     (best, iters)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use std::time::{Duration, Instant};
+
+    use super::{HOT_HEAT, Search, improve, improve_all};
+    use crate::staams::{GeneratorConfig, Rule, construct, evaluate, generate};
+
+    /// The workers' new best plans reach `on_best` as they are found, not only the first
+    /// worker's: on 14-task board 1 the hot second worker leads, and each of its plans
+    /// shorter than the cold worker's best is reported (before, only its last one was,
+    /// when it ended). The reports fall, and the last is the result.
+    #[test]
+    fn every_workers_lead_reaches_the_progress_report_as_it_is_found() {
+        let g = generate(&GeneratorConfig {
+            tasks: 14,
+            seed: 1,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let inst = &g.instance;
+        let closed = inst.metric_closure();
+        let start = evaluate(
+            inst,
+            &construct(inst, Rule::EarliestCompletion, None).unwrap(),
+        )
+        .unwrap();
+        let search = Search {
+            inst,
+            closed: &closed,
+            deadline: Instant::now() + Duration::from_secs(3600),
+            move_limit: Some(6_000),
+            seed: 7,
+            stop_at: 0.0,
+        };
+        // Each worker alone, as `improve_all` runs it: the cold one, then the hot one.
+        let alone = |k: u64, heat: f64| {
+            let mut seen = Vec::new();
+            let mine = Search {
+                seed: search.seed + k,
+                ..search
+            };
+            let (ev, _) = improve(&mine, start.clone(), None, heat, &mut |e| {
+                seen.push(e.schedule.makespan);
+            });
+            (ev.schedule.makespan, seen)
+        };
+        let (cold, _) = alone(0, 1.0);
+        let (hot, hot_seen) = alone(1, HOT_HEAT);
+        let mut reported = Vec::new();
+        let (ev, _) = improve_all(&search, start.clone(), 2, &mut |e| {
+            reported.push(e.schedule.makespan);
+        });
+        assert!((ev.schedule.makespan - cold.min(hot)).abs() < 1e-9);
+        assert!(reported.windows(2).all(|w| w[1] < w[0]), "{reported:?}");
+        assert_eq!(reported.last().copied(), Some(ev.schedule.makespan));
+        let leads: Vec<f64> = hot_seen.into_iter().filter(|&m| m < cold - 1e-9).collect();
+        assert!(
+            leads.len() >= 2,
+            "the hot worker leads: {leads:?} below {cold}"
+        );
+        for m in &leads {
+            assert!(
+                reported.iter().any(|r| (r - m).abs() < 1e-9),
+                "the hot worker's {m:.3} s (the cold one's best {cold:.3} s) was not reported: {reported:?}"
+            );
+        }
+    }
 }

@@ -185,15 +185,21 @@ fn missed(inst: &Instance, ev: &Evaluation) -> String {
     reasons.join("; ")
 }
 
+/// Takes `found` as the incumbent where it is cheaper (a local search's result).
+fn take_shorter(found: Evaluation, best: &mut Evaluation) -> bool {
+    let shorter = found.cost() < best.cost() - 1e-9;
+    if shorter {
+        *best = found;
+    }
+    shorter
+}
+
 /// Takes a one-arm instance's plan `one` into `best` when, timed on the full instance
 /// `inst` (the other arm at home), it is better; true when it was.
 fn lift(inst: &Instance, one: &Evaluation, best: &mut Evaluation) -> bool {
     match evaluate(inst, &one.schedule.sequences) {
-        Ok(ev) if ev.cost() < best.cost() - 1e-9 => {
-            *best = ev;
-            true
-        }
-        _ => false,
+        Ok(ev) => take_shorter(ev, best),
+        Err(_) => false,
     }
 }
 
@@ -643,8 +649,7 @@ pub fn solve(
         };
         let (b, m) = improve_all(&search, best.clone(), opts.workers, &mut on_best);
         moves += m;
-        if b.cost() < best.cost() - 1e-9 {
-            best = b;
+        if take_shorter(b, &mut best) {
             method = Method::LocalSearch;
         }
         // The arm of a one-arm incumbent, among the capable ones.
@@ -677,8 +682,7 @@ pub fn solve(
             } else {
                 let (b, m) = improve_all(&search, best.clone(), opts.workers, &mut on_best);
                 moves += m;
-                if b.cost() < best.cost() - 1e-9 {
-                    best = b;
+                if take_shorter(b, &mut best) {
                     method = Method::LocalSearch;
                 }
             }
@@ -754,8 +758,7 @@ pub fn solve(
                 let mut on_best = |e: &Evaluation| report(Some(e.schedule.makespan), lb, progress);
                 let (b, m) = improve_all(&search, best.clone(), opts.workers, &mut on_best);
                 moves += m;
-                if b.cost() < best.cost() - 1e-9 {
-                    best = b;
+                if take_shorter(b, &mut best) {
                     method = Method::LocalSearch;
                 }
             } else if stage == 1 {
