@@ -21,8 +21,10 @@
 //!
 //! Two pruning rules compare on relaxed timing only: a state no earlier than one already
 //! visited with the same tasks done, stations and storage slots (`dominated`), and a
-//! storage-free station chain that ends where another ends sooner. Without clashes they
-//! lose nothing. With clashes a pruned prefix can combine with the rest better than the
+//! storage-free station chain that ends where another ends sooner. Both also compare the
+//! work since the first task of each `max_gap` still open, which the gap rule above reads
+//! (session 32: without it, `f, x` took `x, f`'s place at `x`'s station and lost the
+//! only order that keeps `f`'s gap; `tests.rs`). Without clashes they lose nothing. With clashes a pruned prefix can combine with the rest better than the
 //! kept one (the generated 14-task board of seed 0 finished claiming 24.045 s where a
 //! 24.001 s plan exists; `staams_bounds.rs` has a 5-task case), so they are used only
 //! where the arms never clash ([`super::ClashOracle::never`]) or one arm does everything
@@ -178,22 +180,28 @@ impl Search<'_> {
     /// timing: its `first` task is on the same arm, and the work and (closed) travel in
     /// between alone take longer than the gap. No schedule with these sequences exists.
     fn misses_gap(&self, t: TaskId, a: ArmId, s0: StationId) -> bool {
-        let seq = &self.seqs.arms[a];
         let arm = &self.relax.arms[a];
         self.gaps_into[t].iter().any(|&(f, gap)| {
-            let Some(i) = seq.iter().rposition(|v| v.task == f) else {
-                return false;
-            };
-            let mut at = *seq[i].stations.last().unwrap_or(&HOME);
-            let mut elapsed = 0.0;
-            for v in &seq[i + 1..] {
-                for (k, &s) in v.stations.iter().enumerate() {
-                    elapsed += arm.travel(at, s) + self.inst.duration(v.task, k);
-                    at = s;
-                }
-            }
-            elapsed + arm.travel(at, s0) > gap + 1e-7
+            self.work_since(a, f)
+                .is_some_and(|w| w + arm.travel(self.station[a], s0) > gap + 1e-7)
         })
+    }
+
+    /// The work and (closed) travel on arm `a` since `f` ended there; `None` when `f` is
+    /// not on `a`.
+    fn work_since(&self, a: ArmId, f: TaskId) -> Option<f64> {
+        let seq = &self.seqs.arms[a];
+        let arm = &self.relax.arms[a];
+        let i = seq.iter().rposition(|v| v.task == f)?;
+        let mut at = *seq[i].stations.last().unwrap_or(&HOME);
+        let mut elapsed = 0.0;
+        for v in &seq[i + 1..] {
+            for (k, &s) in v.stations.iter().enumerate() {
+                elapsed += arm.travel(at, s) + self.inst.duration(v.task, k);
+                at = s;
+            }
+        }
+        Some(elapsed)
     }
 
     fn timing(&self, t: TaskId, a: ArmId, chain: &[StationId]) -> (f64, f64) {
@@ -300,6 +308,26 @@ impl Search<'_> {
         push_bits(key, &self.done);
         key.extend(self.station.iter().map(|&s| s as u64));
         push_bits(key, &self.used);
+        // Each `max_gap` from a done task to one not done: the arm it is on and the work
+        // since, as `misses_gap` reads them. A state with more work since `f` may miss the
+        // gap where this one keeps it, so it does not dominate (`f, x` against `x, f`
+        // with both at `x`'s station: `a_state_that_misses_a_gap_later_...`).
+        for t in 0..self.inst.tasks.len() {
+            if self.done[t] {
+                continue;
+            }
+            for &(f, _) in &self.gaps_into[t] {
+                if !self.done[f] {
+                    continue;
+                }
+                let on =
+                    (0..self.inst.arms.len()).find_map(|a| self.work_since(a, f).map(|w| (a, w)));
+                if let Some((a, w)) = on {
+                    key.push(a as u64);
+                    times.push(w);
+                }
+            }
+        }
         self.seen.dominated(key, times)
     }
 
@@ -326,6 +354,7 @@ impl Search<'_> {
             return;
         }
         let inst = self.inst;
+        let gaps = self.gaps_into.iter().any(|g| !g.is_empty());
         let mut kids: Vec<Child> = Vec::new();
         for t in 0..inst.tasks.len() {
             if self.done[t] || !inst.preds(t).iter().all(|&p| self.done[p]) {
@@ -335,7 +364,8 @@ impl Search<'_> {
                 if !inst.can_do(t, a) {
                     continue;
                 }
-                let mut seen: Vec<(StationId, f64)> = Vec::new();
+                // (last station, end, travel) of the storage-free chains kept so far
+                let mut seen: Vec<(StationId, f64, f64)> = Vec::new();
                 for chain in self.chains(t, a) {
                     if self.misses_gap(t, a, *chain.first().unwrap_or(&HOME)) {
                         continue;
@@ -344,21 +374,34 @@ impl Search<'_> {
                     if s < last.0 - EPS || (s <= last.0 + EPS && a < last.1) {
                         continue;
                     }
-                    // A storage-free chain is dominated by one ending at the same station sooner.
+                    // A storage-free chain is dominated by one ending at the same station
+                    // sooner, and, where a `max_gap` may span it, with no more travel: the
+                    // sooner one may have waited less and travelled more, and the work
+                    // since a gap's first task is what `misses_gap` reads.
                     let free = chain.iter().all(|&x| {
                         inst.location_of(a, x)
                             .is_none_or(|l| inst.locations[l].storage.is_none())
                     });
                     let lastst = *chain.last().unwrap_or(&HOME);
                     if free && self.dominance {
-                        if let Some(p) = seen.iter_mut().find(|p| p.0 == lastst) {
-                            if p.1 <= e {
-                                continue;
-                            }
-                            p.1 = e;
+                        let travel = if gaps {
+                            let arm = &self.relax.arms[a];
+                            let mut at = self.station[a];
+                            chain.iter().fold(0.0, |sum, &x| {
+                                let d = arm.travel(at, x);
+                                at = x;
+                                sum + d
+                            })
                         } else {
-                            seen.push((lastst, e));
+                            0.0
+                        };
+                        if seen
+                            .iter()
+                            .any(|p| p.0 == lastst && p.1 <= e && p.2 <= travel)
+                        {
+                            continue;
                         }
+                        seen.push((lastst, e, travel));
                     }
                     kids.push(Child {
                         task: t,
@@ -475,3 +518,6 @@ pub fn branch_and_bound(
     };
     parallel::run(inst, &closed, bounds, incumbent, budget, workers, progress)
 }
+
+#[cfg(test)]
+mod tests;
