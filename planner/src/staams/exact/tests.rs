@@ -5,8 +5,25 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use super::{Budget, branch_and_bound};
-use crate::staams::{ActionSpec, Bounds, InstanceBuilder, NoClash, evaluate};
+use super::{Budget, ExactResult, branch_and_bound};
+use crate::staams::{ActionSpec, Bounds, Instance, InstanceBuilder, NoClash, evaluate};
+
+/// A complete search from no incumbent, node-limited (so on one thread, reproducible).
+fn complete_search(inst: &Instance) -> ExactResult {
+    let r = branch_and_bound(
+        inst,
+        &Bounds::new(inst),
+        None,
+        Budget {
+            deadline: Instant::now() + Duration::from_secs(60),
+            nodes: Some(1_000_000),
+            workers: 1,
+        },
+        &mut |_, _| {},
+    );
+    assert!(r.complete);
+    r
+}
 
 /// One arm, three dots of 1 s: `f` and `x` at `L`, `t` at `M`, and `t` within 0.5 s
 /// of `f`'s end. Home is at 0 on a line, `L` at 1, `M` at 0.6 (travel one second a
@@ -39,19 +56,7 @@ fn a_state_that_misses_a_gap_later_does_not_dominate_one_that_keeps_it() {
             Arc::new(NoClash),
         )
         .unwrap();
-    let bounds = Bounds::new(&inst);
-    let r = branch_and_bound(
-        &inst,
-        &bounds,
-        None,
-        Budget {
-            deadline: Instant::now() + Duration::from_secs(60),
-            nodes: Some(1_000_000),
-            workers: 1,
-        },
-        &mut |_, _| {},
-    );
-    assert!(r.complete);
+    let r = complete_search(&inst);
     let best = r.best.unwrap();
     assert!(
         evaluate(&inst, &best.schedule.sequences)
@@ -111,18 +116,7 @@ fn a_chain_that_ends_sooner_with_more_travel_does_not_hide_one_that_keeps_a_gap(
             Arc::new(NoClash),
         )
         .unwrap();
-    let r = branch_and_bound(
-        &inst,
-        &Bounds::new(&inst),
-        None,
-        Budget {
-            deadline: Instant::now() + Duration::from_secs(60),
-            nodes: Some(1_000_000),
-            workers: 1,
-        },
-        &mut |_, _| {},
-    );
-    assert!(r.complete);
+    let r = complete_search(&inst);
     // t ends at 13.5 s, and M is 1.28 s from home
     let best = r.best.unwrap();
     let m = best.schedule.makespan;
