@@ -31,3 +31,30 @@ fn a_hotter_worker_leaves_the_basin_of_a_cold_one() {
     );
     assert!(out.lower_bound <= out.makespan + 1e-9);
 }
+
+/// After the search without clashes, the local search's hot worker starts from that
+/// search's best plan (timed with the clashes), another basin than the incumbent's. On
+/// 12-task board 2 under these limits that finds the optimum, 19.723 s, and the branch
+/// and bound proves it; with every worker from the incumbent the solve ended at 21.726 s.
+#[test]
+fn the_hot_worker_from_the_plan_without_clashes_finds_board_2s_optimum() {
+    let g = generate(&GeneratorConfig {
+        tasks: 12,
+        seed: 2,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let limits = SolveOptions {
+        move_limit: Some(20_000),
+        node_limit: Some(20_000),
+        ..SolveOptions::default()
+    };
+    let out = solve(&g.instance, &limits, &mut |_| {}).unwrap();
+    validate(&g.instance, &out.schedule).unwrap();
+    assert!(
+        out.optimal && out.makespan < 19.73,
+        "12-task board 2: {:.3} s, bound {:.3} s (the optimum is 19.723 s)",
+        out.makespan,
+        out.lower_bound
+    );
+}

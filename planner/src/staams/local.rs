@@ -61,6 +61,17 @@ pub fn improve_all(
     workers: usize,
     on_best: &mut dyn FnMut(&Evaluation),
 ) -> (Evaluation, u64) {
+    improve_all_from(search, start, None, workers, on_best)
+}
+
+/// [`improve_all`] with the odd-numbered workers starting from `odd` where given.
+pub fn improve_all_from(
+    search: &Search,
+    start: Evaluation,
+    odd: Option<Evaluation>,
+    workers: usize,
+    on_best: &mut dyn FnMut(&Evaluation),
+) -> (Evaluation, u64) {
     let stop = AtomicBool::new(false);
     // The least makespan sent to this thread so far, as bits: non-negative finite f64s
     // order as their bits do, so `fetch_min` keeps the least.
@@ -82,7 +93,11 @@ pub fn improve_all(
                 let _ = tx.send(ev.clone());
             }
         };
-        let out = improve(&mine, start.clone(), Some(&stop), heat, &mut on);
+        let from = match &odd {
+            Some(o) if k % 2 == 1 => o.clone(),
+            _ => start.clone(),
+        };
+        let out = improve(&mine, from, Some(&stop), heat, &mut on);
         if out.0.feasible() && out.0.schedule.makespan <= search.stop_at + 1e-9 {
             stop.store(true, Ordering::Relaxed);
         }

@@ -11,7 +11,7 @@ use super::exact::{Budget, branch_and_bound};
 use super::explain::check;
 use super::greedy::{Rule, construct};
 use super::instance::{ArmId, Instance};
-use super::local::{Search, improve_all};
+use super::local::{Search, improve_all, improve_all_from};
 use super::schedule::Schedule;
 
 /// Up to this many tasks the branch and bound often completes within a second (its node
@@ -211,6 +211,9 @@ struct Free {
     improved: bool,
     nodes: u64,
     moves: u64,
+    /// Its best plan, timed with the clashes (where feasible so): a start for the local
+    /// search after it.
+    plan: Option<Evaluation>,
 }
 
 /// Up to this many tasks the branch and bound is cut for [`without_clashes`]: on 14- and
@@ -256,6 +259,7 @@ fn without_clashes(
         improved: false,
         nodes: 0,
         moves: 0,
+        plan: None,
     };
     if !without_clashes_helps(inst, bounds) {
         return out;
@@ -298,6 +302,9 @@ fn without_clashes(
     out.lower_bound = r.lower_bound;
     if let Some(b) = r.best {
         out.improved = lift(inst, &b, best);
+        out.plan = evaluate(inst, &b.schedule.sequences)
+            .ok()
+            .filter(Evaluation::feasible);
     }
     tracing::debug!(
         nodes = r.nodes,
@@ -742,6 +749,7 @@ pub fn solve(
         } else {
             3..4
         };
+        let mut free_plan: Option<Evaluation> = None;
         for stage in stages {
             let now = Instant::now();
             let left = deadline.saturating_duration_since(now);
@@ -756,7 +764,17 @@ pub fn solve(
                     stop_at: lb,
                 };
                 let mut on_best = |e: &Evaluation| report(Some(e.schedule.makespan), lb, progress);
-                let (b, m) = improve_all(&search, best.clone(), opts.workers, &mut on_best);
+                // The hot workers start from the best plan without clashes (timed with
+                // them), another basin than the incumbent's, the cold ones from the
+                // incumbent (session 32). At 1 s, boards 0-7, against all from the
+                // incumbent, side by side: 12 tasks 19.222 -> 19.110 s mean (seeds 0-3;
+                // board 2 proven at 19.723 s in two of four seeds, before in none), 14
+                // tasks 22.848 -> 22.855 (seeds 0-3), 16 tasks 24.769 -> 24.735 (seeds 0-1,
+                // boards 0 and 2 proven once more each). Under 20 000 moves and nodes
+                // 12-task board 2 goes 21.726 -> 19.723 s, proven.
+                let odd = free_plan.take();
+                let (b, m) =
+                    improve_all_from(&search, best.clone(), odd, opts.workers, &mut on_best);
                 moves += m;
                 if take_shorter(b, &mut best) {
                     method = Method::LocalSearch;
@@ -764,6 +782,7 @@ pub fn solve(
             } else if stage == 1 {
                 let end = now + left / 4;
                 let free = without_clashes(inst, &closed, &bounds, &mut best, end, opts);
+                free_plan = free.plan.clone();
                 moves += free.moves;
                 used += free.nodes;
                 if free.improved {
