@@ -8,7 +8,8 @@ use duet_planner::staams::{GeneratorConfig, SolveOptions, generate, solve, valid
 /// temperature, the cold one, 14-task board 1 stayed at 23.933 s whatever the seed or the
 /// time (28 million moves), and so did the solve under these limits; a 22.2 s plan exists.
 /// With the second worker hotter, and the local search again after the search without
-/// clashes, these limits give 22.457 s.
+/// clashes, these limits gave 22.457 s (22.531 s since the hot worker's second start,
+/// `the_hot_worker_from_the_plan_without_clashes_finds_board_2s_optimum`).
 #[test]
 fn a_hotter_worker_leaves_the_basin_of_a_cold_one() {
     let g = generate(&GeneratorConfig {

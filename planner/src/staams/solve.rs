@@ -301,10 +301,12 @@ fn without_clashes(
     out.moves = moves;
     out.lower_bound = r.lower_bound;
     if let Some(b) = r.best {
-        out.improved = lift(inst, &b, best);
-        out.plan = evaluate(inst, &b.schedule.sequences)
-            .ok()
-            .filter(Evaluation::feasible);
+        // timed once with the clashes: the incumbent where shorter (as `lift`), and the
+        // next local search's start where feasible
+        if let Ok(ev) = evaluate(inst, &b.schedule.sequences) {
+            out.plan = ev.feasible().then(|| ev.clone());
+            out.improved = take_shorter(ev, best);
+        }
     }
     tracing::debug!(
         nodes = r.nodes,
