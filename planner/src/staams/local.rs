@@ -326,7 +326,8 @@ mod tests {
         for m in &leads {
             assert!(
                 reported.iter().any(|r| (r - m).abs() < 1e-9),
-                "the hot worker's {m:.3} s (the cold one's best {cold:.3} s) was not reported: {reported:?}"
+                "the hot worker's {m:.3} s (the cold one's best {cold:.3} s) was not \
+                 reported: {reported:?}"
             );
         }
     }

@@ -23,10 +23,11 @@
 //! visited with the same tasks done, stations and storage slots (`dominated`), and a
 //! storage-free station chain that ends where another ends sooner. Both also compare the
 //! work since the first task of each `max_gap` still open, which the gap rule above reads
-//! (session 32: without it, `f, x` took `x, f`'s place at `x`'s station and lost the
-//! only order that keeps `f`'s gap; `tests.rs`). Without clashes they lose nothing. With clashes a pruned prefix can combine with the rest better than the
-//! kept one (the generated 14-task board of seed 0 finished claiming 24.045 s where a
-//! 24.001 s plan exists; `staams_bounds.rs` has a 5-task case), so they are used only
+//! (session 32: without it, `f, x` took `x, f`'s place at their common station and lost
+//! the only order that keeps `f`'s gap; `tests.rs`). Without clashes they lose nothing.
+//! With clashes a pruned prefix can combine with the rest better than the kept one (the
+//! generated 14-task board of seed 0 finished claiming 24.045 s where a 24.001 s plan
+//! exists; `staams_bounds.rs` has a 5-task case), so they are used only
 //! where the arms never clash ([`super::ClashOracle::never`]) or one arm does everything
 //! (the other parked at home, a clash is static). Every claim is then a theorem of the
 //! bounds alone.
