@@ -2,7 +2,26 @@
 
 #![allow(clippy::unwrap_used)]
 
-use duet_planner::staams::{GeneratorConfig, SolveOptions, generate, solve, validate};
+use duet_planner::staams::{GeneratorConfig, Outcome, SolveOptions, generate, solve, validate};
+
+/// The generated board of `tasks` tasks and seed `seed`, solved under `moves` moves and
+/// `nodes` nodes (reproducible), its plan validated.
+fn solved(tasks: usize, seed: u64, moves: u64, nodes: u64) -> Outcome {
+    let g = generate(&GeneratorConfig {
+        tasks,
+        seed,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    let limits = SolveOptions {
+        move_limit: Some(moves),
+        node_limit: Some(nodes),
+        ..SolveOptions::default()
+    };
+    let out = solve(&g.instance, &limits, &mut |_| {}).unwrap();
+    validate(&g.instance, &out.schedule).unwrap();
+    out
+}
 
 /// The solve's two local-search workers anneal at two temperatures (`HOT_HEAT`). At one
 /// temperature, the cold one, 14-task board 1 stayed at 23.933 s whatever the seed or the
@@ -12,19 +31,7 @@ use duet_planner::staams::{GeneratorConfig, SolveOptions, generate, solve, valid
 /// `the_hot_worker_from_the_plan_without_clashes_finds_board_2s_optimum`).
 #[test]
 fn a_hotter_worker_leaves_the_basin_of_a_cold_one() {
-    let g = generate(&GeneratorConfig {
-        tasks: 14,
-        seed: 1,
-        ..GeneratorConfig::default()
-    })
-    .unwrap();
-    let limits = SolveOptions {
-        move_limit: Some(20_000),
-        node_limit: Some(2_000),
-        ..SolveOptions::default()
-    };
-    let out = solve(&g.instance, &limits, &mut |_| {}).unwrap();
-    validate(&g.instance, &out.schedule).unwrap();
+    let out = solved(14, 1, 20_000, 2_000);
     assert!(
         out.makespan < 23.0,
         "14-task board 1: {:.3} s (the cold basin is 23.933 s)",
@@ -39,19 +46,7 @@ fn a_hotter_worker_leaves_the_basin_of_a_cold_one() {
 /// and bound proves it; with every worker from the incumbent the solve ended at 21.726 s.
 #[test]
 fn the_hot_worker_from_the_plan_without_clashes_finds_board_2s_optimum() {
-    let g = generate(&GeneratorConfig {
-        tasks: 12,
-        seed: 2,
-        ..GeneratorConfig::default()
-    })
-    .unwrap();
-    let limits = SolveOptions {
-        move_limit: Some(20_000),
-        node_limit: Some(20_000),
-        ..SolveOptions::default()
-    };
-    let out = solve(&g.instance, &limits, &mut |_| {}).unwrap();
-    validate(&g.instance, &out.schedule).unwrap();
+    let out = solved(12, 2, 20_000, 20_000);
     assert!(
         out.optimal && out.makespan < 19.73,
         "12-task board 2: {:.3} s, bound {:.3} s (the optimum is 19.723 s)",

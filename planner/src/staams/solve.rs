@@ -784,7 +784,7 @@ pub fn solve(
             } else if stage == 1 {
                 let end = now + left / 4;
                 let free = without_clashes(inst, &closed, &bounds, &mut best, end, opts);
-                free_plan = free.plan.clone();
+                free_plan = free.plan;
                 moves += free.moves;
                 used += free.nodes;
                 if free.improved {
