@@ -157,10 +157,14 @@ fn relaxed(w: &[Vec<f64>], h: &[f64], arms: usize, cap: usize, pi: &[f64]) -> (f
     dist[0] = 0.0;
     let mut edges: Vec<(f64, usize, usize)> = Vec::with_capacity(n);
     let mut u = 0;
+    // pieces of the graph (no finite edge between two of them): Prim starts one at each
+    let mut pieces = 0;
     for _ in 0..n {
         inside[u] = true;
         if from[u] != usize::MAX {
             edges.push((dist[u], from[u], u));
+        } else {
+            pieces += 1;
         }
         let (row, pu) = (&w[u], pi[u]);
         let mut next = usize::MAX;
@@ -189,9 +193,13 @@ fn relaxed(w: &[Vec<f64>], h: &[f64], arms: usize, cap: usize, pi: &[f64]) -> (f
         }
         u = next;
     }
-    // One path per working arm: drop the heaviest arms-1 tree edges.
+    // One path per working arm: drop the heaviest tree edges until the forest has as many
+    // components, beyond the graph's own pieces. (Each arm's tasks are in one piece, any
+    // two of them joined by the arm's hop, so the arms' paths have `n - arms` edges; a
+    // forest of fewer would drop edges whose penalised weight may be negative, and the
+    // bound would rise above them: `a_hop_graph_in_pieces_...`.)
     edges.sort_by(|a, b| a.0.total_cmp(&b.0));
-    edges.truncate(edges.len().saturating_sub(arms - 1));
+    edges.truncate(edges.len().saturating_sub(arms.saturating_sub(pieces)));
     let mut value: f64 = 0.0;
     for &(c, a, b) in &edges {
         value += c;
@@ -319,6 +327,33 @@ mod tests {
         // average against the forest's 91.8 %.)
         assert!(tighter >= 30, "tighter on only {tighter} of 60 cases");
         assert!(share >= 0.97, "on average {share} of the optimum");
+    }
+
+    #[test]
+    fn a_hop_graph_in_pieces_keeps_the_two_path_bound_below_the_optimum() {
+        // Task 0 only arm 0 can do, tasks 1 and 2 only arm 1, so no hop joins task 0 to
+        // the others: arm 0 goes home → 0 → home (2 s), arm 1 home → 1 → 2 → home (3 s).
+        // The graph is in two pieces, one per arm's path, so no tree edge may be dropped
+        // beyond them (with negative penalties dropping one raised the bound, unboundedly).
+        let inf = f64::INFINITY;
+        let mut w = vec![vec![inf; 6]; 6];
+        for t in 0..3 {
+            w[2 * t][2 * t + 1] = 0.0;
+            w[2 * t + 1][2 * t] = 0.0;
+        }
+        for (i, j) in [(3, 4), (5, 2)] {
+            w[i][j] = 1.0;
+            w[j][i] = 1.0;
+        }
+        let h = vec![1.0; 6];
+        let exact = 5.0;
+        for target in [None, Some(exact * 1.05)] {
+            let b = travel_bound(&w, &h, 2, 1, iterations(3), target);
+            assert!(
+                b <= exact + 1e-9,
+                "target {target:?}: bound {b} above the optimum {exact}"
+            );
+        }
     }
 
     #[test]
