@@ -249,8 +249,8 @@ impl Costs for ShareCosts<'_> {
 
 /// The serial load of `shares` on both arms' exact tours ([`Tours::serial_sum`]): the
 /// least over the splits where both arms work of their tours' counted time, plus the
-/// slack; `None` where the tables are out of reach (more than 32 tasks, or more than 24
-/// that both arms can do: [`Tours::serial_sum`]).
+/// slack, plus what the arms' turns add ([`Turns`]); `None` where the tables are out of
+/// reach (more than 32 tasks, or more than 24 that both arms can do: [`Tours::serial_sum`]).
 fn tour_load(inst: &Instance, shares: &Shares, (seconds, bytes): (f64, f64)) -> Option<f64> {
     let width = Tours::serial_width(inst, seconds, bytes)?;
     let costs = ShareCosts {
@@ -259,7 +259,139 @@ fn tour_load(inst: &Instance, shares: &Shares, (seconds, bytes): (f64, f64)) -> 
         shares,
     };
     let tours = Tours::serial_tables(inst, &costs, width, &AtomicBool::new(false))?;
-    Some(tours.serial_sum()? + shares.slack)
+    let turns = shares
+        .turns
+        .as_ref()
+        .and_then(|nested| Turns::new(inst, &costs.dist, nested));
+    let extra = |arm: &[ArmId]| turns.as_ref().map_or(0.0, |t| t.extra(inst, arm));
+    Some(tours.serial_sum(&extra)? + shares.slack)
+}
+
+/// What the arms' excursions from home add ([`overlap::Overlap::turns`]). Let `u ≺ y ≺ v`
+/// be a chain of precedences (each ends before the next starts) with `u` and `v` on arm
+/// `a` and `y` on the other arm at stations where it never dwells inside an excursion of
+/// `a`: then `u` and `v` are on two excursions of `a`, as `a` is between excursions or on
+/// its way out or back while `y` is done. So a chain with `r` runs of `a`'s tasks
+/// separated so takes `a` at least `r` excursions. Each beyond the first adds at least
+/// `detour[a]` to the arm's counted tour: it goes home between a last station `p` of one
+/// task and a first station `q` of the next, where the table's tour may go `p → q` on the
+/// closed travel `d`, so it adds `d(p, home) + d(home, q) - d(p, q)`, the least over such
+/// `p`, `q`.
+struct Turns {
+    detour: [f64; 2],
+    /// `[a][t]`: on arm `a`, task `t` may be done inside an excursion of the other arm
+    /// (some station of it is one where `a` may dwell so).
+    nested: [Vec<bool>; 2],
+    /// The tasks in an order of their precedences.
+    topo: Vec<TaskId>,
+}
+
+impl Turns {
+    /// `None` where no task has a predecessor (no chain changes arms) or a task has no
+    /// actions (it has no arm to count runs by). `nested[a][s]`: arm `a` may dwell at
+    /// station `s` inside an excursion of the other.
+    fn new(inst: &Instance, dist: &[Vec<f64>], nested: &[Vec<bool>; 2]) -> Option<Turns> {
+        let n = inst.tasks.len();
+        if (0..n).all(|t| inst.preds(t).is_empty())
+            || inst.tasks.iter().any(|t| t.actions.is_empty())
+        {
+            return None;
+        }
+        let topo = super::topo_order(inst).ok()?;
+        let stations = |t: TaskId, a: ArmId| {
+            (0..inst.tasks[t].actions.len()).flat_map(move |k| inst.stations(t, a, k).iter())
+        };
+        let nested = [0, 1].map(|a| {
+            (0..n)
+                .map(|t| stations(t, a).any(|&s| nested[a].get(s).copied().unwrap_or(true)))
+                .collect()
+        });
+        let detour = [0, 1].map(|a| {
+            let m = inst.arms[a].stations.len();
+            let d = &dist[a];
+            let mut exits = vec![false; m];
+            let mut entries = vec![false; m];
+            for t in (0..n).filter(|&t| inst.can_do(t, a)) {
+                let k = inst.tasks[t].actions.len() - 1;
+                for &s in inst.stations(t, a, k) {
+                    exits[s] = true;
+                }
+                for &s in inst.stations(t, a, 0) {
+                    entries[s] = true;
+                }
+            }
+            let mut least = f64::INFINITY;
+            for p in (0..m).filter(|&p| exits[p] && p != HOME) {
+                for q in (0..m).filter(|&q| entries[q] && q != HOME) {
+                    let via = d[p * m + HOME] + d[HOME * m + q] - d[p * m + q];
+                    if via.is_finite() {
+                        least = least.min(via);
+                    }
+                }
+            }
+            if least.is_finite() {
+                least.max(0.0)
+            } else {
+                0.0
+            }
+        });
+        Some(Turns {
+            detour,
+            nested,
+            topo,
+        })
+    }
+
+    /// What the turns add to the split `arm` (`arm[t]`: the arm of task `t`): per arm,
+    /// the detour times the most runs of it in a chain of precedences, less one.
+    fn extra(&self, inst: &Instance, arm: &[ArmId]) -> f64 {
+        (0..2)
+            .map(|a| f64::from(self.runs(inst, arm, a).saturating_sub(1)) * self.detour[a])
+            .sum()
+    }
+
+    /// The most runs of arm `a`'s tasks in a chain of precedences under the split `arm`,
+    /// two runs counting apart only where a task of the other arm that is never done inside
+    /// an excursion of `a` comes between them. Per task, over the chains ending there: on
+    /// `a`, the most runs; on the other arm, the most runs with such a task since `a`'s
+    /// last (`sep`), and without (`open`).
+    fn runs(&self, inst: &Instance, arm: &[ArmId], a: ArmId) -> u32 {
+        const NONE: i64 = -1;
+        let n = arm.len();
+        // (runs, sep, open) per task, NONE where no chain is of that kind
+        let mut at = vec![(NONE, NONE, NONE); n];
+        let mut most: i64 = 0;
+        for &t in &self.topo {
+            let preds = inst.preds(t);
+            let v = if arm[t] == a {
+                let mut r = 1;
+                for &p in preds {
+                    let (pr, ps, po) = at[p];
+                    r = r.max(pr).max(ps + 1).max(po);
+                }
+                (r, NONE, NONE)
+            } else if self.nested[arm[t]][t] {
+                // inside an excursion of `a` maybe: the kind of chain carries on
+                let (mut sep, mut open) = (NONE, 0);
+                for &p in preds {
+                    let (pr, ps, po) = at[p];
+                    sep = sep.max(ps);
+                    open = open.max(po).max(pr);
+                }
+                (NONE, sep, open)
+            } else {
+                let mut sep = 0;
+                for &p in preds {
+                    let (pr, ps, po) = at[p];
+                    sep = sep.max(pr).max(ps).max(po);
+                }
+                (NONE, sep, NONE)
+            };
+            most = most.max(v.0);
+            at[t] = v;
+        }
+        u32::try_from(most).unwrap_or(0)
+    }
 }
 
 /// The estimated time of one region's tour tables ([`tour_load`]) per pair of
@@ -440,6 +572,76 @@ mod tests {
         validate(&inst, &out.schedule).unwrap();
         assert!((out.makespan - 7.0).abs() < 1e-9, "{}", out.makespan);
         assert!(out.optimal, "bound {}", out.lower_bound);
+    }
+
+    /// Three glue points 1 s from home and from each other, 2 s of glue each, in a chain
+    /// `o1 ≺ o2 ≺ o3`: `o1` and `o3` on arm 0 only, `o2` on arm 1 only.
+    fn a_chain_across_the_arms(oracle: Serial) -> Instance {
+        let mut b = InstanceBuilder::new();
+        let arms = [b.arm("left"), b.arm("right")];
+        let locs = [1, 2, 3].map(|i| b.location(&format!("loc_{i}"), None));
+        for a in arms {
+            for l in locs {
+                b.station(a, l);
+            }
+        }
+        let tasks: Vec<TaskId> = [0, 1, 0]
+            .into_iter()
+            .zip(locs)
+            .enumerate()
+            .map(|(i, (a, l))| {
+                b.task_on(
+                    &format!("o{}", i + 1),
+                    vec![arms[a]],
+                    vec![ActionSpec::new("glue", Some([2.0, 2.0]), vec![l])],
+                )
+            })
+            .collect();
+        b.precedence(vec![tasks[0]], vec![tasks[1]], None);
+        b.precedence(vec![tasks[1]], vec![tasks[2]], None);
+        b.build(|_, _, _| 1.0, Arc::new(oracle)).unwrap()
+    }
+
+    #[test]
+    fn a_chain_across_arms_that_take_turns_costs_a_second_excursion() {
+        // Strictly serial: arm 0 glues o1 (1-3 s) and goes home (4 s), arm 1 does o2 (4-8
+        // s), arm 0 goes out again for o3 (8-12 s). Arm 0's tour o1 → o3 alone is 7 s,
+        // arm 1's 4 s: the load without the turns says 11 s, where going home between o1
+        // and o3 adds 1 + 1 - 1 s.
+        let inst = a_chain_across_the_arms(Serial(vec![]));
+        let topo = crate::staams::topo_order(&inst).unwrap();
+        let never = super::super::bounds::never_next(&inst, &topo);
+        let lb = bound(&inst, &never, None, STATES, 1 << 30).unwrap();
+        assert!((lb - 12.0).abs() < 1e-6, "{lb}");
+        let o = overlap(&inst, &everywhere(&inst), STATES).unwrap();
+        let mut shares = o.uniform(1.0);
+        assert!(shares.turns.is_some());
+        shares.turns = None;
+        let without = tour_load(&inst, &shares, (10.0, 1e9)).unwrap();
+        assert!((without - 11.0).abs() < 1e-6, "{without}");
+        let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
+        validate(&inst, &out.schedule).unwrap();
+        assert!((out.makespan - 12.0).abs() < 1e-9, "{}", out.makespan);
+        assert!(out.optimal);
+        // Where arm 1 may go to o2, glue it and come back while arm 0 stays at o1 or o3,
+        // arm 0 may do both on one excursion: no turns are counted, and the bound stays
+        // below the plan (arm 1 out at 2 s while arm 0 glues o1, back at 6 s; arm 0 to o3
+        // and home by 10 s).
+        let arm1 = [
+            Occupancy::Travel(HOME, 2),
+            Occupancy::Dwell(2),
+            Occupancy::Travel(2, HOME),
+        ];
+        let d: Vec<_> = [1, 3]
+            .iter()
+            .flat_map(|&s| arm1.map(|o| (Occupancy::Dwell(s), o)))
+            .collect();
+        let inst = a_chain_across_the_arms(Serial(d));
+        let lb = bound(&inst, &never, None, STATES, 1 << 30).unwrap();
+        let out = solve(&inst, &SolveOptions::default(), &mut |_| {}).unwrap();
+        validate(&inst, &out.schedule).unwrap();
+        assert!(out.makespan < 12.0 - 1e-6, "{}", out.makespan);
+        assert!(lb <= out.makespan + 1e-9, "{lb} against {}", out.makespan);
     }
 
     #[test]

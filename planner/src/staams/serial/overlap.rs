@@ -5,7 +5,7 @@ use super::bits::Bits;
 use super::cover::Twins;
 use super::phases::{Compat, Occs};
 use super::reach::{Reach, Succ, free_pairs};
-use crate::staams::instance::Instance;
+use crate::staams::instance::{HOME, Instance};
 
 /// Pair states explored before giving up (then no serial bound is claimed), where no
 /// travel is split; with split travels an overlap runs phase by phase, and a cell whose arms
@@ -42,6 +42,9 @@ pub(super) struct Shares {
     pub(super) dwell: [Vec<f64>; 2],
     pub(super) travel: [Vec<f64>; 2],
     pub(super) slack: f64,
+    /// Per arm, the stations where it may dwell inside an excursion of the other arm
+    /// ([`Overlap::turns`]; `None` in a region that is not every station but home).
+    pub(super) turns: Option<[Vec<bool>; 2]>,
 }
 
 /// The overlap sets of a two-arm instance within a region (per arm, the stations it
@@ -222,6 +225,45 @@ impl Overlap {
             .collect()
     }
 
+    /// Where the region is every station but home: per arm, the stations where it may
+    /// dwell while the other arm is away from home and not on a travel from or to home
+    /// ([`Overlap::homeward`]). An arm's excursion from home is away from home from its
+    /// travel out to its travel back, so while the other arm dwells at a station not
+    /// listed, that arm is between excursions or on the first or last travel of one: its
+    /// actions before and after that dwell are on two excursions ([`super::Turns`]).
+    pub(super) fn turns(&self) -> Option<[Vec<bool>; 2]> {
+        let everywhere = (0..2).all(|a| {
+            self.region[a]
+                .iter()
+                .enumerate()
+                .all(|(s, &inside)| inside == (s != HOME))
+        });
+        if !everywhere {
+            return None;
+        }
+        let mut nested = [vec![false; self.occs[0].n], vec![false; self.occs[1].n]];
+        for i in 0..self.pairs.rows() {
+            for j in self.pairs.ones(i) {
+                if i < self.occs[0].n && !self.homeward(1, j) {
+                    nested[0][i] = true;
+                }
+                if j < self.occs[1].n && !self.homeward(0, i) {
+                    nested[1][j] = true;
+                }
+            }
+        }
+        Some(nested)
+    }
+
+    /// True where occupancy `i` of arm `a` is a phase of a travel from home or to it.
+    fn homeward(&self, a: usize, i: usize) -> bool {
+        let o = &self.occs[a];
+        i >= o.n && {
+            let (f, t) = o.travel_of(i);
+            f == HOME || t == HOME
+        }
+    }
+
     /// True where some travel of either arm is split into phases.
     pub(super) fn split(&self) -> bool {
         self.occs[0].split || self.occs[1].split
@@ -259,6 +301,7 @@ impl Overlap {
             dwell: [d0, d1],
             travel: [t0, t1],
             slack: 0.0,
+            turns: self.turns(),
         }
     }
 

@@ -56,7 +56,7 @@ impl Tours {
     /// one, of the two arms' tours from home through their parts and home (each table's
     /// entry plus what a task it leaves out adds to a tour from a station). Infinite where
     /// no split is feasible; `None` beyond [`SERIAL_FREE`] tasks that both arms can do.
-    pub(in crate::staams) fn serial_sum(&self) -> Option<f64> {
+    pub(in crate::staams) fn serial_sum(&self, extra: &dyn Fn(&[ArmId]) -> f64) -> Option<f64> {
         let (Some(g0), Some(g1)) = (self.arms[0].column(HOME), self.arms[1].column(HOME)) else {
             return Some(f64::INFINITY);
         };
@@ -64,88 +64,146 @@ impl Tours {
         let doable = |t: TaskId, a: ArmId| {
             self.places[t].bit[a] != 0 || self.places[t].gextra[a].is_finite()
         };
-        // Each task's side: forced where one arm alone can do it.
+        // Each task's side: forced where one arm alone can do it. The tasks some table
+        // leaves out are numbered for `Parts::loose`; `solo[a][i]` is what the tour of an
+        // arm with no tabled task adds at least for loose task `i` over its `gextra`, were
+        // `i` its only task left out.
         let mut free: Vec<TaskId> = Vec::new();
+        let mut loose_bit = vec![0u32; self.places.len()];
+        let mut solo: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
+        for (t, (place, lb)) in self.places.iter().zip(loose_bit.iter_mut()).enumerate() {
+            if (0..2).any(|a| place.bit[a] == 0) && solo[0].len() < 32 {
+                *lb = 1 << solo[0].len();
+                for (a, s) in solo.iter_mut().enumerate() {
+                    let x = self.arms[a].alone[t] - place.gextra[a];
+                    s.push(if place.bit[a] == 0 && x.is_finite() {
+                        x.max(0.0)
+                    } else {
+                        0.0
+                    });
+                }
+            }
+        }
         let mut base = Parts::default();
-        for t in 0..self.places.len() {
+        for (t, (place, &lb)) in self.places.iter().zip(&loose_bit).enumerate() {
             match (doable(t, 0), doable(t, 1)) {
                 (true, true) => free.push(t),
-                (true, false) => base.put(&self.places[t], 0),
-                (false, true) => base.put(&self.places[t], 1),
+                (true, false) => base.put(place, lb, 0),
+                (false, true) => base.put(place, lb, 1),
                 (false, false) => return Some(f64::INFINITY),
             }
         }
         if free.len() > SERIAL_FREE {
             return None;
         }
+        let solo = [solo[0].as_slice(), solo[1].as_slice()];
         // A split: bit i set where free task i is on arm 0.
+        let mut arms: Vec<ArmId> = (0..self.places.len())
+            .map(|t| usize::from(!doable(t, 0)))
+            .collect();
+        let mut with_extra = |side: u64, v: f64| -> f64 {
+            for (i, &t) in free.iter().enumerate() {
+                arms[t] = usize::from(side >> i & 1 == 0);
+            }
+            v + extra(&arms)
+        };
         let whole = |side: u64| -> f64 {
             let mut parts = base;
             for (i, &t) in free.iter().enumerate() {
-                parts.put(&self.places[t], usize::from(side >> i & 1 == 0));
+                parts.put(
+                    &self.places[t],
+                    loose_bit[t],
+                    usize::from(side >> i & 1 == 0),
+                );
             }
-            parts.sum(&g)
+            parts.sum(&g, &solo)
         };
         // Gray code from every free task on arm 1: one task changes arms per step. The
         // running extras drift by rounding, so the best split is worked out whole again
         // (its sum is then within a rounding of the least one: less a hair).
         let mut parts = base;
         for &t in &free {
-            parts.put(&self.places[t], 1);
+            parts.put(&self.places[t], loose_bit[t], 1);
         }
         let mut side = 0u64;
-        let mut best = (parts.sum(&g), side);
+        let first = parts.sum(&g, &solo);
+        let mut best = (with_extra(side, first), side);
         for step in 1u64..1 << free.len() {
             let i = step.trailing_zeros() as usize;
-            let p = &self.places[free[i]];
+            let (p, l) = (&self.places[free[i]], loose_bit[free[i]]);
             let to = usize::from(side >> i & 1 == 1);
             side ^= 1 << i;
-            parts.take(p, 1 - to);
-            parts.put(p, to);
-            let v = parts.sum(&g);
+            parts.take(p, l, 1 - to);
+            parts.put(p, l, to);
+            // (what the turns add is never negative: only a split below the best so far
+            // needs it)
+            let v = parts.sum(&g, &solo);
             if v < best.0 {
-                best = (v, side);
+                let v = with_extra(side, v);
+                if v < best.0 {
+                    best = (v, side);
+                }
             }
         }
         Some(if best.0.is_finite() {
-            whole(best.1) - 1e-9
+            let w = whole(best.1);
+            with_extra(best.1, w) - 1e-9
         } else {
             f64::INFINITY
         })
     }
 }
 
-/// Both arms' parts of a split: each table's set, what the tasks it leaves out add, and
-/// how many tasks the arm has.
+/// Both arms' parts of a split: each table's set, what the tasks it leaves out add, how
+/// many tasks the arm has, and which of the tasks some table leaves out it has (bits of
+/// [`Tours::serial_sum`]'s numbering).
 #[derive(Debug, Clone, Copy, Default)]
 struct Parts {
     set: [usize; 2],
     extra: [f64; 2],
     count: [usize; 2],
+    loose: [u32; 2],
 }
 
 impl Parts {
-    /// Task `p` on arm `a`.
-    fn put(&mut self, p: &Place, a: ArmId) {
+    /// Task `p` (`loose`: its bit among the tasks some table leaves out, or 0) on arm `a`.
+    fn put(&mut self, p: &Place, loose: u32, a: ArmId) {
         self.set[a] |= p.bit[a];
         self.extra[a] += p.gextra[a];
         self.count[a] += 1;
+        self.loose[a] |= loose;
     }
 
     /// Task `p`, on arm `a`, off it.
-    fn take(&mut self, p: &Place, a: ArmId) {
+    fn take(&mut self, p: &Place, loose: u32, a: ArmId) {
         self.set[a] &= !p.bit[a];
         self.extra[a] -= p.gextra[a];
         self.count[a] -= 1;
+        self.loose[a] &= !loose;
     }
 
     /// The two arms' tours from home (`g`: each table's home column), infinite where an
-    /// arm has no task (both work in this case).
-    fn sum(&self, g: &[&[f64]; 2]) -> f64 {
+    /// arm has no task (both work in this case). An arm with tasks but none of its table
+    /// makes a tour of one of them alone, which the others add their `gextra` to: the
+    /// table's empty set (0) plus the `gextra`s, plus the most a loose task's own tour adds
+    /// over its `gextra` (`solo[a]`).
+    fn sum(&self, g: &[&[f64]; 2], solo: &[&[f64]; 2]) -> f64 {
         if self.count.contains(&0) {
             return f64::INFINITY;
         }
-        g[0][self.set[0]] + self.extra[0] + g[1][self.set[1]] + self.extra[1]
+        let lone = |a: usize| -> f64 {
+            if self.set[a] != 0 {
+                return 0.0;
+            }
+            let mut bits = self.loose[a];
+            let mut most: f64 = 0.0;
+            while bits != 0 {
+                most = most.max(solo[a][bits.trailing_zeros() as usize]);
+                bits &= bits - 1;
+            }
+            most
+        };
+        g[0][self.set[0]] + self.extra[0] + lone(0) + g[1][self.set[1]] + self.extra[1] + lone(1)
     }
 }
 
@@ -178,13 +236,15 @@ mod tests {
         }
     }
 
-    /// On generated boards (far corners one arm's alone, bolts, orderings), full and
-    /// narrow tables, the Gray code's sum is the least over every split where both arms
-    /// have a task of the two tables' tours from home.
+    /// On generated boards (far corners one arm's alone, bolts, orderings): with full
+    /// tables the Gray code's sum is the least over every split where both arms have a
+    /// task of the two tables' tours from home; with narrow ones it is at least that least
+    /// on the narrow tables (each with what its tasks left out add) and at most the exact
+    /// one, above it where an arm with no tabled task makes a tour of a left-out one alone.
     #[test]
     fn the_serial_sum_is_the_least_over_every_split_where_both_work() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);
-        let mut forced = 0;
+        let (mut forced, mut alone) = (0, 0);
         for seed in 0..12u64 {
             let n = 5 + seed as usize % 4;
             let g = generate(&GeneratorConfig {
@@ -207,20 +267,32 @@ mod tests {
                         .collect()
                 }),
             };
-            for width in [n - 2, n] {
+            let all = (1usize << n) - 1;
+            let least = |t: &Tours| {
+                (1..all)
+                    .map(|x| t.arm(0, x, HOME).0 + t.arm(1, all ^ x, HOME).0)
+                    .fold(f64::INFINITY, f64::min)
+            };
+            let full = Tours::serial_tables(&closed, &costs, n, &AtomicBool::new(false)).unwrap();
+            let exact = least(&full);
+            let got = full.serial_sum(&|_| 0.0).unwrap();
+            assert!(
+                (got - exact).abs() < 1e-6 || (got.is_infinite() && exact.is_infinite()),
+                "seed {seed}, full tables: {got} against {exact}"
+            );
+            for width in [n - 3, n - 2] {
                 let t =
                     Tours::serial_tables(&closed, &costs, width, &AtomicBool::new(false)).unwrap();
-                let all = (1usize << n) - 1;
-                let every = (1..all)
-                    .map(|x| t.arm(0, x, HOME).0 + t.arm(1, all ^ x, HOME).0)
-                    .fold(f64::INFINITY, f64::min);
-                let got = t.serial_sum().unwrap();
+                let narrow = least(&t);
+                let got = t.serial_sum(&|_| 0.0).unwrap();
                 assert!(
-                    (got - every).abs() < 1e-6 || (got.is_infinite() && every.is_infinite()),
-                    "seed {seed} width {width}: {got} against {every}"
+                    got >= narrow - 1e-6 && (got <= exact + 1e-6 || exact.is_infinite()),
+                    "seed {seed} width {width}: {got} against {narrow} and the exact {exact}"
                 );
+                alone += usize::from(got > narrow + 1e-6);
             }
         }
+        assert!(alone > 0, "no narrow sum gained from a task's tour alone");
         assert!(forced > 0, "no board had a task only one arm can do");
     }
 }

@@ -30,6 +30,11 @@ pub(super) struct ArmTours {
     /// tour from the start of its first task leaves out the travel into it, which a task
     /// taken out first saves no share of.
     pub(super) gextra: Vec<f64>,
+    /// `alone[t]`: for a task the table leaves out, its least tour alone (home, its
+    /// actions, home; infinite where the arm cannot do it); 0 for a tabled task. An arm
+    /// whose table's set is empty but that has tasks left out travels at least this for
+    /// one of them, plus what each of the others adds (`gextra`).
+    pub(super) alone: Vec<f64>,
     /// `g[c * stride + X]`: least time from column `c`'s station through exactly the
     /// tasks of `X` and home (infinite where the arm cannot do one of them, or its
     /// precedences allow no order). Column by column: a node's bound reads one column per
@@ -131,6 +136,20 @@ impl ArmTours {
                 }
             })
             .collect();
+        let alone: Vec<f64> = (0..n)
+            .map(|t| {
+                if bit[t] != 0 {
+                    return 0.0;
+                }
+                exits[t]
+                    .iter()
+                    .flat_map(|(x, from)| {
+                        from.iter()
+                            .map(|&(e, p)| travel(HOME, e) + p + travel(station_of[*x], HOME))
+                    })
+                    .fold(inf, f64::min)
+            })
+            .collect();
         let local_pred: Vec<usize> = tabled
             .iter()
             .map(|&t| {
@@ -205,6 +224,7 @@ impl ArmTours {
             bit,
             extra,
             gextra,
+            alone,
             g,
             h,
             margins,
