@@ -56,6 +56,54 @@ fn static_bound_never_exceeds_brute_force_optimum() {
     );
 }
 
+/// With every task bound to one arm (half the tasks each, as a problem whose OVCs all name
+/// their arm), no hop joins the two arms' tasks: the static bound still stays below the
+/// brute-force optimum, and a solve that claims optimality has it. (The two-path
+/// Held-Karp form dropped one tree edge too many on such a graph and rose far above it.)
+#[test]
+fn tasks_bound_to_one_arm_each_keep_the_bound_below_the_optimum() {
+    let mut checked = 0;
+    for seed in 0..6 {
+        let g = generate(&GeneratorConfig {
+            tasks: 5,
+            seed,
+            ik_solutions: 1,
+            bolt_share: 0.4,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let mut inst = g.instance.clone();
+        for t in 0..inst.tasks.len() {
+            let arms = inst.capable_arms(t);
+            let a = arms[(t + seed as usize) % arms.len()];
+            inst.tasks[t].arms = vec![a];
+        }
+        if (0..2).any(|a| (0..inst.tasks.len()).all(|t| !inst.can_do(t, a))) {
+            continue;
+        }
+        let Some(bf) = brute_force(&inst) else {
+            continue;
+        };
+        checked += 1;
+        let lb = Bounds::new(&inst).lower_bound;
+        assert!(lb <= bf + 1e-6, "seed {seed}: bound {lb} > optimum {bf}");
+        let opts = SolveOptions {
+            move_limit: Some(2_000),
+            node_limit: Some(200_000),
+            ..SolveOptions::default()
+        };
+        let out = solve(&inst, &opts, &mut |_| {}).unwrap();
+        validate(&inst, &out.schedule).unwrap();
+        assert!(
+            out.makespan >= bf - 1e-6 && (!out.optimal || out.makespan <= bf + 1e-6),
+            "seed {seed}: {} (optimal: {}) against the optimum {bf}",
+            out.makespan,
+            out.optimal
+        );
+    }
+    assert!(checked >= 4, "only {checked} boards checked");
+}
+
 /// With a tight `max_gap` between a bolt's glue and its pick, the branch and bound drops
 /// arm sequences whose work between the two alone exceeds the gap; the optimum it proves
 /// is still the brute-force one.
@@ -275,6 +323,85 @@ fn crowded(seed: u64, p: f64, calm_storage: bool) -> duet_planner::staams::Insta
         }),
     )
     .unwrap()
+}
+
+/// Four glue points on random points that both arms reach, timed by distance, in a chain
+/// of precedences `o1 ≺ o2 ≺ o3` (`o4` free); per seed some of the chain's tasks are bound
+/// to one arm so that the chain changes arms.
+fn chained(seed: u64, p: f64) -> duet_planner::staams::Instance {
+    use duet_planner::staams::{ActionSpec, InstanceBuilder};
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut b = InstanceBuilder::new();
+    let arms = [b.arm("left"), b.arm("right")];
+    let mut pts: Vec<[f64; 2]> = vec![[0.0, 0.0]];
+    let locs: Vec<_> = (0..4)
+        .map(|i| {
+            pts.push([rng.random_range(-1.0..1.0), rng.random_range(0.5..1.5)]);
+            b.location(&format!("loc_{}", i + 1), None)
+        })
+        .collect();
+    for a in arms {
+        for &l in &locs {
+            b.station(a, l);
+        }
+    }
+    let bound = [
+        [Some(0), Some(1), Some(0)],
+        [Some(0), Some(1), None],
+        [None, Some(1), Some(0)],
+        [Some(1), None, Some(1)],
+    ][seed as usize % 4];
+    let tasks: Vec<_> = locs
+        .iter()
+        .enumerate()
+        .map(|(i, &l)| {
+            let glue = vec![ActionSpec::new("glue", Some([1.0, 1.0]), vec![l])];
+            match bound.get(i).copied().flatten() {
+                Some(a) => b.task_on(&format!("o{}", i + 1), vec![arms[a]], glue),
+                None => b.task(&format!("o{}", i + 1), vec![], glue),
+            }
+        })
+        .collect();
+    b.precedence(vec![tasks[0]], vec![tasks[1]], None);
+    b.precedence(vec![tasks[1]], vec![tasks[2]], None);
+    let travel = move |_: usize, f: usize, t: usize| {
+        let (x, y) = (pts[f], pts[t]);
+        0.3 + ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2)).sqrt()
+    };
+    b.build(
+        travel,
+        std::sync::Arc::new(Dense {
+            seed,
+            p,
+            calm_storage: false,
+        }),
+    )
+    .unwrap()
+}
+
+/// Where the arms take turns, a chain of precedences that changes arms costs the arm it
+/// comes back to a second excursion from home (`serial/mod.rs::Turns`); the bound that
+/// counts it stays below the brute-force optimum on crowded boards (90 to 100 % of the
+/// occupancy pairs clashing, some of them letting one arm dwell while the other works).
+#[test]
+fn a_chain_across_the_arms_keeps_the_serial_bound_below_the_optimum() {
+    let mut seen = 0;
+    for seed in 0..12 {
+        for p in [0.9, 0.97, 1.0] {
+            let inst = chained(seed, p);
+            let Some(bf) = brute_force(&inst) else {
+                continue;
+            };
+            seen += 1;
+            let lb = Bounds::new(&inst).lower_bound;
+            assert!(
+                lb <= bf + 1e-6,
+                "seed {seed} p {p}: bound {lb} > optimum {bf}"
+            );
+        }
+    }
+    assert!(seen >= 30, "only {seen} boards had a plan");
 }
 
 /// A crowded board's brute-force optimum, static bound (checked to stay below it) and
