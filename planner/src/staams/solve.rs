@@ -396,6 +396,15 @@ fn prove_alone(
     out
 }
 
+/// Where one arm can do everything and the serial bound says a second arm gains little
+/// (its both-arms case within 10 % of one arm's bound), the share of the local search
+/// left after the one-arm searches that the two-arm search gets before the arm of a
+/// one-arm incumbent goes on alone (a half elsewhere). Bench showcase 1 at 2 s, eleven runs
+/// each, alternating: 54.88 s in nine against five with a half (mean 54.885 against 54.966
+/// s; its single-arm baseline, 2 s on one arm, 54.88 s); cell-b 1, bench 2 and cell-b 2
+/// the same or better in five pairs each.
+const TWO_ARM_PART_LITTLE: f64 = 0.25;
+
 /// How many pairs of occupancies the serial bound's search of split travels may reach
 /// (per region, each on a thread of its own): a million per second of the time limit up
 /// to 1 s, 2.2 million per second beyond, within 0.1-8 million; with both work limits,
@@ -568,6 +577,9 @@ pub fn solve(
                 .is_some_and(|s| s >= best.schedule.makespan - 1e-9)
     };
     let mut one_arm_only = false;
+    // The serial bound says a second arm gains little: its both-arms case is within 10 %
+    // of one arm's bound.
+    let little = bounds.serial.is_some_and(|s| s >= 0.9 * bounds.single_arm);
     // Where even the one-arm bound reaches a feasible incumbent, no one-arm plan can do
     // better: the two-arm search gets all the time, in one annealing run (200-task boards
     // 1-3 x seeds 0-3, 10 s: mean makespan 276.24 s against 276.68 s with the one-arm
@@ -588,11 +600,7 @@ pub fn solve(
                     .and_then(|s| evaluate(one, &s).ok())
             })
             .collect();
-        let first: u32 = if bounds.serial.is_some_and(|s| s >= 0.9 * bounds.single_arm) {
-            4
-        } else {
-            8
-        };
+        let first: u32 = if little { 4 } else { 8 };
         for round in 0..2 {
             if round == 1 {
                 one_arm_only = beaten(&best);
@@ -636,18 +644,28 @@ pub fn solve(
             }
             report(Some(e.schedule.makespan), lb, progress);
         };
-        // Where one arm can do everything, the two-arm search gets half of its time first:
-        // if it found nothing better than a one-arm plan by then, that arm's own search
-        // goes on with the other half (the second arm does not help there, and the one-arm
-        // search's moves are the ones that count), else the two-arm search does.
+        // Where one arm can do everything, the two-arm search gets a part of its time
+        // first: if it found nothing better than a one-arm plan by then, that arm's own
+        // search goes on with the rest (the second arm does not help there, and the
+        // one-arm search's moves are the ones that count), else the two-arm search does.
+        // The part is a half, a quarter where a second arm gains little
+        // ([`TWO_ARM_PART_LITTLE`]).
         let halves = starts.iter().any(Option::is_some);
+        let part_of = if little { TWO_ARM_PART_LITTLE } else { 0.5 };
         let now = Instant::now();
         let mid = if halves {
-            now + ls_deadline.saturating_duration_since(now) / 2
+            now + ls_deadline.saturating_duration_since(now).mul_f64(part_of)
         } else {
             ls_deadline
         };
-        let part = |m: u64| if halves { m / 2 } else { m };
+        let part = |m: u64| {
+            if halves {
+                (m as f64 * part_of) as u64
+            } else {
+                m
+            }
+        };
+        let rest = |m: u64| if halves { m - part(m) } else { m };
         let search = Search {
             inst,
             closed: &closed,
@@ -672,6 +690,7 @@ pub fn solve(
         if halves && !(best.feasible() && best.schedule.makespan <= lb + 1e-9) {
             let search = Search {
                 deadline: ls_deadline,
+                move_limit: opts.move_limit.map(rest),
                 seed: opts.seed + 2,
                 ..search
             };
