@@ -113,19 +113,19 @@ impl ArmTours {
         for (i, &t) in tabled.iter().enumerate() {
             bit[t] = 1 << i;
         }
+        // the least over a left-out task's ways through it (entry, exit, processing) of
+        // `f`; 0 for a tabled task
+        let least_way = |t: TaskId, f: &dyn Fn(StationId, StationId, f64) -> f64| -> f64 {
+            if bit[t] != 0 {
+                return 0.0;
+            }
+            exits[t]
+                .iter()
+                .flat_map(|(x, from)| from.iter().map(|&(e, p)| f(e, station_of[*x], p)))
+                .fold(inf, f64::min)
+        };
         let extra: Vec<f64> = (0..n)
-            .map(|t| {
-                if bit[t] != 0 {
-                    return 0.0;
-                }
-                exits[t]
-                    .iter()
-                    .flat_map(|(x, from)| {
-                        from.iter()
-                            .map(|&(e, p)| (p - travel(e, station_of[*x])).max(0.0))
-                    })
-                    .fold(inf, f64::min)
-            })
+            .map(|t| least_way(t, &|e, x, p| (p - travel(e, x)).max(0.0)))
             .collect();
         let gextra: Vec<f64> = (0..n)
             .map(|t| {
@@ -137,18 +137,7 @@ impl ArmTours {
             })
             .collect();
         let alone: Vec<f64> = (0..n)
-            .map(|t| {
-                if bit[t] != 0 {
-                    return 0.0;
-                }
-                exits[t]
-                    .iter()
-                    .flat_map(|(x, from)| {
-                        from.iter()
-                            .map(|&(e, p)| travel(HOME, e) + p + travel(station_of[*x], HOME))
-                    })
-                    .fold(inf, f64::min)
-            })
+            .map(|t| least_way(t, &|e, x, p| travel(HOME, e) + p + travel(x, HOME)))
             .collect();
         let local_pred: Vec<usize> = tabled
             .iter()
