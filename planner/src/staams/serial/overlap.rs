@@ -32,6 +32,8 @@ pub(super) struct Overlap {
     occs: [Occs; 2],
     /// `[arm][s]`: station `s` is in the region.
     region: [Vec<bool>; 2],
+    /// [`Overlap::turns`], worked out once for every way's shares.
+    turns: Option<[Vec<bool>; 2]>,
 }
 
 /// How much of each occupancy's time counts on a serial load, per arm: `dwell[a][s]` of
@@ -132,12 +134,15 @@ pub(super) fn overlap(
             phase[1][j] = true;
         }
     }
-    Some(Overlap {
+    let mut o = Overlap {
         phase,
         pairs,
         occs,
         region: region.clone(),
-    })
+        turns: None,
+    };
+    o.turns = o.turns();
+    Some(o)
 }
 
 impl Overlap {
@@ -231,7 +236,7 @@ impl Overlap {
     /// travel out to its travel back, so while the other arm dwells at a station not
     /// listed, that arm is between excursions or on the first or last travel of one: its
     /// actions before and after that dwell are on two excursions ([`super::Turns`]).
-    pub(super) fn turns(&self) -> Option<[Vec<bool>; 2]> {
+    fn turns(&self) -> Option<[Vec<bool>; 2]> {
         let everywhere = (0..2).all(|a| {
             self.region[a]
                 .iter()
@@ -301,7 +306,7 @@ impl Overlap {
             dwell: [d0, d1],
             travel: [t0, t1],
             slack: 0.0,
-            turns: self.turns(),
+            turns: self.turns.clone(),
         }
     }
 

@@ -56,6 +56,8 @@ impl Tours {
     /// one, of the two arms' tours from home through their parts and home (each table's
     /// entry plus what a task it leaves out adds to a tour from a station). Infinite where
     /// no split is feasible; `None` beyond [`SERIAL_FREE`] tasks that both arms can do.
+    /// Each split also adds `extra(arm)` (`arm[t]`: the arm of task `t`; never negative,
+    /// read only for a split below the best so far).
     pub(in crate::staams) fn serial_sum(&self, extra: &dyn Fn(&[ArmId]) -> f64) -> Option<f64> {
         let (Some(g0), Some(g1)) = (self.arms[0].column(HOME), self.arms[1].column(HOME)) else {
             return Some(f64::INFINITY);
