@@ -399,10 +399,12 @@ fn prove_alone(
 /// Where one arm can do everything and the serial bound says a second arm gains little
 /// (its both-arms case within 10 % of one arm's bound), the share of the local search
 /// left after the one-arm searches that the two-arm search gets before the arm of a
-/// one-arm incumbent goes on alone (a half elsewhere). Bench showcase 1 at 2 s, eleven runs
-/// each, alternating: 54.88 s in nine against five with a half (mean 54.885 against 54.966
-/// s; its single-arm baseline, 2 s on one arm, 54.88 s); cell-b 1, bench 2 and cell-b 2
-/// the same or better in five pairs each.
+/// one-arm incumbent goes on alone (a half elsewhere). Bench showcase 1 at 2 s through
+/// `duet plan`, eleven runs each, alternating: 54.88 s in nine against five with a half
+/// (mean 54.885 against 54.966 s; its single-arm baseline, 2 s on one arm, 54.88 s);
+/// cell-b 1, bench 2 and cell-b 2 the same or better in five pairs each. Through
+/// `plan_showcases` (`staams::compare` on its own grounding) four pairs were within the
+/// scatter.
 const TWO_ARM_PART_LITTLE: f64 = 0.25;
 
 /// How many pairs of occupancies the serial bound's search of split travels may reach
