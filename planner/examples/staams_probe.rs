@@ -72,7 +72,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     })?;
     validate(&g.instance, &out.schedule)?;
     println!(
-        "n={n} makespan {:.3} lb {:.3} gap {:.1}% optimal {} method {:?} nodes {} moves {} complete {} time {:.3}",
+        "n={n} makespan {:.3} lb {:.3} gap {:.1}% optimal {} method {:?} nodes {} moves {} complete {} time {:.3} prefix-cuts {}",
         out.makespan,
         out.lower_bound,
         100.0 * out.gap(),
@@ -81,7 +81,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         out.nodes,
         out.moves,
         out.exact_complete,
-        out.solve_time
+        out.solve_time,
+        out.prefix_cuts
     );
     if std::env::var("STAAMS_DUMP").is_ok() {
         for (a, tl) in out.schedule.timelines.iter().enumerate() {

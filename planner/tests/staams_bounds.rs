@@ -658,13 +658,14 @@ fn a_search_cut_later_proves_no_less() {
 /// plan exists). That rule now holds only for arms that never clash.
 #[test]
 fn a_finished_search_on_crowded_boards_finds_the_best_decoded_plan() {
-    let (mut claims, mut finished, mut boards) = (0, 0, 0);
+    let (mut claims, mut finished, mut boards, mut cuts) = (0, 0, 0, 0);
     for seed in 0..24 {
         for (clearance, max_gap) in [(0.25, 3.0), (0.4, 10.0), (0.15, 10.0)] {
             let Some((_, bf, out)) = crowded_board(seed, clearance, max_gap) else {
                 continue;
             };
             boards += 1;
+            cuts += usize::from(out.prefix_cuts > 0);
             claims += usize::from(out.optimal);
             finished += usize::from(out.exact_complete);
             if out.optimal || out.exact_complete {
@@ -684,6 +685,9 @@ fn a_finished_search_on_crowded_boards_finds_the_best_decoded_plan() {
         claims >= 8 && finished >= 50 && boards >= 50,
         "{claims} claims and {finished} finished searches on {boards} boards"
     );
+    // the clash-aware bound of the nodes' prefixes pruned on most of them, so the claims
+    // above hold with it (measured: on 57 of 65 boards)
+    assert!(cuts >= 40, "the prefix bound pruned on only {cuts} boards");
 }
 
 /// Three bolts picked from one storage of three slots at 3.0, 2.8 and 2.0 on a line,

@@ -119,6 +119,9 @@ pub struct Outcome {
     pub method: Method,
     /// Branch-and-bound nodes.
     pub nodes: u64,
+    /// Children of those nodes that the clash-aware bound of their prefix pruned (the
+    /// waits the prefix's clashes force, which the relaxed bounds do not see).
+    pub prefix_cuts: u64,
     /// Local-search moves.
     pub moves: u64,
     /// True when the branch and bound ran to completion.
@@ -720,6 +723,7 @@ pub fn solve(
         time_to_first = first;
     }
     let mut nodes = 0;
+    let mut prefix_cuts = 0;
     let mut exact_complete = false;
     // The serial bound may rule out plans with both arms only once the two-arm search has
     // found a better plan (`one_arm_only` was decided before it).
@@ -839,6 +843,7 @@ pub fn solve(
                     &mut on,
                 );
                 used += r.nodes;
+                prefix_cuts += r.prefix_cuts;
                 exact_complete = r.complete;
                 if let Some(b) = r.best
                     && b.feasible()
@@ -874,6 +879,7 @@ pub fn solve(
         solve_time: t0.elapsed().as_secs_f64(),
         method,
         nodes,
+        prefix_cuts,
         moves,
         exact_complete,
         schedule: best.schedule,

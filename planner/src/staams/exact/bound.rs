@@ -138,6 +138,7 @@ impl Search<'_> {
     /// remaining tasks' entry hops form one); computed only while the cheaper part stays
     /// under the incumbent. The child must be applied.
     pub(super) fn forest_bound(&self, k: &Child) -> f64 {
+        self.scratch.borrow_mut().rest_work = None;
         if k.arms == 0 || k.lb >= self.ub - EPS {
             return k.lb;
         }
@@ -158,6 +159,15 @@ impl Search<'_> {
     /// split over the two at best ([`super::super::bounds::Tours::split`]); at most `stop`
     /// where it cannot beat it.
     pub(super) fn tours_bound(&self, floor: f64, stop: f64) -> f64 {
+        match self.time[..] {
+            [t0, t1] => self.tours_at([t0, t1], floor, stop),
+            _ => f64::NEG_INFINITY,
+        }
+    }
+
+    /// [`Search::tours_bound`] with the arms free at `time` (no earlier than their
+    /// relaxed times).
+    pub(super) fn tours_at(&self, time: [f64; 2], floor: f64, stop: f64) -> f64 {
         let Some(tours) = &self.b.tours else {
             return f64::NEG_INFINITY;
         };
@@ -169,14 +179,14 @@ impl Search<'_> {
             .fold(0usize, |m, (t, _)| m | 1 << t);
         // a state the tours proved no better than the incumbent before, or one no sooner
         let key = (rest, self.station[0], self.station[1]);
-        let times = [self.time[0], self.time[1], floor];
+        let times = [time[0], time[1], floor];
         if self.proofs.borrow().covers(key, times) {
             return self.ub;
         }
         let v = tours.split(
             rest,
             [self.station[0], self.station[1]],
-            [self.time[0], self.time[1]],
+            time,
             floor,
             Aim { stop, cap: self.ub },
         );
@@ -196,7 +206,23 @@ impl Search<'_> {
             .filter(|&t| !self.done[t])
             .map(|t| self.pmin[t])
             .sum();
-        (done + work + self.penalised_travel()) / na as f64
+        let rest = work + self.penalised_travel();
+        self.scratch.borrow_mut().rest_work = Some(rest);
+        (done + rest) / na as f64
+    }
+
+    /// What the arms still spend together at least: the remaining tasks' least
+    /// processing and the Held–Karp bound on their travel (as the child's full bound
+    /// computed it, if it did).
+    pub(super) fn rest_work(&self) -> f64 {
+        if let Some(w) = self.scratch.borrow().rest_work {
+            return w;
+        }
+        let work: f64 = (0..self.inst.tasks.len())
+            .filter(|&t| !self.done[t])
+            .map(|t| self.pmin[t])
+            .sum();
+        work + self.penalised_travel()
     }
 
     /// The least travel still to come: from the arms' stations through the remaining

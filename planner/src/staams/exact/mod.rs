@@ -9,7 +9,9 @@
 //! the remaining tasks (which all start no earlier than the last appended one), the
 //! remaining load split over the arms that can take it, and up to 20 tasks the arms' tours
 //! through the remaining tasks at the best split ([`super::bounds::Tours`]; exact where the
-//! tables hold every task). A leaf's relaxed makespan bounds
+//! tables hold every task). Where the arms clash, a child also gets the clash-aware bound
+//! of its prefix ([`prefix`]: the waits its clashes force count against the rest's
+//! load and tours). A leaf's relaxed makespan bounds
 //! every real timing of its sequences; its clash-aware bound ([`super::leafbound`]:
 //! clashing stays never overlap, nor a stay and a travel that surely clashes with it;
 //! single-task `max_gap`s hold) bounds them tighter, and where that reaches the incumbent
@@ -34,6 +36,7 @@
 //!
 mod bound;
 mod parallel;
+mod prefix;
 mod proofs;
 mod setup;
 mod split;
@@ -57,7 +60,6 @@ const EPS: f64 = 1e-9;
 /// crowded cells' bound came within 20 % of the optimum on 12 of 24 boards (16 or more at
 /// 1024; `serial_bound_holds_against_brute_force_on_crowded_cells`).
 const LEAF_CAP: usize = 1024;
-
 /// What the branch and bound achieved.
 #[derive(Debug, Clone)]
 pub struct ExactResult {
@@ -69,6 +71,8 @@ pub struct ExactResult {
     pub complete: bool,
     /// Nodes expanded.
     pub nodes: u64,
+    /// Children the clash-aware prefix bound pruned ([`Search::prefix_clash_bound`]).
+    pub prefix_cuts: u64,
 }
 
 /// Done tasks (bits), arm stations, used storage slots (bits), in one word list.
@@ -96,6 +100,8 @@ struct Search<'a> {
     node_limit: Option<u64>,
     timed_out: bool,
     nodes: u64,
+    /// Children whose prefix bound reached the incumbent where their full bound did not.
+    prefix_cuts: u64,
     progress: &'a mut dyn FnMut(f64, f64),
     /// Visited states by (done set, arm stations, used slots): their time vectors (shared
     /// by the threads of a parallel run).
@@ -152,6 +158,8 @@ struct Scratch {
     split: Vec<[f64; 2]>,
     /// [`split::best_split`]'s buffers.
     halves: split::SplitScratch,
+    /// The current child's [`Search::rest_work`], once its full bound computed it.
+    rest_work: Option<f64>,
 }
 
 #[derive(Clone)]
@@ -439,7 +447,13 @@ impl Search<'_> {
                 return;
             }
             let undo = self.apply(k);
-            let fb = self.forest_bound(k);
+            let mut fb = self.forest_bound(k);
+            if fb < self.ub - EPS {
+                fb = fb.max(self.prefix_clash_bound(k.start, fb));
+                if fb >= self.ub - EPS {
+                    self.prefix_cuts += 1;
+                }
+            }
             if fb < self.ub - EPS {
                 if self.split.is_some() {
                     self.split_at(k, fb.max(bound), remaining - 1);

@@ -64,6 +64,7 @@ struct Share {
     unresolved: f64,
     open: f64,
     nodes: u64,
+    prefix_cuts: u64,
     timed_out: bool,
 }
 
@@ -171,6 +172,7 @@ impl Search<'_> {
             unresolved: self.unresolved,
             open: self.open,
             nodes: self.nodes,
+            prefix_cuts: self.prefix_cuts,
             timed_out: self.timed_out,
         }
     }
@@ -280,10 +282,12 @@ pub(super) fn run(
     }
     let mut best: Option<Evaluation> = None;
     let (mut unresolved, mut nodes, mut timed_out) = (f64::INFINITY, 0, lost);
+    let mut prefix_cuts = 0;
     for sh in shares.drain(..) {
         unresolved = unresolved.min(sh.unresolved);
         open = open.min(sh.open);
         nodes += sh.nodes;
+        prefix_cuts += sh.prefix_cuts;
         timed_out |= sh.timed_out;
         if let Some(b) = sh.best
             && best
@@ -300,6 +304,7 @@ pub(super) fn run(
         lower_bound: lb,
         complete: !timed_out,
         nodes,
+        prefix_cuts,
     }
 }
 

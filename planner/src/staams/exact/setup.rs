@@ -84,6 +84,7 @@ impl<'a> Search<'a> {
             node_limit: budget.nodes,
             timed_out: false,
             nodes: 0,
+            prefix_cuts: 0,
             progress,
             seen: Arc::new(Memo::new()),
             gaps_into,

@@ -24,6 +24,11 @@
 //! raised. The search stops at `cap` nodes, the bound then being the least value of
 //! its open nodes. Where a node's timing has no overlap left and no hop on another route,
 //! it may be a plan as it stands ([`super::leafplan`]).
+//!
+//! The same relaxation of a node's sequences, the prefix of every plan below it
+//! ([`prefix_bound`]), bounds those plans too: each arm's last trip home then stands for
+//! the rest of its plan (any route, at least the closed travel home), and the rest's work
+//! counts against the arms' prefix ends.
 
 use super::clash::Occupancy;
 use super::instance::{ArmId, HOME, Instance, StationId};
@@ -31,6 +36,8 @@ use super::leafplan::{Step, realize};
 use super::schedule::{Schedule, Sequences};
 
 mod search;
+#[cfg(test)]
+mod tests;
 
 const EPS: f64 = 1e-9;
 
@@ -44,6 +51,8 @@ pub(super) struct LegTables {
     out_min: [Vec<f64>; 2],
     in_min: [Vec<f64>; 2],
     n: [usize; 2],
+    /// `stay[p * n[1] + r]`: arm 0 dwelling at `p` surely clashes with arm 1 at `r`.
+    stay: Vec<bool>,
 }
 
 impl LegTables {
@@ -59,6 +68,12 @@ impl LegTables {
             out_min: [vec![f64::INFINITY; n[0]], vec![f64::INFINITY; n[1]]],
             in_min: [vec![f64::INFINITY; n[0]], vec![f64::INFINITY; n[1]]],
             n,
+            stay: (0..n[0] * n[1])
+                .map(|i| {
+                    let (p, r) = (i / n[1], i % n[1]);
+                    inst.clashes_surely(0, Occupancy::Dwell(p), Occupancy::Dwell(r))
+                })
+                .collect(),
         };
         for a in 0..2 {
             let (na, nb) = (n[a], n[1 - a]);
@@ -168,6 +183,20 @@ struct Leaf<'a> {
     /// Per arm, its hops and actions in the time points above (to build a plan from a
     /// timing).
     steps: Vec<Vec<Step>>,
+    /// For the sequences' prefix of a longer plan ([`prefix_bound`]): what the rest adds.
+    shift: Option<Shift>,
+}
+
+/// The rest of a plan after a prefix, as [`prefix_bound`] counts it: per arm the end of
+/// its last action in the prefix (`None`: it has none) and its relaxed free time, and a
+/// lower bound on the arms' time after their prefixes, summed over both.
+struct Shift {
+    last: [Option<At>; 2],
+    time: [f64; 2],
+    work: f64,
+    /// The searched timings where the search stopped below `ub` (no overlap left, or the
+    /// cap): their values and the arms' prefix ends.
+    frontier: Vec<(f64, [f64; 2])>,
 }
 
 impl<'a> Leaf<'a> {
@@ -191,6 +220,7 @@ impl<'a> Leaf<'a> {
             cap,
             terminals: Vec::new(),
             steps: vec![Vec::new(); arms],
+            shift: None,
         }
     }
 }
@@ -207,8 +237,87 @@ pub(super) fn leaf_bound(
     ub: f64,
     cap: usize,
 ) -> (f64, Option<Schedule>) {
+    let mut leaf = relaxation(inst, relax, legs, seqs, cap, None);
+    let bound = match leaf.times() {
+        Some(es) => leaf.search(es, ub),
+        None => f64::INFINITY,
+    };
+    let mut terminals = std::mem::take(&mut leaf.terminals);
+    terminals.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let plan = terminals
+        .iter()
+        .filter(|(v, _)| *v < ub - EPS)
+        .find_map(|(_, es)| realize(inst, seqs, &leaf.steps, es))
+        .filter(|p| p.makespan < ub - EPS);
+    (bound, plan)
+}
+
+/// A lower bound on the makespan of every plan whose arm sequences begin with `seqs` (a
+/// node of the branch and bound): the relaxation of [`leaf_bound`] on the prefix, where
+/// each arm, after its last action there, goes home by any route (the rest of the plan,
+/// unconstrained but for the closed travel home), and at least `work` more time is spent
+/// by the two arms together after their prefixes end (no earlier than `time`, their
+/// relaxed free times): a timing's value is the larger of its return home and half of
+/// both arms' prefix ends plus `work`. So where the clashes of the prefix make an arm
+/// wait, the wait counts against the capacity the rest needs. Values at or above `ub` are
+/// not refined further.
+///
+/// Also the timings the search stopped at below `ub`, each as its value and the arms'
+/// prefix ends (at least `time`), none later than another in both: every plan's prefix
+/// ends are no earlier than one of them, so a bound that grows with the arms' free times
+/// may be taken at each and the least kept.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn prefix_bound(
+    inst: &Instance,
+    relax: &Instance,
+    legs: Option<&LegTables>,
+    seqs: &Sequences,
+    ub: f64,
+    cap: usize,
+    time: [f64; 2],
+    work: f64,
+) -> (f64, Vec<(f64, [f64; 2])>) {
+    let shift = Shift {
+        last: [None; 2],
+        time,
+        work,
+        frontier: Vec::new(),
+    };
+    let mut leaf = relaxation(inst, relax, legs, seqs, cap, Some(shift));
+    let v = match leaf.times() {
+        Some(es) => leaf.search(es, ub),
+        None => f64::INFINITY,
+    };
+    let mut points = leaf.shift.map(|s| s.frontier).unwrap_or_default();
+    points.sort_by(|x, y| x.1[0].total_cmp(&y.1[0]).then(x.1[1].total_cmp(&y.1[1])));
+    // least first in arm 0's end: a point is later than another in both where an
+    // earlier one's arm 1 end is no later
+    let mut kept: Vec<(f64, [f64; 2])> = Vec::with_capacity(points.len());
+    for p in points {
+        if !kept
+            .iter()
+            .any(|k| k.1[0] <= p.1[0] + EPS && k.1[1] <= p.1[1] + EPS && k.0 <= p.0 + EPS)
+        {
+            kept.push(p);
+        }
+    }
+    (v, kept)
+}
+
+/// The relaxation of `seqs` ([`leaf_bound`]), or with `shift` of the prefix
+/// ([`prefix_bound`]): the last trip home of each arm is then unrouted.
+fn relaxation<'a>(
+    inst: &'a Instance,
+    relax: &'a Instance,
+    legs: Option<&'a LegTables>,
+    seqs: &Sequences,
+    cap: usize,
+    shift: Option<Shift>,
+) -> Leaf<'a> {
     let n = inst.tasks.len();
     let mut leaf = Leaf::new(Some(Cx { inst, relax, legs }), cap, seqs.arms.len());
+    let prefix = shift.is_some();
+    leaf.shift = shift;
     let node = |leaf: &mut Leaf| {
         leaf.nodes += 1;
         leaf.nodes - 1
@@ -282,8 +391,25 @@ pub(super) fn leaf_bound(
                 depart = node(&mut leaf);
             }
         }
-        // Home after the last action.
-        if prev_end.is_some() {
+        // Home after the last action; after a prefix, by whatever route the rest takes.
+        if let (true, Some(end)) = (prefix, prev_end) {
+            if let Some(from) = stay_from {
+                leaf.ivs.push(Iv {
+                    arm: a,
+                    from,
+                    to: end,
+                    what: Piece::Stay(at),
+                    hop: None,
+                });
+            }
+            let home = node(&mut leaf);
+            leaf.edges
+                .push((end.0, home, end.1 + relax.arms[a].travel(at, HOME)));
+            leaf.ends.push(home);
+            if let Some(s) = leaf.shift.as_mut().filter(|_| a < 2) {
+                s.last[a] = Some(end);
+            }
+        } else if prev_end.is_some() {
             let home = hop(
                 &mut leaf,
                 legs,
@@ -329,27 +455,20 @@ pub(super) fn leaf_bound(
     }
     leaf.routes = vec![Route::Open; leaf.hops.len()];
     leaf.index_lags();
-    let bound = match leaf.times() {
-        Some(es) => leaf.search(es, ub),
-        None => f64::INFINITY,
-    };
-    let mut terminals = std::mem::take(&mut leaf.terminals);
-    terminals.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let plan = terminals
-        .iter()
-        .filter(|(v, _)| *v < ub - EPS)
-        .find_map(|(_, es)| realize(inst, seqs, &leaf.steps, es))
-        .filter(|p| p.makespan < ub - EPS);
-    (bound, plan)
+    leaf
 }
 
 /// Whether intervals `x` and `y` of the two arms surely cannot overlap (see the module
 /// doc).
 fn surely_apart(inst: &Instance, legs: Option<&LegTables>, x: &Iv, y: &Iv) -> bool {
     match (x.what, y.what) {
-        (Piece::Stay(p), Piece::Stay(r)) => {
-            inst.clashes_surely(x.arm, Occupancy::Dwell(p), Occupancy::Dwell(r))
-        }
+        (Piece::Stay(p), Piece::Stay(r)) => match legs {
+            Some(l) => {
+                let (s0, s1) = if x.arm == 0 { (p, r) } else { (r, p) };
+                l.stay.get(s0 * l.n[1] + s1).copied().unwrap_or(false)
+            }
+            None => inst.clashes_surely(x.arm, Occupancy::Dwell(p), Occupancy::Dwell(r)),
+        },
         (Piece::Stay(r), Piece::Out(p)) | (Piece::Out(p), Piece::Stay(r)) => {
             let (mover, other) = if matches!(x.what, Piece::Out(_)) {
                 (x.arm, y.arm)

@@ -114,8 +114,41 @@ impl Leaf<'_> {
         self.base = self.nodes;
     }
 
-    fn makespan(&self, es: &[f64]) -> f64 {
-        self.ends.iter().map(|&e| es[e]).fold(0.0, f64::max)
+    /// A timing's value: its makespan, and for a prefix what the rest adds
+    /// ([`super::prefix_bound`]).
+    fn value(&self, es: &[f64]) -> f64 {
+        let home = self.ends.iter().map(|&e| es[e]).fold(0.0, f64::max);
+        match self.prefix_ends(es) {
+            Some((ends, work)) => home.max((ends[0] + ends[1] + work) / 2.0),
+            None => home,
+        }
+    }
+
+    /// For a prefix ([`super::prefix_bound`]): the arms' prefix ends in timing `es` (at
+    /// least their relaxed free times), and the work still to come.
+    fn prefix_ends(&self, es: &[f64]) -> Option<([f64; 2], f64)> {
+        let s = self.shift.as_ref()?;
+        let end = |a: usize| s.last[a].map_or(s.time[a], |p| s.time[a].max(Self::at(es, p)));
+        Some(([end(0), end(1)], s.work))
+    }
+
+    /// What a child is searched under: the best value so far, or for a prefix `ub`, as
+    /// a bound taken at each timing the search stops at needs them all below `ub`.
+    fn cut(&self, ub: f64, best: f64) -> f64 {
+        if self.shift.is_some() {
+            ub
+        } else {
+            ub.min(best)
+        }
+    }
+
+    /// Keeps a timing the search stops at below `ub` (for a prefix).
+    fn stop_at(&mut self, es: &[f64], value: f64) {
+        if let Some((ends, _)) = self.prefix_ends(es)
+            && let Some(s) = self.shift.as_mut()
+        {
+            s.frontier.push((value, ends));
+        }
     }
 
     fn at(es: &[f64], p: At) -> f64 {
@@ -268,8 +301,12 @@ impl Leaf<'_> {
     /// Searches the node whose least times are `es`.
     pub(super) fn search(&mut self, es: Vec<f64>, ub: f64) -> f64 {
         self.searched += 1;
-        let value = self.makespan(&es);
-        if value >= ub - EPS || self.searched >= self.cap {
+        let value = self.value(&es);
+        if value >= ub - EPS {
+            return value;
+        }
+        if self.searched >= self.cap {
+            self.stop_at(&es, value);
             return value;
         }
         let overlap = self.clashing.iter().find(|&&(i, j)| {
@@ -283,7 +320,7 @@ impl Leaf<'_> {
                 // a ends before b starts: t[b.from] + off >= t[a.to] + off'.
                 let (x, y) = (&self.ivs[a], &self.ivs[b]);
                 let lag = (x.to.0, y.from.0, x.to.1 - y.from.1);
-                best = best.min(self.child(&es, &[lag], ub.min(best)));
+                best = best.min(self.child(&es, &[lag], self.cut(ub, best)));
             }
             return best.max(value);
         }
@@ -315,10 +352,12 @@ impl Leaf<'_> {
             None
         });
         let Some(h) = open else {
-            if self
-                .routes
-                .iter()
-                .all(|r| matches!(r, Route::Open | Route::Direct))
+            self.stop_at(&es, value);
+            if self.shift.is_none()
+                && self
+                    .routes
+                    .iter()
+                    .all(|r| matches!(r, Route::Open | Route::Direct))
             {
                 self.terminals.push((value, es));
             }
@@ -331,18 +370,18 @@ impl Leaf<'_> {
         let mut best = f64::INFINITY;
         self.routes[h] = Route::Direct;
         let lags = [(dep, arr, direct), (arr, dep, -direct)];
-        best = best.min(self.child(&es, &lags, ub.min(best)));
+        best = best.min(self.child(&es, &lags, self.cut(ub, best)));
         // Any other route has a first station on the way: one of the VIA nearest (by the
         // time through it), each a branch, or another, which takes at least the time
         // through the next nearest.
         let ways = self.ways(h);
         self.routes[h] = Route::Via;
         for &(_, x) in ways.iter().take(VIA) {
-            best = best.min(self.via(&es, h, x, ub.min(best)));
+            best = best.min(self.via(&es, h, x, self.cut(ub, best)));
         }
         if let Some(&(rest, _)) = ways.get(VIA) {
             self.routes[h] = Route::Other;
-            best = best.min(self.child(&es, &[(dep, arr, rest)], ub.min(best)));
+            best = best.min(self.child(&es, &[(dep, arr, rest)], self.cut(ub, best)));
         }
         self.routes[h] = Route::Open;
         best.max(value)
