@@ -448,7 +448,8 @@ impl Search<'_> {
             }
             let undo = self.apply(k);
             let mut fb = self.forest_bound(k);
-            if fb < self.ub - EPS {
+            // (a child that is a leaf gets the leaf bound, on the same sequences, first)
+            if fb < self.ub - EPS && remaining > 1 {
                 fb = fb.max(self.prefix_clash_bound(k.start, fb));
                 if fb >= self.ub - EPS {
                     self.prefix_cuts += 1;

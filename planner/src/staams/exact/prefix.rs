@@ -11,16 +11,22 @@
 //! ends. The least over the timings bounds every plan below the node. It is used only
 //! where the dominance rules are not (the arms clash) and both arms have begun.
 //!
-//! 14-task boards 0-7, 3 s with a 300 000-move local search, against the build before
-//! (`staams_probe -- N K 3 0.06 0.4 2 10 300000`; and 16-task boards): 2-10 times fewer
-//! nodes; 14/1 and 16/5 proven (before: 1.7 and 0.1 % short), the proofs of 14/3, 16/2,
-//! 16/3 and 16/7 11-22 % sooner.
+//! Against the build before, alternating, boards 0-7 of 14 and 16 tasks at 3 s with a
+//! 300 000-move local search (`staams_probe -- N K 3 0.06 0.4 2 10 300000`): 1.4-10
+//! times fewer nodes; 14/1 0.4 % short (before 1.7 %), 16/7 proven (before 0.05 % short),
+//! the proofs of 14/3, 16/3 and 16/5 13-21 % sooner, 16/2's 6 % later. Reproducibly
+//! (`STAAMS_NODES=300000`, 200 000 moves, one thread): 14/1 and 14/7 proven in 122 066
+//! and 179 339 nodes, which the build before does not do in 300 000; a node costs 1.3-5
+//! times as much. The leaf search of a prefix stops at [`PREFIX_CAP`] nodes: at 64, 14/3
+//! took 38 s for its 300 000 nodes, at 16 18 s (before: 3.4-5.6 s).
 
 use super::super::leafbound::prefix_bound;
 use super::{EPS, Search};
 
-/// Search nodes of one clash-aware prefix bound ([`Search::prefix_clash_bound`]).
-const PREFIX_CAP: usize = 64;
+/// Search nodes of one clash-aware prefix bound ([`Search::prefix_clash_bound`]): 6, 16
+/// and 64 on 14-task boards 0, 1, 3, 6 and 7 under the node limit above, 16 took the
+/// least time on four of them.
+const PREFIX_CAP: usize = 16;
 /// At most this many timings of a prefix get the tours from their ends.
 const PREFIX_POINTS: usize = 8;
 /// Up to this many tasks: beyond, a split of the tours takes 0.1-1 ms, and each timing
