@@ -200,6 +200,20 @@ struct Shift {
 }
 
 impl<'a> Leaf<'a> {
+    /// Arm `a`'s stay at `at` from `from` (if it began) to the end of its last action
+    /// there.
+    fn close_stay(&mut self, a: ArmId, at: StationId, from: Option<At>, end: At) {
+        if let Some(from) = from {
+            self.ivs.push(Iv {
+                arm: a,
+                from,
+                to: end,
+                what: Piece::Stay(at),
+                hop: None,
+            });
+        }
+    }
+
     /// A relaxation with no time points yet, for `arms` arms.
     fn new(cx: Option<Cx<'a>>, cap: usize, arms: usize) -> Self {
         Leaf {
@@ -363,15 +377,7 @@ fn relaxation<'a>(
                 // Same station again: the arm may step away in between, so the stay ends
                 // with the last action and a new one starts with this one.
                 leaf.edges.push((end.0, start, end.1));
-                if let Some(from) = stay_from {
-                    leaf.ivs.push(Iv {
-                        arm: a,
-                        from,
-                        to: end,
-                        what: Piece::Stay(at),
-                        hop: None,
-                    });
-                }
+                leaf.close_stay(a, at, stay_from, end);
                 stay_from = Some((start, 0.0));
             }
             leaf.steps[a].push(Step::Act {
@@ -393,15 +399,7 @@ fn relaxation<'a>(
         }
         // Home after the last action; after a prefix, by whatever route the rest takes.
         if let (true, Some(end)) = (prefix, prev_end) {
-            if let Some(from) = stay_from {
-                leaf.ivs.push(Iv {
-                    arm: a,
-                    from,
-                    to: end,
-                    what: Piece::Stay(at),
-                    hop: None,
-                });
-            }
+            leaf.close_stay(a, at, stay_from, end);
             let home = node(&mut leaf);
             leaf.edges
                 .push((end.0, home, end.1 + relax.arms[a].travel(at, HOME)));
