@@ -686,7 +686,7 @@ fn a_finished_search_on_crowded_boards_finds_the_best_decoded_plan() {
         "{claims} claims and {finished} finished searches on {boards} boards"
     );
     // the clash-aware bound of the nodes' prefixes pruned on most of them, so the claims
-    // above hold with it (measured: on 57 of 65 boards)
+    // above hold with it (measured: on 49 of 65 boards)
     assert!(cuts >= 40, "the prefix bound pruned on only {cuts} boards");
 }
 

@@ -102,6 +102,9 @@ struct Search<'a> {
     nodes: u64,
     /// Children whose prefix bound reached the incumbent where their full bound did not.
     prefix_cuts: u64,
+    /// `[d]`: the prefix timings' arm ends of the current node at depth `d` (tasks done),
+    /// where its prefix bound searched them ([`prefix`]); its children start from them.
+    fronts: Vec<Option<Vec<[f64; 2]>>>,
     progress: &'a mut dyn FnMut(f64, f64),
     /// Visited states by (done set, arm stations, used slots): their time vectors (shared
     /// by the threads of a parallel run).
@@ -450,7 +453,7 @@ impl Search<'_> {
             let mut fb = self.forest_bound(k);
             // (a child that is a leaf gets the leaf bound, on the same sequences, first)
             if fb < self.ub - EPS && remaining > 1 {
-                fb = fb.max(self.prefix_clash_bound(k.start, fb));
+                fb = fb.max(self.prefix_clash_bound(k, undo.0, fb));
                 if fb >= self.ub - EPS {
                     self.prefix_cuts += 1;
                 }

@@ -159,6 +159,8 @@ impl Search<'_> {
         if job.lb >= self.ub - EPS {
             return;
         }
+        // (the prefix timings kept are those of another job's nodes)
+        self.fronts.iter_mut().for_each(|f| *f = None);
         let undo: Vec<_> = job.path.iter().map(|k| self.apply(k)).collect();
         self.dfs(job.remaining, job.last, job.lb);
         for (k, u) in job.path.iter().zip(undo).rev() {

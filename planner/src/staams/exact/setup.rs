@@ -85,6 +85,7 @@ impl<'a> Search<'a> {
             timed_out: false,
             nodes: 0,
             prefix_cuts: 0,
+            fronts: vec![None; inst.tasks.len() + 1],
             progress,
             seen: Arc::new(Memo::new()),
             gaps_into,
