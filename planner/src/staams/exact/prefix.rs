@@ -26,7 +26,7 @@
 //! 3.2 s).
 
 use super::super::instance::{HOME, StationId};
-use super::super::leafbound::prefix_bound;
+use super::super::leafbound::{prefix_bound, prefix_value};
 use super::{Child, EPS, Search};
 
 /// Search nodes of one clash-aware prefix bound ([`Search::prefix_clash_bound`]): 6, 16
@@ -120,7 +120,7 @@ impl Search<'_> {
         let home = (0..2)
             .map(|a| ends[a] + self.relax.arms[a].travel(self.station[a], HOME))
             .fold(0.0, f64::max);
-        home.max((ends[0] + ends[1] + work) / 2.0)
+        prefix_value(home, ends, work)
     }
 
     /// The least over `points` (values and arm ends, none sooner than `time`) of each

@@ -187,6 +187,12 @@ struct Leaf<'a> {
     shift: Option<Shift>,
 }
 
+/// A prefix timing's value ([`prefix_bound`]): the larger of its return `home` and half of
+/// both arms' prefix `ends` plus the `work` still to come.
+pub(super) fn prefix_value(home: f64, ends: [f64; 2], work: f64) -> f64 {
+    home.max((ends[0] + ends[1] + work) / 2.0)
+}
+
 /// The rest of a plan after a prefix, as [`prefix_bound`] counts it: per arm the end of
 /// its last action in the prefix (`None`: it has none) and its relaxed free time, and a
 /// lower bound on the arms' time after their prefixes, summed over both.
@@ -252,10 +258,7 @@ pub(super) fn leaf_bound(
     cap: usize,
 ) -> (f64, Option<Schedule>) {
     let mut leaf = relaxation(inst, relax, legs, seqs, cap, None);
-    let bound = match leaf.times() {
-        Some(es) => leaf.search(es, ub),
-        None => f64::INFINITY,
-    };
+    let bound = leaf.least(ub);
     let mut terminals = std::mem::take(&mut leaf.terminals);
     terminals.sort_by(|x, y| x.0.total_cmp(&y.0));
     let plan = terminals
@@ -298,10 +301,7 @@ pub(super) fn prefix_bound(
         frontier: Vec::new(),
     };
     let mut leaf = relaxation(inst, relax, legs, seqs, cap, Some(shift));
-    let v = match leaf.times() {
-        Some(es) => leaf.search(es, ub),
-        None => f64::INFINITY,
-    };
+    let v = leaf.least(ub);
     let mut points = leaf.shift.map(|s| s.frontier).unwrap_or_default();
     points.sort_by(|x, y| x.1[0].total_cmp(&y.1[0]).then(x.1[1].total_cmp(&y.1[1])));
     // least first in arm 0's end: a point is later than another in both where an

@@ -13,6 +13,15 @@ use super::{At, EPS, Hop, Iv, Leaf, Piece, Route, surely_apart};
 pub(super) const VIA: usize = 1;
 
 impl Leaf<'_> {
+    /// The least value of the relaxation (searched below `ub`), infinite where its lags
+    /// admit no timing.
+    pub(super) fn least(&mut self, ub: f64) -> f64 {
+        match self.times() {
+            Some(es) => self.search(es, ub),
+            None => f64::INFINITY,
+        }
+    }
+
     /// Earliest times of the base lags alone (from zero), or `None` on a positive cycle.
     pub(super) fn times(&self) -> Option<Vec<f64>> {
         let mut es = vec![0.0; self.nodes];
@@ -119,7 +128,7 @@ impl Leaf<'_> {
     fn value(&self, es: &[f64]) -> f64 {
         let home = self.ends.iter().map(|&e| es[e]).fold(0.0, f64::max);
         match self.prefix_ends(es) {
-            Some((ends, work)) => home.max((ends[0] + ends[1] + work) / 2.0),
+            Some((ends, work)) => super::prefix_value(home, ends, work),
             None => home,
         }
     }
