@@ -82,7 +82,7 @@ impl Search<'_> {
                     (self.prefix_value(ends, work), ends)
                 })
                 .collect();
-            let v = self.at_timings(&points, floor_of(k), fb, time);
+            let v = self.at_timings(&points, k.start, fb, time);
             if v >= self.ub - EPS {
                 return v;
             }
@@ -106,7 +106,7 @@ impl Search<'_> {
             work,
         );
         if v < self.ub - EPS {
-            v = v.max(self.at_timings(&points, floor_of(k), fb, time));
+            v = v.max(self.at_timings(&points, k.start, fb, time));
             if let Some(f) = self.fronts.get_mut(depth) {
                 *f = Some(points.iter().map(|p| p.1).collect());
             }
@@ -125,7 +125,8 @@ impl Search<'_> {
 
     /// The least over `points` (values and arm ends, none sooner than `time`) of each
     /// one's value, the node's bound `fb`, and up to [`PREFIX_TOURS_UP_TO`] tasks the
-    /// arms' tours from its ends; `f64::INFINITY` for none.
+    /// arms' tours from its ends, no remaining task starting before `floor` (the child's
+    /// start: the tree's order); `f64::INFINITY` for none.
     fn at_timings(&self, points: &[(f64, [f64; 2])], floor: f64, fb: f64, time: [f64; 2]) -> f64 {
         let tours = self.b.tours.is_some()
             && self.inst.tasks.len() <= PREFIX_TOURS_UP_TO
@@ -147,9 +148,4 @@ impl Search<'_> {
         }
         least
     }
-}
-
-/// No remaining task starts before the child's own start (the tree's order).
-fn floor_of(k: &Child) -> f64 {
-    k.start
 }
