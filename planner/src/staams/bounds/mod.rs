@@ -24,7 +24,7 @@ use std::time::Instant;
 use super::explain::topo_order;
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use slots::slot_excess;
-use tours::TourBuild;
+pub(in crate::staams) use tours::TourBuild;
 pub(in crate::staams) use tours::{Aim, Costs, Tours};
 pub(in crate::staams) use tours::{Candidate, TABLE_BYTES, TABLE_WIDTH, beside_seconds};
 pub(in crate::staams) use travel::{hk_graph, never_next, two_arm_travel};

@@ -1,0 +1,165 @@
+//! The exact stages of a solve up to `exact_up_to` tasks, where one arm alone is not the
+//! question ([`super::alone`]): the branch and bound with clashes, the search without
+//! them ([`super::free`]), the local search between, and the branch and bound again.
+
+use std::time::Instant;
+
+use super::super::bounds::{Bounds, TourBuild};
+use super::super::decode::Evaluation;
+use super::super::exact::{Budget, branch_and_bound};
+use super::super::local::{Search, improve_all_from};
+use super::free::{without_clashes, without_clashes_helps};
+use super::{Method, Progress, Run, Standing, take_shorter};
+
+/// The exact stages on `run.inst` after the local search, from `st` (updated): the tour
+/// tables first (those `tour_build` builds beside the local search, or else built now
+/// where they fit half of the time left), then the stages below until the deadline, a
+/// proof, or the incumbent at the bound.
+pub(super) fn exact(
+    run: &Run,
+    bounds: &mut Bounds,
+    tour_build: Option<TourBuild>,
+    st: &mut Standing,
+    progress: &mut dyn FnMut(&Progress),
+) {
+    let Run {
+        inst,
+        closed,
+        opts,
+        t0,
+        deadline,
+        reproducible,
+    } = *run;
+    // The tables built beside the local search, or (one worker) built only now, where
+    // they fit half of the time left.
+    match tour_build {
+        Some(build) if reproducible => bounds.finish_tours(build, None),
+        Some(build) => bounds.finish_tours(build, Some(deadline)),
+        None if reproducible => bounds.add_tours(closed, f64::INFINITY, opts.table_memory),
+        None => bounds.add_tours(
+            closed,
+            deadline
+                .saturating_duration_since(Instant::now())
+                .as_secs_f64(),
+            opts.table_memory,
+        ),
+    }
+    st.lb = st.lb.max(bounds.lower_bound);
+    // The search with clashes first, for a tenth of the time (and nodes) left: it
+    // proves the small boards in milliseconds. Where it does not finish, the search
+    // without them ([`without_clashes`]) for up to a quarter of the time then left, and
+    // the local search again for half of the time then left, and the search with
+    // clashes again, with the rest (from the start: its first tenth is done again).
+    // The local search in between (session 31): where the branch and bound has not
+    // finished by then it rarely does, and the plan is what the user gets; a better
+    // incumbent also prunes more. With the hotter workers of `local::HOT_HEAT` and
+    // the longer first local search, 14- and 16-task boards 0-7 x seeds 0-1 at 1 s,
+    // mean makespans: 23.46 -> 22.93 and 25.11 -> 24.76 s, 14/4 and 16/0 proven in
+    // both seeds (before: neither), the other proofs kept.
+    // Running the branch and bound beside the local search instead (session 35: after
+    // the first tenth, one thread of each until the deadline, the search pruning at the
+    // local search's plans as they come, so nothing is searched twice) changed nothing
+    // beyond the scatter: 14- and 16-task boards 0-7 x seeds 0-1 at 1 s, mean makespans
+    // 22.892 / 24.751 s here against 22.850 / 24.747 s with a hot worker beside (7 + 4
+    // proofs against 8 + 4), and in a second run 22.847 / 24.743 against 22.858 / 24.758
+    // (6 + 5 against 7 + 4); with a cold worker, two workers, or two search threads, no
+    // better. The bounds, not the time split, hold the proofs back.
+    let mut used = 0;
+    let stages = if without_clashes_helps(inst, bounds) {
+        0..4
+    } else {
+        3..4
+    };
+    let mut free_plan: Option<Evaluation> = None;
+    for stage in stages {
+        let now = Instant::now();
+        let left = deadline.saturating_duration_since(now);
+        let nodes_left = opts.node_limit.map(|n| n.saturating_sub(used));
+        if stage == 2 {
+            let search = Search {
+                inst,
+                closed,
+                deadline: now + left / 2,
+                move_limit: opts.move_limit.map(|m| m / 2),
+                seed: opts.seed + 4,
+                stop_at: st.lb,
+            };
+            let lb = st.lb;
+            let mut on_best = |e: &Evaluation| {
+                progress(&Progress {
+                    incumbent: Some(e.schedule.makespan),
+                    lower_bound: lb,
+                    elapsed: t0.elapsed().as_secs_f64(),
+                })
+            };
+            // The hot workers start from the best plan without clashes (timed with
+            // them), another basin than the incumbent's, the cold ones from the
+            // incumbent (session 32). At 1 s, boards 0-7, against all from the
+            // incumbent, side by side: 12 tasks 19.222 -> 19.110 s mean (seeds 0-3;
+            // board 2 proven at 19.723 s in two of four seeds, before in none), 14
+            // tasks 22.848 -> 22.855 (seeds 0-3), 16 tasks 24.769 -> 24.735 (seeds 0-1,
+            // boards 0 and 2 proven once more each). Under 20 000 moves and nodes
+            // 12-task board 2 goes 21.726 -> 19.723 s, proven.
+            let odd = free_plan.take();
+            let (b, m) =
+                improve_all_from(&search, st.best.clone(), odd, opts.workers, &mut on_best);
+            st.moves += m;
+            if take_shorter(b, &mut st.best) {
+                st.method = Method::LocalSearch;
+            }
+        } else if stage == 1 {
+            let end = now + left / 4;
+            let free = without_clashes(inst, closed, bounds, &mut st.best, end, opts);
+            free_plan = free.plan;
+            st.moves += free.moves;
+            used += free.nodes;
+            if free.improved {
+                st.method = Method::BranchAndBound;
+            }
+            st.lb = st.lb.max(free.lower_bound);
+        } else {
+            // what is proven so far (the search's own bound only once it ends)
+            let known = st.lb;
+            let mut on = |ub: f64, l: f64| {
+                progress(&Progress {
+                    incumbent: Some(ub),
+                    lower_bound: l.max(known).min(ub),
+                    elapsed: t0.elapsed().as_secs_f64(),
+                })
+            };
+            let (end, cap) = if stage == 0 {
+                (now + left / 10, nodes_left.map(|n| n / 10))
+            } else {
+                (deadline, nodes_left)
+            };
+            let r = branch_and_bound(
+                inst,
+                bounds,
+                Some(st.best.clone()),
+                Budget {
+                    deadline: end,
+                    nodes: cap,
+                    workers: opts.workers,
+                },
+                &mut on,
+            );
+            used += r.nodes;
+            st.prefix_cuts += r.prefix_cuts;
+            st.exact_complete = r.complete;
+            if let Some(b) = r.best
+                && b.feasible()
+                && (!st.best.feasible() || b.schedule.makespan < st.best.schedule.makespan - 1e-9)
+            {
+                st.best = b;
+                st.method = Method::BranchAndBound;
+                st.time_to_first.get_or_insert(t0.elapsed().as_secs_f64());
+            }
+            st.lb = st.lb.max(r.lower_bound);
+        }
+        if st.exact_complete || st.proven() {
+            st.exact_complete = true;
+            break;
+        }
+    }
+    st.nodes = used;
+}
