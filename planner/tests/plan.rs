@@ -232,3 +232,34 @@ fn the_paper_showcase_2_at_the_bench_is_proven_optimal_with_whole_travels() {
     );
     assert!((p.makespan - 48.349).abs() < 1e-3, "{:.3} s", p.makespan);
 }
+
+/// The paper's showcase 1 (23 OVCs) at the bench, with timed travel parts: the arms take
+/// turns on the small board (the serial bound, 54.38 s, within 10 % of one arm's), so a
+/// second arm gains little and, beyond 16 tasks, the branch and bound over both arms
+/// neither finishes nor lifts the bound. The local search gets its time instead (in 2 s
+/// runs it then found the best plan known, one arm's 54.875 s, in ten of ten, against
+/// five of ten with half of the time for that search). Under work limits, so the same
+/// on any machine: no node is searched, the bound is the serial one, and the plan
+/// validates.
+#[test]
+fn where_the_arms_take_turns_beyond_16_tasks_the_local_search_gets_the_time() {
+    use duet_planner::plan::solve_scaled;
+    use duet_planner::staams::ground_on_workcell;
+    let c = cell("bench");
+    let problem = compile(&showcase(1)).unwrap();
+    let mut o = opts(600.0);
+    o.solve.move_limit = Some(1_000);
+    o.solve.node_limit = Some(2_000);
+    let mut g = ground_on_workcell(&problem, &c, &o.roadmap).unwrap();
+    let (out, _) = solve_scaled(&mut g, &c, &o, &mut |_| {}, std::time::Instant::now()).unwrap();
+    assert_eq!(out.nodes, 0, "the two-arm branch and bound ran");
+    assert!(out.moves > 0);
+    assert!(
+        !out.optimal && out.lower_bound > 54.0,
+        "{:.3} s",
+        out.lower_bound
+    );
+    let p = plan(&problem, &c, &o, &mut |_| {}).unwrap();
+    validate_plan(&p, &problem, &c).unwrap();
+    assert_eq!(p.makespan, out.makespan);
+}

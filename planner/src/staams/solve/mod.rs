@@ -278,6 +278,16 @@ pub fn solve(
         progress,
     );
     let small = inst.tasks.len() <= opts.exact_up_to;
+    // The serial bound says a second arm gains little: its both-arms case is within 10 %
+    // of one arm's bound.
+    let little = bounds.serial.is_some_and(|s| s >= 0.9 * bounds.single_arm);
+    // There, beyond [`EXACT_FAST`] tasks, the branch and bound on both arms is not run: the
+    // arms take turns, its bound does not rise above the serial one, and the local search
+    // gets its time (below). Bench showcase 1 at 2 s (`duet plan … --time-limit 2`), ten
+    // runs each, alternating: the best plan known (54.875 s, one arm's) in all ten,
+    // against six of ten with half of the time for the branch and bound (54.875-54.931
+    // s); the bounds of showcases 1 and 2 at both cells, split travels or whole, the same.
+    let two_arm_exact = small && !(little && inst.tasks.len() > EXACT_FAST);
     // The branch and bound proves small instances fast, the faster the better its first
     // incumbent: the local search gets 50 ms from its own start (at most 5 % of the time).
     // It had 30 ms from the solve's start, most of which the set-up above takes (60-90 ms
@@ -314,9 +324,11 @@ pub fn solve(
     // widest tables are built whatever the time left, and waited for.
     let reproducible = opts.move_limit.is_some() && opts.node_limit.is_some();
     let memory = opts.table_memory as f64;
-    let tour_build = if small && opts.workers > 1 && reproducible {
+    let tour_build = if !two_arm_exact {
+        None
+    } else if opts.workers > 1 && reproducible {
         bounds.start_tours(&closed, |c| c.bytes <= memory)
-    } else if small && opts.workers > 1 {
+    } else if opts.workers > 1 {
         let now = Instant::now();
         let busy = ls_deadline.saturating_duration_since(now).as_secs_f64();
         let left = deadline.saturating_duration_since(now).as_secs_f64();
@@ -353,9 +365,6 @@ pub fn solve(
                 .is_some_and(|s| s >= best.schedule.makespan - 1e-9)
     };
     let mut one_arm_only = false;
-    // The serial bound says a second arm gains little: its both-arms case is within 10 %
-    // of one arm's bound.
-    let little = bounds.serial.is_some_and(|s| s >= 0.9 * bounds.single_arm);
     // Where even the one-arm bound reaches a feasible incumbent, no one-arm plan can do
     // better: the two-arm search gets all the time, in one annealing run (200-task boards
     // 1-3 x seeds 0-3, 10 s: mean makespan 276.24 s against 276.68 s with the one-arm
@@ -426,6 +435,9 @@ pub fn solve(
         // one-arm search's moves are the ones that count), else the two-arm search does.
         // The part is a half, a quarter where a second arm gains little
         // ([`TWO_ARM_PART_LITTLE`]).
+        // Where the branch and bound on both arms does not run (`two_arm_exact`), they
+        // search until the deadline.
+        let ls_deadline = if two_arm_exact { ls_deadline } else { deadline };
         let halves = starts.iter().any(Option::is_some);
         let part_of = if little { TWO_ARM_PART_LITTLE } else { 0.5 };
         let now = Instant::now();
@@ -518,7 +530,7 @@ pub fn solve(
         if let Some(serial) = bounds.serial {
             st.lb = st.lb.max(serial.min(alone.lower_bound));
         }
-    } else if small && !st.proven() {
+    } else if two_arm_exact && !st.proven() {
         let run = Run {
             inst,
             closed: &closed,
