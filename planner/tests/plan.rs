@@ -263,3 +263,26 @@ fn where_the_arms_take_turns_beyond_16_tasks_the_local_search_gets_the_time() {
     validate_plan(&p, &problem, &c).unwrap();
     assert_eq!(p.makespan, out.makespan);
 }
+
+/// Showcase 2 at the bench with whole travels under a clock (no work limits): where the
+/// arms take turns beyond 16 tasks the local search has the time the two-arm branch and
+/// bound would have had, but once a plan reaches the serial bound (no plan with both arms
+/// working beats it) the search stops, and each arm alone is searched exactly in the time
+/// left. A first version let the local search go on to the deadline wherever the one-arm
+/// plan turned up only after the first one-arm searches, and then lost the proof (at 2 s
+/// through `plan_showcases 2 whole`, its bound stayed at one arm's 48.13 s).
+#[test]
+fn where_the_arms_take_turns_the_proof_of_each_arm_alone_keeps_its_time() {
+    let c = cell("bench");
+    let problem = compile(&showcase(2)).unwrap();
+    let mut o = opts(6.0);
+    o.split_travels = false;
+    let p = plan(&problem, &c, &o, &mut |_| {}).unwrap();
+    validate_plan(&p, &problem, &c).unwrap();
+    assert!(
+        p.optimal,
+        "makespan {:.3} s, bound {:.3} s",
+        p.makespan, p.lower_bound
+    );
+    assert!((p.makespan - 48.349).abs() < 1e-3, "{:.3} s", p.makespan);
+}

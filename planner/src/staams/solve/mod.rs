@@ -436,8 +436,14 @@ pub fn solve(
         // The part is a half, a quarter where a second arm gains little
         // ([`TWO_ARM_PART_LITTLE`]).
         // Where the branch and bound on both arms does not run (`two_arm_exact`), they
-        // search until the deadline.
-        let ls_deadline = if two_arm_exact { ls_deadline } else { deadline };
+        // search until the deadline, or until a plan reaches the serial bound: then no plan
+        // with both arms working beats it, and each arm alone is searched exactly in the
+        // time left (below; with whole travels that proves bench showcase 2).
+        let (ls_deadline, stop_at) = if two_arm_exact {
+            (ls_deadline, st.lb)
+        } else {
+            (deadline, bounds.serial.map_or(st.lb, |s| s.max(st.lb)))
+        };
         let halves = starts.iter().any(Option::is_some);
         let part_of = if little { TWO_ARM_PART_LITTLE } else { 0.5 };
         let now = Instant::now();
@@ -460,7 +466,7 @@ pub fn solve(
             deadline: mid,
             move_limit: opts.move_limit.map(part),
             seed: opts.seed,
-            stop_at: st.lb,
+            stop_at,
         };
         let (b, m) = improve_all(&search, st.best.clone(), opts.workers, &mut on_best);
         st.moves += m;
@@ -475,7 +481,7 @@ pub fn solve(
             [a] => capable.iter().position(|c| c == a),
             _ => None,
         };
-        if halves && !(st.best.feasible() && st.best.schedule.makespan <= st.lb + 1e-9) {
+        if halves && !(st.best.feasible() && st.best.schedule.makespan <= stop_at + 1e-9) {
             let search = Search {
                 deadline: ls_deadline,
                 move_limit: opts.move_limit.map(rest),
