@@ -217,11 +217,17 @@ fn timed_travel_parts_shorten_turn_taking_on_the_board() {
 /// machine; the plan passes the independent validator.
 #[test]
 fn the_paper_showcase_2_at_the_bench_is_proven_optimal_with_whole_travels() {
-    let c = cell("bench");
-    let problem = compile(&showcase(2)).unwrap();
     let mut o = opts(600.0);
     o.solve.move_limit = Some(2_000);
     o.solve.node_limit = Some(50_000);
+    showcase_2_at_the_bench_is_proven_with_whole_travels(o);
+}
+
+/// Plans showcase 2 at the bench with `o` and whole travels, and checks that the plan is
+/// valid and the 48.35 s one-arm plan, proven optimal.
+fn showcase_2_at_the_bench_is_proven_with_whole_travels(mut o: PlanOptions) {
+    let c = cell("bench");
+    let problem = compile(&showcase(2)).unwrap();
     o.split_travels = false;
     let p = plan(&problem, &c, &o, &mut |_| {}).unwrap();
     validate_plan(&p, &problem, &c).unwrap();
@@ -273,16 +279,5 @@ fn where_the_arms_take_turns_beyond_16_tasks_the_local_search_gets_the_time() {
 /// through `plan_showcases 2 whole`, its bound stayed at one arm's 48.13 s).
 #[test]
 fn where_the_arms_take_turns_the_proof_of_each_arm_alone_keeps_its_time() {
-    let c = cell("bench");
-    let problem = compile(&showcase(2)).unwrap();
-    let mut o = opts(6.0);
-    o.split_travels = false;
-    let p = plan(&problem, &c, &o, &mut |_| {}).unwrap();
-    validate_plan(&p, &problem, &c).unwrap();
-    assert!(
-        p.optimal,
-        "makespan {:.3} s, bound {:.3} s",
-        p.makespan, p.lower_bound
-    );
-    assert!((p.makespan - 48.349).abs() < 1e-3, "{:.3} s", p.makespan);
+    showcase_2_at_the_bench_is_proven_with_whole_travels(opts(6.0));
 }
