@@ -1,5 +1,11 @@
 //! The anytime solver: constructive first plan, then branch and bound (small instances,
 //! after a short local search for a good incumbent) or local search until the time limit.
+//!
+//! [`solve`] runs the local searches (each arm alone where one arm can do everything, then
+//! both arms) and hands over to the exact searches: the first plan is [`first`]'s, each arm
+//! alone is searched exactly by [`alone`] where the serial bound rules out plans with both
+//! arms working, and the stages of [`stages`] (with [`free`]'s search without clashes)
+//! search both arms.
 
 use std::time::{Duration, Instant};
 
