@@ -78,20 +78,29 @@ fn crowded(seed: u64, p: f64, calm_storage: bool) -> duet_planner::staams::Insta
         ],
     );
     b.precedence(vec![0], vec![pp], Some(8.0));
-    // Both arms' homes sit at the origin; station s of either arm is at pts[s].
+    on_points(
+        b,
+        pts,
+        Dense {
+            seed,
+            p,
+            calm_storage,
+        },
+    )
+}
+
+/// `b` built with `pts[s]` the point of station `s` of either arm (both homes at the
+/// origin, `pts[0]`), a travel taking 0.3 s plus the distance, and the clashes of `dense`.
+fn on_points(
+    b: duet_planner::staams::InstanceBuilder,
+    pts: Vec<[f64; 2]>,
+    dense: Dense,
+) -> duet_planner::staams::Instance {
     let travel = move |_: usize, f: usize, t: usize| {
         let (x, y) = (pts[f], pts[t]);
         0.3 + ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2)).sqrt()
     };
-    b.build(
-        travel,
-        std::sync::Arc::new(Dense {
-            seed,
-            p,
-            calm_storage,
-        }),
-    )
-    .unwrap()
+    b.build(travel, std::sync::Arc::new(dense)).unwrap()
 }
 
 /// Four glue points on random points that both arms reach, timed by distance, in a chain
@@ -134,19 +143,15 @@ fn chained(seed: u64, p: f64) -> duet_planner::staams::Instance {
         .collect();
     b.precedence(vec![tasks[0]], vec![tasks[1]], None);
     b.precedence(vec![tasks[1]], vec![tasks[2]], None);
-    let travel = move |_: usize, f: usize, t: usize| {
-        let (x, y) = (pts[f], pts[t]);
-        0.3 + ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2)).sqrt()
-    };
-    b.build(
-        travel,
-        std::sync::Arc::new(Dense {
+    on_points(
+        b,
+        pts,
+        Dense {
             seed,
             p,
             calm_storage: false,
-        }),
+        },
     )
-    .unwrap()
 }
 
 /// Where the arms take turns, a chain of precedences that changes arms costs the arm it
