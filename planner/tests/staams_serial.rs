@@ -164,30 +164,35 @@ fn a_chain_across_the_arms_keeps_the_serial_bound_below_the_optimum() {
     for seed in 0..12 {
         for p in [0.9, 0.97, 1.0] {
             let inst = chained(seed, p);
-            let Some(bf) = brute_force(&inst) else {
-                continue;
-            };
-            seen += 1;
-            let lb = Bounds::new(&inst).lower_bound;
-            assert!(
-                lb <= bf + 1e-6,
-                "seed {seed} p {p}: bound {lb} > optimum {bf}"
-            );
+            if bound_below_optimum(&inst, seed, p).is_some() {
+                seen += 1;
+            }
         }
     }
     assert!(seen >= 30, "only {seen} boards had a plan");
+}
+
+/// The brute-force optimum of `inst` (board `seed`, clash share `p`) and its static bound,
+/// checked to be no higher; `None` where no plan exists.
+fn bound_below_optimum(
+    inst: &duet_planner::staams::Instance,
+    seed: u64,
+    p: f64,
+) -> Option<(f64, f64)> {
+    let bf = brute_force(inst)?;
+    let lb = Bounds::new(inst).lower_bound;
+    assert!(
+        lb <= bf + 1e-6,
+        "seed {seed} p {p}: bound {lb} > optimum {bf}"
+    );
+    Some((bf, lb))
 }
 
 /// A crowded board's brute-force optimum, static bound (checked to stay below it) and
 /// parallel bound (clashes relaxed), when the board has a plan.
 fn crowded_bounds(seed: u64, p: f64, calm_storage: bool) -> Option<(f64, f64, f64)> {
     let inst = crowded(seed, p, calm_storage);
-    let bf = brute_force(&inst)?;
-    let lb = Bounds::new(&inst).lower_bound;
-    assert!(
-        lb <= bf + 1e-6,
-        "seed {seed} p {p}: bound {lb} > optimum {bf}"
-    );
+    let (bf, lb) = bound_below_optimum(&inst, seed, p)?;
     let parallel = Bounds::new(&inst.with_clash(std::sync::Arc::new(NoClash))).lower_bound;
     Some((bf, lb, parallel))
 }
@@ -287,15 +292,10 @@ fn serial_bound_follows_split_travels_part_by_part() {
                 p,
                 calm_storage: false,
             })));
-            let Some(bf) = brute_force(&inst) else {
+            let Some((bf, lb)) = bound_below_optimum(&inst, seed, p) else {
                 continue;
             };
             seen += 1;
-            let lb = Bounds::new(&inst).lower_bound;
-            assert!(
-                lb <= bf + 1e-6,
-                "seed {seed} p {p}: bound {lb} > optimum {bf}"
-            );
             let parallel = Bounds::new(&inst.with_clash(std::sync::Arc::new(NoClash))).lower_bound;
             let out = solve(&inst, &opts(2.0), &mut |_| {}).unwrap();
             validate(&inst, &out.schedule).unwrap();
