@@ -7,7 +7,7 @@
 //! sequences has exactly one such append order, so the tree holds each leaf once. A node is
 //! pruned when its bound reaches the incumbent: the arms' return home, the critical path of
 //! the remaining tasks (which all start no earlier than the last appended one), the
-//! remaining load split over the arms that can take it, and up to 20 tasks the arms' tours
+//! remaining load split over the arms that can take it, and up to 24 tasks the arms' tours
 //! through the remaining tasks at the best split ([`super::bounds::Tours`]; exact where the
 //! tables hold every task). Where the arms clash, a child also gets the clash-aware bound
 //! of its prefix ([`prefix`]: the waits its clashes force count against the rest's

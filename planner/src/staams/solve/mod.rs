@@ -64,7 +64,7 @@ pub struct SolveOptions {
     /// limits set the clock is ignored and a solve is reproducible: the same instance and
     /// options give the same plan on any machine, however loaded.
     pub node_limit: Option<u64>,
-    /// The most memory both arms' tour tables may take (bytes), on instances of 17-20
+    /// The most memory both arms' tour tables may take (bytes), on instances of 17-24
     /// tasks (below they take at most a few tens of MB). The widest tables within it are
     /// built where their time fits: 20-task ones take about 0.5 GB, 19-task ones 0.25 GB,
     /// 18-task ones 0.12 GB; below what 18-task tables take none are built (the bounds
@@ -320,7 +320,7 @@ pub fn solve(
     } else {
         deadline
     };
-    // Beyond `tours::EAGER_UP_TO` tasks the tour tables (17-20 tasks: 0.1-0.8 s) are
+    // Beyond `tours::EAGER_UP_TO` tasks the tour tables (17-24 tasks: 0.1-0.8 s) are
     // built on a thread of their own beside the local search, where the solve has a second
     // worker and their estimated time, slowed by the local search's workers while they
     // run, fits the time left; else after it (below). The branch and bound waits for them

@@ -49,8 +49,14 @@ pub(in crate::staams) const TABLE_WIDTH: usize = 18;
 /// The most memory the two arms' tables take by default (`SolveOptions::table_memory`; a
 /// 20-task table of 30 columns per arm is 2 x 2^20 x 31 x 8 bytes, about 520 MB).
 pub(in crate::staams) const TABLE_BYTES: u64 = 1_000_000_000;
-/// Up to this many tasks [`Tours::new`] runs.
-pub(in crate::staams) const TOURS_UP_TO: usize = 20;
+/// Up to this many tasks [`Tours::new`] runs: the default `SolveOptions::exact_up_to`, so
+/// that every branch and bound has its tables (it was 20; session 36). Beyond 20 tasks the
+/// tables hold 18-20 of the tasks within the default 1 GB. On 21- and 23-task boards 0-3 at
+/// 10 s they closed the gaps from 4.0-7.2 % to 0-3.6 % (21-task board 1 proven), the plans
+/// the same or shorter; at 1 s, boards 0-7 of 21-24 tasks, the mean bound rose 0.26-0.68 s,
+/// the mean plan moved by at most 0.15 s. At 25-26 tasks (beyond `exact_up_to`, raised to 26
+/// for the test) the branch and bound's half of a 1 s solve cost the plans 0.5 %.
+pub(in crate::staams) const TOURS_UP_TO: usize = 24;
 /// Up to this many tasks the tables are built with the other bounds, before the local
 /// search (16 tasks: 0.13 s); beyond, beside it or after it, and only where their
 /// estimated time ([`Tours::build_seconds`]) fits the time left (`Bounds::start_tours`,

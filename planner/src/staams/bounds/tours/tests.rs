@@ -377,8 +377,8 @@ fn tables_beyond_the_eager_width_come_only_where_their_time_fits() {
     );
 }
 
-/// A solve builds the widest tables whose time fits: on a 20-task board every task a
-/// table when any time does, the default width where only its time does, none where no
+/// A solve builds the widest tables whose time fits: on a board of [`TOURS_UP_TO`] tasks
+/// every task a table when any time does, the default width where only its time does, none where no
 /// time does; each task more costs more time. The root bound never falls as a table
 /// widens (a task left out adds only its margin where its tours would count).
 #[test]
@@ -582,4 +582,29 @@ fn the_split_grows_with_time_and_floor() {
         }
     }
     assert!(rose > 100, "{rose} rose");
+}
+
+/// Beyond 20 tasks (up to [`TOURS_UP_TO`]) the tables hold some of the tasks: they are
+/// built, and their root stays below a plan of the board (the plan from the
+/// earliest-completion construction, timed with its clashes: no shorter than the optimum
+/// without them, which the root bounds); one task more and none are built.
+#[test]
+fn tables_of_some_tasks_hold_beyond_20_tasks() {
+    use crate::staams::{Rule, construct, evaluate};
+    for n in [21, TOURS_UP_TO] {
+        let g = board(n, 1);
+        let closed = g.instance.metric_closure();
+        let tours = Tours::with_width(&closed, 10, &AtomicBool::new(false));
+        let root = tours.map(|t| t.root()).unwrap();
+        let plan = construct(&g.instance, Rule::EarliestCompletion, None).unwrap();
+        let makespan = evaluate(&g.instance, &plan).unwrap().schedule.makespan;
+        let load = Bounds::with_closure(&g.instance, &closed, None).lower_bound;
+        assert!(
+            root > 0.5 * load && root <= makespan + 1e-9,
+            "{n} tasks: root {root}, load bound {load}, a plan {makespan}"
+        );
+    }
+    let g = board(TOURS_UP_TO + 1, 1);
+    let closed = g.instance.metric_closure();
+    assert!(Tours::with_width(&closed, 10, &AtomicBool::new(false)).is_none());
 }
