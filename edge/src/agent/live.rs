@@ -66,7 +66,7 @@ pub struct LiveReport {
 
 /// Runs a live session reading `input` line by line; `output` receives the text to show
 /// (feedback, status). Everything sent is also served in the bench's
-/// [`BenchLog`](crate::bench_log::BenchLog) for planner recovery while the session runs.
+/// [`BenchLog`] for planner recovery while the session runs.
 pub async fn live<R: AsyncBufRead + Unpin>(
     session: &Session,
     opts: &LiveOptions,

@@ -13,8 +13,8 @@
 //! Feedback                duet/bench/B/feedback       from the planner, one per utterance
 //! ```
 //!
-//! [`replay`] plays a [`Recording`](duet_protocol::Recording) in real time (or faster);
-//! [`live`] takes utterances typed on a line input (stdin) while the tracker publishes the
+//! [`replay()`] plays a [`Recording`](duet_protocol::Recording) in real time (or faster);
+//! [`live()`] takes utterances typed on a line input (stdin) while the tracker publishes the
 //! poses itself.
 
 mod error;

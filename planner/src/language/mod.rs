@@ -14,7 +14,7 @@
 //!   `pick … and place it …` is one OVC; `the same location` is the most recent location
 //!   (LIFO); `showing NAME corner here … location here …` defines a storage;
 //!   `this task is called NAME` saves the previous utterance's tasks as a template.
-//! - [`compile`]: a whole [`Recording`](duet_protocol::Recording) at once.
+//! - [`compile()`]: a whole [`Recording`](duet_protocol::Recording) at once.
 //! - [`ovc_text`]: the editable `.ovc` form, round-tripping with the JSON of CONTRACTS §2,
 //!   and [`check`]: validation with line:column errors.
 //! - [`showcases`]: the paper's four showcases as seeded recordings.

@@ -1,10 +1,10 @@
 //! STAAMS: simultaneous task allocation and motion scheduling for one or two arms.
 //!
 //! An [`Instance`] (arms with stations and travel times, OVC tasks, ordering constraints
-//! with `max_gap`s, a clash oracle) is solved by [`solve`] for minimum makespan, anytime:
+//! with `max_gap`s, a clash oracle) is solved by [`solve()`] for minimum makespan, anytime:
 //! a constructive list schedule first, local search after, and for small instances a
 //! branch and bound that proves optimality. Every answer carries a proven `lower_bound`.
-//! [`validate`] re-checks any [`Schedule`] independently.
+//! [`validate()`] re-checks any [`Schedule`] independently.
 //!
 //! Model (the rules every schedule obeys):
 //! - an OVC ([`Task`]) runs on one arm, its actions in order with nothing else in between
@@ -18,7 +18,7 @@
 //!   dwells (working or waiting, always at the station it is at); no two simultaneous
 //!   occupancies of the two arms clash ([`ClashOracle`]).
 //!
-//! Search: [`StationLayout`] grounds a compiled problem; [`solve`] checks what can be
+//! Search: [`StationLayout`] grounds a compiled problem; [`solve()`] checks what can be
 //! explained without search ([`check`]: no capable arm, cycles, storages, max gaps), builds
 //! list schedules (a clash-aware one on real timelines, an earliest-completion and the
 //! taught-order one), improves them by local search (seeded), and for small instances runs

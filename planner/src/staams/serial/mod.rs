@@ -6,7 +6,7 @@
 //! interval with both arms away. An overlap starts when one arm leaves home (travels
 //! `home → q`) while the other is away, and it evolves one occupancy change at a time
 //! (dwell → travel out of it, travel → dwell at, or travel on from, its end), every pair
-//! along the way clash-free. [`overlap`] collects every pair of occupancies reachable that
+//! along the way clash-free. [`overlap()`] collects every pair of occupancies reachable that
 //! way; the occupancies of arm `x` in them are its *overlap set* `O_x`. So
 //! `|W_0 ∩ W_1| <= w_x(O_x)`, the time arm `x` works or travels in `O_x`, and
 //!
@@ -115,7 +115,7 @@ fn share(shares: &Shares, a: ArmId, s: StationId) -> f64 {
 }
 
 /// The serial bound of a two-arm instance for the case where both arms work (see the module
-/// doc), or `None` when [`overlap`] claims nothing. `never` is [`super::bounds::never_next`];
+/// doc), or `None` when [`overlap()`] claims nothing. `never` is [`super::bounds::never_next`];
 /// `upper`, a known plan's makespan, steers the Held–Karp ascent.
 pub(super) fn bound(
     inst: &Instance,

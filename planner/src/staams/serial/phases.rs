@@ -4,7 +4,7 @@
 //! within a window of shares of the travel's duration, and the windows overlap. Cut at every
 //! window's ends, a travel is a chain of *phases*: within one, the same parts may be
 //! occupied. A plan is valid only where no two parts of the arms clash while their windows
-//! overlap in time ([`crate::staams::validate`]), so two phases of the arms can be under way
+//! overlap in time ([`crate::staams::validate()`]), so two phases of the arms can be under way
 //! at once only where none of their parts clash. A dwell and an unsplit travel are one phase
 //! of one part.
 
