@@ -7,8 +7,6 @@
 use serde_json::{Value, json};
 
 use super::clash::Occupancy;
-use super::error::StaamsError;
-use super::generate::Generated;
 use super::instance::{Instance, UNUSABLE_TRAVEL};
 
 /// The instance as a JSON document (see the module docs for the fields).
@@ -99,12 +97,6 @@ pub fn export_travel_clashes(inst: &Instance) -> Value {
         }
     }
     json!({"travel_dwell": dwell, "travel_travel": both})
-}
-
-/// A generated instance as JSON text.
-pub fn export_json(g: &Generated) -> Result<String, StaamsError> {
-    serde_json::to_string(&export_instance(&g.instance))
-        .map_err(|e| StaamsError::Invalid(format!("JSON export: {e}")))
 }
 
 #[cfg(test)]

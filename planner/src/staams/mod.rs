@@ -83,7 +83,7 @@ pub use clash::{
 pub use decode::{DecodeError, Evaluation, evaluate};
 pub use error::StaamsError;
 pub use explain::{check, topo_order};
-pub use export::{export_instance, export_json, export_travel_clashes};
+pub use export::{export_instance, export_travel_clashes};
 pub use gantt::gantt_svg;
 pub use generate::{Generated, GeneratorConfig, generate};
 pub use greedy::{Rule, construct};

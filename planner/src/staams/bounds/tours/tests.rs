@@ -378,9 +378,9 @@ fn tables_beyond_the_eager_width_come_only_where_their_time_fits() {
 }
 
 /// A solve builds the widest tables whose time fits: on a board of [`TOURS_UP_TO`] tasks
-/// every task a table when any time does, the default width where only its time does, none where no
-/// time does; each task more costs more time. The root bound never falls as a table
-/// widens (a task left out adds only its margin where its tours would count).
+/// every task a table when any time does, the default width where only its time does,
+/// none where no time does; each task more costs more time. The root bound never falls as
+/// a table widens (a task left out adds only its margin where its tours would count).
 #[test]
 fn the_widest_tables_whose_time_fits_are_built() {
     let g = board(TOURS_UP_TO, 1);
