@@ -102,6 +102,8 @@ pub fn export_travel_clashes(inst: &Instance) -> Value {
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
+    use std::collections::BTreeSet;
+
     use super::{export_instance, export_travel_clashes};
     use crate::staams::{GeneratorConfig, Occupancy, generate};
 
@@ -114,12 +116,16 @@ mod tests {
         .unwrap()
     }
 
-    fn ids(v: &serde_json::Value) -> Vec<usize> {
-        v.as_array()
-            .unwrap()
-            .iter()
-            .map(|x| x.as_u64().unwrap() as usize)
-            .collect()
+    /// The list `key` of `doc`, each entry's numbers as a vector.
+    fn listed(doc: &serde_json::Value, key: &str) -> BTreeSet<Vec<usize>> {
+        let ids = |v: &serde_json::Value| -> Vec<usize> {
+            v.as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_u64().unwrap() as usize)
+                .collect()
+        };
+        doc[key].as_array().unwrap().iter().map(ids).collect()
     }
 
     /// The dwell clashes listed are exactly the oracle's, arm 0's station first.
@@ -128,12 +134,7 @@ mod tests {
         let g = board();
         let inst = &g.instance;
         let doc = export_instance(inst);
-        let listed: std::collections::BTreeSet<Vec<usize>> = doc["dwell_clash"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(ids)
-            .collect();
+        let listed = listed(&doc, "dwell_clash");
         let mut n = 0;
         for s0 in 0..inst.arms[0].stations.len() {
             for s1 in 0..inst.arms[1].stations.len() {
@@ -155,17 +156,12 @@ mod tests {
         let g = board();
         let inst = &g.instance;
         let doc = export_travel_clashes(inst);
-        let dwell: std::collections::BTreeSet<Vec<usize>> = doc["travel_dwell"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(ids)
-            .collect();
+        let dwell = listed(&doc, "travel_dwell");
         for e in &dwell {
             let (a, f, t, s) = (e[0], e[1], e[2], e[3]);
             assert!(inst.clashes(a, Occupancy::Travel(f, t), Occupancy::Dwell(s)));
         }
-        for e in doc["travel_travel"].as_array().unwrap().iter().map(ids) {
+        for e in listed(&doc, "travel_travel") {
             let (t0, t1) = (Occupancy::Travel(e[0], e[1]), Occupancy::Travel(e[2], e[3]));
             assert!(inst.clashes(0, t0, t1));
             assert!(inst.clashes(1, t1, t0));
