@@ -18,7 +18,45 @@ pub(super) const SPLIT_UP_TO: usize = 20;
 pub(super) struct SplitScratch {
     left: Vec<(f64, f64)>,
     right: Vec<(f64, f64)>,
-    front: Vec<(f64, f64)>,
+    merged: Vec<(f64, f64)>,
+}
+
+/// The subsets of `part` (their costs on arm 0 and what they take off arm 1) that no other
+/// subset dominates (as cheap on arm 0 and taking as much off arm 1), into `out`, arm 0's
+/// cost rising and what leaves arm 1 with it. One task at a time: the front so far merged
+/// with itself shifted by the task's costs, in order, the dominated dropped (a subset one
+/// dominates stays dominated with the same tasks added). No sort, and the fronts are often
+/// far smaller than the `2^k` subsets. `tmp` is a buffer.
+fn front(part: &[[f64; 2]], out: &mut Vec<(f64, f64)>, tmp: &mut Vec<(f64, f64)>) {
+    out.clear();
+    out.push((0.0, 0.0));
+    for c in part {
+        tmp.clear();
+        let (mut i, mut j) = (0, 0);
+        let n = out.len();
+        while i < n || j < n {
+            // the next point by arm 0's cost (of a tie, the one taking more off arm 1)
+            let p = if j == n {
+                out[i]
+            } else {
+                let q = (out[j].0 + c[0], out[j].1 + c[1]);
+                if i < n && (out[i].0 < q.0 || (out[i].0 == q.0 && out[i].1 >= q.1)) {
+                    out[i]
+                } else {
+                    j += 1;
+                    if tmp.last().is_none_or(|l| q.1 > l.1) {
+                        tmp.push(q);
+                    }
+                    continue;
+                }
+            };
+            i += 1;
+            if tmp.last().is_none_or(|l| p.1 > l.1) {
+                tmp.push(p);
+            }
+        }
+        std::mem::swap(out, tmp);
+    }
 }
 
 /// The least makespan of splitting tasks with costs `cost[t][a]` (least entry plus
@@ -28,10 +66,11 @@ pub(super) struct SplitScratch {
 /// fractional split of the load bound, made integral; `-inf` where some task fits
 /// neither arm.
 ///
-/// Meet in the middle: the tasks either arm can take are halved, each half's subsets
-/// (to arm 0) listed with their costs on both arms; for each subset of the first half,
-/// the second half's subsets that are not dominated (less on arm 0 and more taken off
-/// arm 1) are searched for where the two arms' times cross. `2^(n/2)` subsets per half.
+/// Meet in the middle: the tasks either arm can take are halved, and each half's subsets
+/// (to arm 0) that no other dominates are listed in order ([`front`]); the two lists are
+/// then walked against each other, each subset of the first half with the second half's
+/// subsets where the two arms' times cross (as the first half's cost on both arms rises,
+/// that crossing moves down the second list). At most `2^(n/2)` subsets per half.
 pub(super) fn best_split(cost: &[[f64; 2]], ready: [f64; 2], sc: &mut SplitScratch) -> f64 {
     let mut r = ready;
     let mut free: smallvec::SmallVec<[[f64; 2]; 24]> = smallvec::SmallVec::new();
@@ -47,34 +86,25 @@ pub(super) fn best_split(cost: &[[f64; 2]], ready: [f64; 2], sc: &mut SplitScrat
     let all1: f64 = free.iter().map(|c| c[1]).sum();
     let r1 = r[1] + all1;
     let (a, b) = free.split_at(free.len() / 2);
-    let subsets = |part: &[[f64; 2]], out: &mut Vec<(f64, f64)>| {
-        out.clear();
-        out.resize(1 << part.len(), (0.0, 0.0));
-        for (i, c) in part.iter().enumerate() {
-            let half = 1 << i;
-            for k in 0..half {
-                let (x, y) = out[k];
-                out[half + k] = (x + c[0], y + c[1]);
-            }
-        }
-    };
-    let SplitScratch { left, right, front } = sc;
-    subsets(a, left);
-    subsets(b, right);
-    // the right half's frontier: arm 0's cost rising, what leaves arm 1 rising with it
-    right.sort_unstable_by(|p, q| p.0.total_cmp(&q.0).then(q.1.total_cmp(&p.1)));
-    front.clear();
-    for &p in right.iter() {
-        if front.last().is_none_or(|l| p.1 > l.1) {
-            front.push(p);
-        }
-    }
+    let SplitScratch {
+        left,
+        right,
+        merged,
+    } = sc;
+    front(a, left, merged);
+    front(b, right, merged);
+    // Along either front both costs rise, so `xb + yb` does along the right one: arm 0's
+    // time reaches arm 1's (`r0 + xa + xb >= r1 - ya - yb`) from the first point whose
+    // `xb + yb` reaches `r1 - r0 - xa - ya`, which falls along the left front.
     let mut best = f64::INFINITY;
+    let mut k = right.len();
     for &(xa, ya) in left.iter() {
-        // first frontier point where arm 0's time reaches arm 1's
-        let k = front.partition_point(|&(xb, yb)| r[0] + xa + xb < r1 - ya - yb);
+        let need = r1 - r[0] - xa - ya;
+        while k > 0 && right[k - 1].0 + right[k - 1].1 >= need {
+            k -= 1;
+        }
         for j in [k.wrapping_sub(1), k] {
-            if let Some(&(xb, yb)) = front.get(j) {
+            if let Some(&(xb, yb)) = right.get(j) {
                 best = best.min((r[0] + xa + xb).max(r1 - ya - yb));
             }
         }
@@ -157,8 +187,8 @@ mod tests {
     }
 
     /// The meet in the middle gives the least split of every random case (tasks only one
-    /// arm can take among them), from 0 to 13 tasks, and nothing where a task fits
-    /// neither arm.
+    /// arm can take among them; some with equal costs on both arms, or whole ones), from 0
+    /// to 13 tasks, and nothing where a task fits neither arm.
     #[test]
     fn the_split_is_the_least_over_every_split() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
@@ -166,7 +196,13 @@ mod tests {
             let n = case % 14;
             let cost: Vec<[f64; 2]> = (0..n)
                 .map(|_| {
-                    let mut c = [rng.random_range(0.5..4.0), rng.random_range(0.5..4.0)];
+                    let mut c: [f64; 2] = [rng.random_range(0.5..4.0), rng.random_range(0.5..4.0)];
+                    // (the same cost on both arms, or whole seconds: ties everywhere)
+                    match case % 5 {
+                        3 => c[1] = c[0],
+                        4 => c = [c[0].round(), c[1].round()],
+                        _ => {}
+                    }
                     if rng.random_bool(0.15) {
                         c[rng.random_range(0..2)] = f64::INFINITY;
                     }
