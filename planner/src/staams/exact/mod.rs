@@ -36,6 +36,7 @@
 //!
 mod bound;
 mod parallel;
+mod pending;
 mod prefix;
 mod proofs;
 mod setup;
@@ -52,6 +53,8 @@ use super::decode::{Evaluation, evaluate};
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use super::leafbound::{LegTables, leaf_bound};
 use super::schedule::{Sequences, Stations, Visit};
+pub(super) use pending::Pending;
+use pending::{OPEN_LEAVES, OpenLeaf};
 use visited::{Memo, push_bits};
 
 const EPS: f64 = 1e-9;
@@ -94,7 +97,11 @@ struct Search<'a> {
     seqs: Sequences,
     best: Option<Evaluation>,
     ub: f64,
+    /// The least bound of the open leaves not in `open_leaves`.
     unresolved: f64,
+    /// Leaves whose clash-aware bound stayed under the incumbent of the time and the
+    /// decoder did not reach it: their sequences, their bound, and that incumbent.
+    open_leaves: Vec<OpenLeaf>,
     open: f64,
     deadline: Instant,
     node_limit: Option<u64>,
@@ -274,8 +281,21 @@ impl Search<'_> {
             self.improve(ev);
         }
         // Any timing of these sequences is at least `v`: the leaf stays open at `v`
-        // (the proof's bound is the least of that and the incumbent).
-        self.unresolved = self.unresolved.min(v.max(relaxed));
+        // (the proof's bound is the least of that and the incumbent). The leaf bound's
+        // search prunes at the incumbent and stops at its node cap: where a better one
+        // comes later, the leaf is bounded again against it at the end.
+        let v = v.max(relaxed);
+        if v < self.ub - EPS {
+            if self.open_leaves.len() < OPEN_LEAVES {
+                self.open_leaves.push(OpenLeaf {
+                    seqs: self.seqs.clone(),
+                    bound: v,
+                    against: ub,
+                });
+            } else {
+                self.unresolved = self.unresolved.min(v);
+            }
+        }
     }
 
     /// Keeps `ev` (feasible) if it beats the incumbent.
@@ -444,29 +464,38 @@ impl Search<'_> {
                 self.timed_out = true;
             }
             if self.timed_out {
-                for r in &kids[i..] {
-                    self.open = self.open.min(r.lb.max(bound));
-                }
+                self.leave(&kids[i..], remaining - 1, bound);
                 return;
             }
             let undo = self.apply(k);
-            let mut fb = self.forest_bound(k);
-            // (a child that is a leaf gets the leaf bound, on the same sequences, first)
-            if fb < self.ub - EPS && remaining > 1 {
-                fb = fb.max(self.prefix_clash_bound(k, undo.0, fb));
-                if fb >= self.ub - EPS {
-                    self.prefix_cuts += 1;
-                }
-            }
+            let fb = self.full_bound(k, undo.0, remaining - 1);
             if fb < self.ub - EPS {
                 if self.split.is_some() {
                     self.split_at(k, fb.max(bound), remaining - 1);
                 } else {
+                    // (the path to the node, for the children a cut search leaves)
+                    self.path.push(k.clone());
                     self.dfs(remaining - 1, (k.start, k.arm), fb.max(bound));
+                    self.path.pop();
                 }
             }
             self.revert(k, undo);
         }
+    }
+
+    /// Child `k`'s full bound (applied, its arm at `from` before, `remaining` tasks after
+    /// it): the forest or Held–Karp load and the tours ([`Search::forest_bound`]), and
+    /// where it has children, its prefix's clash-aware bound ([`Search::prefix_clash_bound`];
+    /// a child that is a leaf gets the leaf bound, on the same sequences, first).
+    fn full_bound(&mut self, k: &Child, from: StationId, remaining: usize) -> f64 {
+        let mut fb = self.forest_bound(k);
+        if fb < self.ub - EPS && remaining > 0 {
+            fb = fb.max(self.prefix_clash_bound(k, from, fb));
+            if fb >= self.ub - EPS {
+                self.prefix_cuts += 1;
+            }
+        }
+        fb
     }
 
     fn apply(&mut self, k: &Child) -> (StationId, f64) {
@@ -529,13 +558,32 @@ pub fn branch_and_bound(
     budget: Budget,
     progress: &mut dyn FnMut(f64, f64),
 ) -> ExactResult {
+    resume_branch_and_bound(inst, bounds, incumbent, budget, None, progress).0
+}
+
+/// [`branch_and_bound`] from where an earlier run on the same instance and bounds left off
+/// (`from`; from the root where `None`, or where it came from another instance), and what
+/// this run leaves where its budget cuts it: a solve's later stage goes on from its first
+/// stage's run instead of searching the same nodes again. The later run's bound counts
+/// the earlier one's open leaves; nodes it pruned stay pruned (its incumbent is at most the
+/// earlier one's).
+pub(super) fn resume_branch_and_bound(
+    inst: &Instance,
+    bounds: &Bounds,
+    incumbent: Option<Evaluation>,
+    budget: Budget,
+    from: Option<Pending>,
+    progress: &mut dyn FnMut(f64, f64),
+) -> (ExactResult, Option<Pending>) {
     let closed = inst.metric_closure();
     let workers = if budget.nodes.is_some() {
         1
     } else {
         budget.workers.max(1)
     };
-    parallel::run(inst, &closed, bounds, incumbent, budget, workers, progress)
+    parallel::run(
+        inst, &closed, bounds, incumbent, budget, workers, from, progress,
+    )
 }
 
 #[cfg(test)]

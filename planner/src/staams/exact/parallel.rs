@@ -14,6 +14,9 @@
 //! some plan achieves, or (at the deadline) counted in the open bound: the proof holds as
 //! on one thread.
 //!
+//! A run its budget cuts leaves what it did not search as jobs, for a later run to go on
+//! from ([`super::pending`]).
+//!
 //! What differs from one thread: which of several plans of equal makespan is kept, and the
 //! order in which the memo sees states, so a complete run's plan and node count may vary
 //! from run to run (the node-limited, reproducible search stays on one thread).
@@ -24,6 +27,7 @@ use std::sync::{Arc, mpsc};
 use super::super::bounds::Bounds;
 use super::super::decode::Evaluation;
 use super::super::instance::{ArmId, Instance};
+use super::pending::{OpenLeaf, Pending};
 use super::{Budget, Child, EPS, ExactResult, Search};
 
 /// The deepest the tree is cut into jobs. On the 10-task boards of seeds 0–9, one thread,
@@ -41,14 +45,20 @@ const JOBS: usize = 20_000;
 /// from.
 #[derive(Clone)]
 pub(super) struct Job {
-    path: Vec<Child>,
-    remaining: usize,
-    last: (f64, ArmId),
+    pub(super) path: Vec<Child>,
+    pub(super) remaining: usize,
+    pub(super) last: (f64, ArmId),
     /// The node's full bound when it was cut.
-    lb: f64,
+    pub(super) lb: f64,
     /// The position of the job it was cut from in its level (ties of `lb` keep that order,
     /// whichever thread cut them).
-    origin: usize,
+    pub(super) origin: usize,
+    /// A child a cut search left before its full bound (`lb` is the cheap one): the full
+    /// bound comes first when the job is searched.
+    pub(super) fresh: bool,
+    /// Where `fresh`: its parent's prefix timings ([`Search::prefix_clash_bound`]), which
+    /// its own extends as it would have then.
+    pub(super) front: Option<Vec<[f64; 2]>>,
 }
 
 /// Least bound first, ties in the order of the jobs they were cut from (a stable sort:
@@ -62,10 +72,13 @@ fn sort(jobs: &mut [Job]) {
 struct Share {
     best: Option<Evaluation>,
     unresolved: f64,
+    open_leaves: Vec<OpenLeaf>,
     open: f64,
     nodes: u64,
     prefix_cuts: u64,
     timed_out: bool,
+    /// The children its search did not reach before its budget ran out, as jobs.
+    left: Vec<Job>,
 }
 
 impl Search<'_> {
@@ -91,6 +104,8 @@ impl Search<'_> {
                 last: (k.start, k.arm),
                 lb,
                 origin: 0,
+                fresh: false,
+                front: None,
             });
         } else {
             self.dfs(remaining, (k.start, k.arm), lb);
@@ -98,19 +113,14 @@ impl Search<'_> {
         self.path.pop();
     }
 
-    /// Cuts the tree into jobs, one level at a time, `levels` deep at most: every job of a
-    /// level is expanded into its children (the ones its bound does not prune) until there
-    /// are [`JOBS`] or the jobs are `levels` deep; least bound first ([`sort`]). At the
-    /// deadline the jobs not yet expanded stay jobs. Also the depth of the jobs.
-    fn cut(&mut self, levels: usize) -> (Vec<Job>, usize) {
-        let mut jobs = vec![Job {
-            path: Vec::new(),
-            remaining: self.inst.tasks.len(),
-            last: (0.0, 0),
-            lb: f64::NEG_INFINITY,
-            origin: 0,
-        }];
-        let mut depth = 0;
+    /// Cuts the tree below `jobs` (the root, or where a cut run left off) into jobs, one
+    /// level at a time, `levels` deep at most: every job of a level is expanded into its
+    /// children (the ones its bound does not prune) until there are [`JOBS`] or the jobs
+    /// are `levels` deep; least bound first ([`sort`]). At the deadline the jobs not yet
+    /// expanded stay jobs, and so do the children an expansion did not reach. Also the
+    /// depth of the jobs.
+    fn cut(&mut self, mut jobs: Vec<Job>, levels: usize) -> (Vec<Job>, usize) {
+        let mut depth = jobs.iter().map(|j| j.path.len()).min().unwrap_or(levels);
         while depth < levels && jobs.len() < JOBS && !self.timed_out {
             depth += 1;
             jobs = self.expand(&jobs, &AtomicUsize::new(0), depth);
@@ -127,12 +137,11 @@ impl Search<'_> {
             let i = next.fetch_add(1, Ordering::Relaxed);
             let Some(job) = level.get(i) else { break };
             let from = self.jobs.len();
-            if self.timed_out {
+            if self.timed_out || job.path.len() >= depth {
+                // (a job a resumed cut had reached already stays as it is)
                 self.jobs.push(job.clone());
             } else {
-                self.path.clone_from(&job.path);
                 self.search_job(job);
-                self.path.clear();
             }
             for cut in &mut self.jobs[from..] {
                 cut.origin = i;
@@ -162,7 +171,21 @@ impl Search<'_> {
         // (the prefix timings kept are those of another job's nodes)
         self.fronts.iter_mut().for_each(|f| *f = None);
         let undo: Vec<_> = job.path.iter().map(|k| self.apply(k)).collect();
-        self.dfs(job.remaining, job.last, job.lb);
+        self.path.clone_from(&job.path);
+        // a child a cut search left gets the full bound it would have had then
+        let lb = match (job.fresh, job.path.last(), undo.last()) {
+            (true, Some(k), Some(u)) => {
+                if let Some(f) = self.fronts.get_mut(job.path.len() - 1) {
+                    f.clone_from(&job.front);
+                }
+                self.full_bound(k, u.0, job.remaining)
+            }
+            _ => job.lb,
+        };
+        if lb < self.ub - EPS {
+            self.dfs(job.remaining, job.last, lb.max(job.lb));
+        }
+        self.path.clear();
         for (k, u) in job.path.iter().zip(undo).rev() {
             self.revert(k, u);
         }
@@ -172,16 +195,21 @@ impl Search<'_> {
         Share {
             best: self.best,
             unresolved: self.unresolved,
+            open_leaves: self.open_leaves,
             open: self.open,
             nodes: self.nodes,
             prefix_cuts: self.prefix_cuts,
             timed_out: self.timed_out,
+            left: self.jobs,
         }
     }
 }
 
-/// [`super::branch_and_bound`] on `workers` threads (this one included); `closed` is
-/// `inst`'s metric closure.
+/// [`super::branch_and_bound`] on `workers` threads (this one included), from the root or
+/// from where an earlier run on the same instance and bounds left off (`from`); `closed`
+/// is `inst`'s metric closure. Also what this run leaves unsearched, where its budget cut
+/// it (none where a thread failed).
+#[allow(clippy::too_many_arguments)]
 pub(super) fn run(
     inst: &Instance,
     closed: &Instance,
@@ -189,20 +217,43 @@ pub(super) fn run(
     incumbent: Option<Evaluation>,
     budget: Budget,
     workers: usize,
+    from: Option<Pending>,
     progress: &mut dyn FnMut(f64, f64),
-) -> ExactResult {
+) -> (ExactResult, Option<Pending>) {
     let ub = AtomicU64::new(f64::INFINITY.to_bits());
     let next = AtomicUsize::new(0);
     let mut s = Search::new(inst, closed, bounds, incumbent, budget, progress);
     ub.store(s.ub.to_bits(), Ordering::Relaxed);
     s.shared_ub = Some(&ub);
+    let from = from.filter(|p| p.tasks == inst.tasks.len());
+    let start = match from {
+        Some(mut p) => {
+            // (nothing pruned then is below its incumbent, were a worse one passed now)
+            s.unresolved = p.unresolved.min(p.ub);
+            s.open_leaves = p.leaves;
+            sort(&mut p.jobs);
+            p.jobs
+        }
+        None => vec![Job {
+            path: Vec::new(),
+            remaining: inst.tasks.len(),
+            last: (0.0, 0),
+            lb: f64::NEG_INFINITY,
+            origin: 0,
+            fresh: false,
+            front: None,
+        }],
+    };
     // The levels above the last on this thread; the last, the largest, on every thread.
     let parallel = workers > 1 && SPLIT_DEPTH > 1;
-    let (mut jobs, depth) = s.cut(if parallel {
-        SPLIT_DEPTH - 1
-    } else {
-        SPLIT_DEPTH
-    });
+    let (mut jobs, depth) = s.cut(
+        start,
+        if parallel {
+            SPLIT_DEPTH - 1
+        } else {
+            SPLIT_DEPTH
+        },
+    );
     let last = parallel && depth == SPLIT_DEPTH - 1 && jobs.len() < JOBS && !s.timed_out;
     let level = if last {
         std::mem::take(&mut jobs)
@@ -217,7 +268,8 @@ pub(super) fn run(
         let mut all_tx = Vec::new();
         let others: Vec<_> = (1..workers)
             .map(|_| {
-                let (tx, all_rx) = mpsc::channel::<Arc<Vec<Job>>>();
+                // (`None`: the budget ran out while the tree was cut, nothing to search)
+                let (tx, all_rx) = mpsc::channel::<Option<Arc<Vec<Job>>>>();
                 all_tx.push(tx);
                 let cut_tx = cut_tx.clone();
                 let (level, level_next, next, ub, memo) = (&level, &level_next, &next, &ub, &memo);
@@ -236,7 +288,7 @@ pub(super) fn run(
                         return w.share();
                     }
                     drop(cut_tx);
-                    if let Ok(jobs) = all_rx.recv() {
+                    if let Ok(Some(jobs)) = all_rx.recv() {
                         w.run_jobs(&jobs, next);
                     }
                     w.share()
@@ -260,10 +312,10 @@ pub(super) fn run(
         let jobs = Arc::new(jobs);
         for tx in &all_tx {
             // A thread that is gone has panicked: counted below.
-            let _ = tx.send(Arc::clone(&jobs));
+            let _ = tx.send((!s.timed_out).then(|| Arc::clone(&jobs)));
         }
         s.run_jobs(&jobs, &next);
-        let mut all = vec![s.share()];
+        let mut all = Vec::new();
         for h in others {
             match h.join() {
                 Ok(r) => all.push(r),
@@ -273,6 +325,16 @@ pub(super) fn run(
         }
         (all, lost, jobs)
     });
+    // The open leaves of every thread, bounded again against the incumbent now.
+    s.sync();
+    let mut leaves = std::mem::take(&mut s.open_leaves);
+    leaves.extend(
+        shares
+            .iter_mut()
+            .flat_map(|sh| std::mem::take(&mut sh.open_leaves)),
+    );
+    let open_leaves = s.close_leaves(&mut leaves);
+    shares.push(s.share());
     // Jobs no thread took (the deadline passed first) stay open.
     let taken = next.load(Ordering::Relaxed).min(jobs.len());
     let mut open = jobs[taken..]
@@ -285,7 +347,9 @@ pub(super) fn run(
     let mut best: Option<Evaluation> = None;
     let (mut unresolved, mut nodes, mut timed_out) = (f64::INFINITY, 0, lost);
     let mut prefix_cuts = 0;
+    let mut lefts = Vec::new();
     for sh in shares.drain(..) {
+        lefts.push(sh.left);
         unresolved = unresolved.min(sh.unresolved);
         open = open.min(sh.open);
         nodes += sh.nodes;
@@ -300,14 +364,31 @@ pub(super) fn run(
         }
     }
     let ub = best.as_ref().map_or(f64::INFINITY, |b| b.schedule.makespan);
-    let lb = ub.min(unresolved).min(open).max(bounds.lower_bound.min(ub));
-    ExactResult {
+    let lb = ub
+        .min(unresolved)
+        .min(open_leaves)
+        .min(open)
+        .max(bounds.lower_bound.min(ub));
+    // What is left: the jobs no thread took, and the children the searches left.
+    let pending = (timed_out && !lost).then(|| {
+        let mut left: Vec<Job> = jobs[taken..].to_vec();
+        left.extend(lefts.into_iter().flatten());
+        Pending {
+            jobs: left,
+            unresolved,
+            leaves,
+            ub,
+            tasks: inst.tasks.len(),
+        }
+    });
+    let result = ExactResult {
         best,
         lower_bound: lb,
         complete: !timed_out,
         nodes,
         prefix_cuts,
-    }
+    };
+    (result, pending)
 }
 
 #[cfg(test)]

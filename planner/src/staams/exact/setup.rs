@@ -79,6 +79,7 @@ impl<'a> Search<'a> {
             best: incumbent,
             ub,
             unresolved: f64::INFINITY,
+            open_leaves: Vec::new(),
             open: f64::INFINITY,
             deadline: budget.deadline,
             node_limit: budget.nodes,

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use super::super::bounds::{Bounds, TourBuild};
 use super::super::decode::Evaluation;
-use super::super::exact::{Budget, branch_and_bound};
+use super::super::exact::{Budget, Pending, resume_branch_and_bound};
 use super::super::local::{Search, improve_all_from};
 use super::free::{without_clashes, without_clashes_helps};
 use super::{Method, Progress, Run, Standing, take_shorter};
@@ -49,7 +49,11 @@ pub(super) fn exact(
     // proves the small boards in milliseconds. Where it does not finish, the search
     // without them ([`without_clashes`]) for up to a quarter of the time then left, and
     // the local search again for half of the time then left, and the search with
-    // clashes again, with the rest (from the start: its first tenth is done again).
+    // clashes again, with the rest, going on from where its first tenth left off
+    // ([`resume_branch_and_bound`]; session 37: from the start, it cut the tree into jobs
+    // again, 0.05-0.12 s of the 0.25 s it has at 1 s on 14-16 tasks; at 3 s, 16-task
+    // boards 3, 5 and 7 and 14/3, 16/2 are proven 0.03-0.25 s sooner, in 1-25 % fewer
+    // nodes, two runs each against the build before).
     // The local search in between (session 31): where the branch and bound has not
     // finished by then it rarely does, and the plan is what the user gets; a better
     // incumbent also prunes more. With the hotter workers of `local::HOT_HEAT` and
@@ -71,6 +75,8 @@ pub(super) fn exact(
         3..4
     };
     let mut free_plan: Option<Evaluation> = None;
+    // What the first stage's branch and bound left, for the last to go on from.
+    let mut pending: Option<Pending> = None;
     for stage in stages {
         let now = Instant::now();
         let left = deadline.saturating_duration_since(now);
@@ -132,7 +138,7 @@ pub(super) fn exact(
             } else {
                 (deadline, nodes_left)
             };
-            let r = branch_and_bound(
+            let (r, left) = resume_branch_and_bound(
                 inst,
                 bounds,
                 Some(st.best.clone()),
@@ -141,8 +147,10 @@ pub(super) fn exact(
                     nodes: cap,
                     workers: opts.workers,
                 },
+                pending.take(),
                 &mut on,
             );
+            pending = left;
             used += r.nodes;
             st.prefix_cuts += r.prefix_cuts;
             st.exact_complete = r.complete;

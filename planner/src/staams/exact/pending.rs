@@ -1,0 +1,221 @@
+//! What a search leaves open: the children a search its budget cut did not reach, and the
+//! leaves it did not close.
+//!
+//! A run its budget cuts leaves what it did not search as jobs ([`Pending`]): the jobs no
+//! thread took, and where a search stopped inside a job, the children it did not search
+//! (their paths known, as every search keeps the path to its node; each gets the full bound
+//! it would have had first, from its parent's prefix timings). A later run on the same
+//! instance and bounds goes on from them ([`super::resume_branch_and_bound`]) instead of from
+//! the root: the solver's first tenth of the branch and bound is not searched again in its
+//! last stage, nor the tree cut into jobs again, which on 14-16 tasks took 0.05-0.12 s of
+//! the last stage's 0.25 s at 1 s (its top nodes cost about a millisecond each).
+//!
+//! A leaf whose clash-aware bound stays under the incumbent, and which the decoder does not
+//! time at that bound, stays open ([`Search::leaf`]). Its bound's search prunes at the
+//! incumbent of the time and stops at a node cap; a run bounds its open leaves again at its
+//! end where a better incumbent came after them ([`Search::close_leaves`]), and a run that
+//! goes on from another takes its open leaves too.
+
+use super::super::leafbound::leaf_bound;
+use super::super::schedule::Sequences;
+use super::parallel::Job;
+use super::{Child, EPS, LEAF_CAP, Search};
+
+/// Open leaves a search keeps, to bound again at its end where a better incumbent came
+/// after them ([`Search::close_leaves`]); beyond, a leaf's bound goes into the proven
+/// bound as it is.
+pub(super) const OPEN_LEAVES: usize = 256;
+
+/// A leaf the decoder did not time at its clash-aware bound ([`Search::leaf`]).
+#[derive(Clone)]
+pub(super) struct OpenLeaf {
+    pub(super) seqs: Sequences,
+    /// No timing of `seqs` is shorter.
+    pub(super) bound: f64,
+    /// The incumbent `bound` was searched against.
+    pub(super) against: f64,
+}
+
+/// What a branch and bound cut by its budget left unsearched, for a later run on the same
+/// instance and bounds to go on from ([`super::resume_branch_and_bound`]): every node of
+/// the tree is in a searched subtree, pruned by a plan (whose makespan the later run's
+/// incumbent is at most), or below one of these jobs.
+pub(in crate::staams) struct Pending {
+    /// (Where some are shallower than the tree is cut, the later run cuts them first.)
+    pub(super) jobs: Vec<Job>,
+    /// The least bound of the leaves the searched subtrees left open (the decoder's timing
+    /// of them above their clash-aware bound) but `leaves`.
+    pub(super) unresolved: f64,
+    /// Open leaves, to bound again against a better incumbent.
+    pub(super) leaves: Vec<OpenLeaf>,
+    /// The incumbent's makespan then: the nodes pruned hold no better plan.
+    pub(super) ub: f64,
+    /// The instance's tasks (a check that the run goes on on the same instance).
+    pub(super) tasks: usize,
+}
+
+impl Search<'_> {
+    /// The children `kids` of the current node that its search did not reach (the budget
+    /// ran out; `remaining` tasks after each, `bound` the node's): counted in the open
+    /// bound, and kept as jobs where the incumbent does not prune them.
+    pub(super) fn leave(&mut self, kids: &[Child], remaining: usize, bound: f64) {
+        let depth = self.path.len();
+        let front = self.fronts.get(depth).cloned().flatten();
+        for r in kids {
+            let lb = r.lb.max(bound);
+            self.open = self.open.min(lb);
+            if lb < self.ub - EPS {
+                let mut path = Vec::with_capacity(self.path.len() + 1);
+                path.extend_from_slice(&self.path);
+                path.push(r.clone());
+                self.jobs.push(Job {
+                    path,
+                    remaining,
+                    last: (r.start, r.arm),
+                    lb,
+                    origin: 0,
+                    fresh: true,
+                    front: front.clone(),
+                });
+            }
+        }
+    }
+
+    /// The least bound of the open `leaves` against the incumbent now: a leaf whose bound
+    /// reaches it is closed, and one bounded against a worse incumbent is bounded again
+    /// (its bound search prunes more, and within its node cap may reach further). Those
+    /// still open are kept in `leaves`.
+    pub(super) fn close_leaves(&self, leaves: &mut Vec<OpenLeaf>) -> f64 {
+        let ub = self.ub;
+        leaves.retain_mut(|l| {
+            if l.bound < ub - EPS && l.against > ub + EPS {
+                let (v, _) = leaf_bound(
+                    self.inst,
+                    self.relax,
+                    self.legs.as_ref(),
+                    &l.seqs,
+                    ub,
+                    LEAF_CAP,
+                );
+                l.bound = l.bound.max(v);
+                l.against = ub;
+            }
+            l.bound < ub - EPS
+        });
+        leaves.iter().map(|l| l.bound).fold(f64::INFINITY, f64::min)
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use std::sync::Arc;
+    use std::time::{Duration, Instant};
+
+    use super::super::{Budget, branch_and_bound, resume_branch_and_bound};
+    use crate::staams::decode::Evaluation;
+    use crate::staams::{Bounds, GeneratorConfig, Instance, NoClash, generate};
+
+    fn board(seed: u64, clash: bool) -> Instance {
+        let g = generate(&GeneratorConfig {
+            tasks: 8,
+            seed,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        if clash {
+            g.instance
+        } else {
+            g.instance.with_clash(Arc::new(NoClash))
+        }
+    }
+
+    fn budget(seconds: f64, nodes: Option<u64>, workers: usize) -> Budget {
+        Budget {
+            deadline: Instant::now() + Duration::from_secs_f64(seconds),
+            nodes,
+            workers,
+        }
+    }
+
+    /// A search cut into slices of a few nodes, each going on from where the one before left
+    /// off (its incumbent the best so far), ends where one complete search ends: the same
+    /// optimum, proven, with no node searched twice over (at most the slices' cuts more).
+    /// With clashes (no dominance rules) and without, on one thread and on two.
+    #[test]
+    fn a_search_cut_into_slices_proves_what_one_search_proves() {
+        for seed in 0..4 {
+            for clash in [true, false] {
+                let inst = board(seed, clash);
+                let bounds = Bounds::new(&inst);
+                let full = branch_and_bound(
+                    &inst,
+                    &bounds,
+                    None,
+                    budget(60.0, Some(50_000_000), 1),
+                    &mut |_, _| {},
+                );
+                assert!(full.complete, "seed {seed}");
+                let opt = full.best.as_ref().map(|b| b.schedule.makespan).unwrap();
+                for (slice, workers) in [(Some(7), 1), (Some(40), 1), (None, 2)] {
+                    let mut best = None;
+                    let mut from = None;
+                    let (mut nodes, mut runs) = (0, 0);
+                    let last = loop {
+                        runs += 1;
+                        assert!(runs < 100_000, "seed {seed}: no end");
+                        let b = match slice {
+                            Some(k) => budget(60.0, Some(k), 1),
+                            // a few milliseconds a slice, the clock deciding where it stops
+                            None => budget(0.003, None, workers),
+                        };
+                        let (r, left) = resume_branch_and_bound(
+                            &inst,
+                            &bounds,
+                            best.clone(),
+                            b,
+                            from.take(),
+                            &mut |_, _| {},
+                        );
+                        nodes += r.nodes;
+                        if r.best.is_some() {
+                            best.clone_from(&r.best);
+                        }
+                        let m = best
+                            .as_ref()
+                            .map_or(f64::INFINITY, |b: &Evaluation| b.schedule.makespan);
+                        assert!(
+                            r.lower_bound <= opt + 1e-9 && m >= opt - 1e-9,
+                            "seed {seed}, clash {clash}, run {runs}: bound {} plan {m} \
+                             optimum {opt}",
+                            r.lower_bound
+                        );
+                        if r.complete {
+                            assert!(left.is_none());
+                            break r;
+                        }
+                        assert!(left.is_some(), "seed {seed}: a cut run leaves its jobs");
+                        from = left;
+                    };
+                    let m = best.as_ref().map(|b| b.schedule.makespan).unwrap();
+                    assert!(
+                        (m - opt).abs() < 1e-9 && last.lower_bound >= full.lower_bound - 1e-9,
+                        "seed {seed}, clash {clash}, slices {slice:?}: {m} proven to {} \
+                         against {opt}",
+                        last.lower_bound
+                    );
+                    if slice.is_some() {
+                        // each slice redoes at most the node it stopped in, and the
+                        // children it left get their full bound again
+                        assert!(
+                            nodes <= 2 * full.nodes + 2 * runs,
+                            "seed {seed}, clash {clash}, slices {slice:?}: {nodes} nodes in \
+                             {runs} runs against {}",
+                            full.nodes
+                        );
+                    }
+                }
+            }
+        }
+    }
+}
