@@ -132,15 +132,33 @@ impl Search<'_> {
         (lb, 0.0, 0)
     }
 
-    /// A child's full bound: [`Search::bound`] with the load's travel bounded by Held–Karp
+    /// A child's full bound: [`Search::bound`] with the arms' tours where there are tables
+    /// ([`Search::tours_bound`]), and the load's travel bounded by Held–Karp
     /// ([`Search::penalised_load`]), or, where an arm can take none of the remaining tasks
     /// (or no penalties exist), by a spanning forest rooted at the arms' positions (the
-    /// remaining tasks' entry hops form one); computed only while the cheaper part stays
-    /// under the incumbent. The child must be applied.
+    /// remaining tasks' entry hops form one); each computed only while the parts before
+    /// stay under the incumbent. The child must be applied.
     pub(super) fn forest_bound(&self, k: &Child) -> f64 {
         self.scratch.borrow_mut().rest_work = None;
         if k.arms == 0 || k.lb >= self.ub - EPS {
             return k.lb;
+        }
+        // The tours first where there are tables: they prune nearly every child the full
+        // bound prunes (16-task board 3 under 20 000 nodes: 270 144 of 277 275, the load
+        // 7 131 before them; 18/0 57 076 of 57 177), and the load's Held–Karp travel
+        // (a tenth of the run) is then left to the children they do not prune. Under
+        // 20 000 nodes (`STAAMS_NODES=20000 staams_probe -- N K 100 0.06 0.4 2 10 2000`),
+        // median of five runs each, alternating: 16/3 3.81 -> 2.77 s, 16/5 1.46 -> 1.19,
+        // 16/6 2.41 -> 2.11, 14/0 0.77 -> 0.64, 14/1 1.78 -> 1.70, 14/7 1.53 -> 1.58; the
+        // same nodes and bounds (a split that ends at the cheaper bound's stop is no
+        // lower than the load where it stays under it).
+        let tours_first = self.b.tours.is_some();
+        let mut t = f64::NEG_INFINITY;
+        if tours_first {
+            t = self.tours_bound(k.start, k.lb);
+            if t >= self.ub - EPS {
+                return t.max(k.lb);
+            }
         }
         // Where an arm can take none of the remaining tasks, the forest's load is split
         // over fewer arms than the penalised one (which counts every arm's time).
@@ -149,8 +167,8 @@ impl Search<'_> {
         } else {
             k.lb.max(self.penalised_load())
         };
-        if lb >= self.ub - EPS {
-            return lb;
+        if lb >= self.ub - EPS || tours_first {
+            return lb.max(t);
         }
         lb.max(self.tours_bound(k.start, lb))
     }
