@@ -118,7 +118,15 @@ impl Search<'_> {
                     }
                 }
             }
-            if na == 2 && split.len() <= SPLIT_UP_TO && lb < self.ub - EPS {
+            // The integral split, where there are no tour tables: the child's full bound
+            // has the arms' tours, which prune what it would (and more). With tables it
+            // was a fifth of the run for the same nodes: under 20 000 nodes, median of
+            // five runs each, alternating (`STAAMS_NODES=20000 staams_probe -- N K 100
+            // 0.06 0.4 2 10 2000`), 16/3 3.67 -> 2.04 s (proven in 10 081 and 10 070
+            // nodes), 16/5 1.36 -> 0.89, 16/6 2.31 -> 1.47, 14/1 2.42 -> 1.98, 14/7 2.12
+            // -> 1.94, 18/0 0.64 -> 0.45; on 20-24 tasks under 2 000 nodes the same bounds.
+            let tables = self.b.tours.is_some();
+            if na == 2 && split.len() <= SPLIT_UP_TO && lb < self.ub - EPS && !tables {
                 lb = lb.max(best_split(split, ready, halves));
                 if lb < self.ub - EPS && self.b.node_pi.len() == 2 * n {
                     lb = lb.max(self.penalised_split(split, halves));

@@ -4,7 +4,8 @@
 //! On the 10-task boards the two together cut the branch and bound's nodes by three
 //! fifths (seed 0: 119 k to 6.3 k; all ten: 1.38 M to 0.54 M; the plain split alone
 //! 0.68 M), as the fractional split's gap is the integrality of a few tasks of 2 to 4 s
-//! over two arms.
+//! over two arms. Where there are tour tables the node bound leaves it out: the child's
+//! tours prune what it would (session 37).
 
 use super::super::instance::HOME;
 use super::Search;
