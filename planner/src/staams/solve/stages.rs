@@ -11,6 +11,21 @@ use super::super::local::{Search, improve_all_from};
 use super::free::{without_clashes, without_clashes_helps};
 use super::{Method, Progress, Run, Standing, take_shorter};
 
+/// The share of the time (and nodes) left that the first branch and bound gets, before
+/// the search without clashes and the second local search: as the last stage goes on
+/// from where it left off, a longer first stage loses nothing of its work, and the
+/// proofs come sooner where the incumbent is already optimal. It was a tenth, when the
+/// last stage searched from the root again. Boards 0-7 x seeds 0-1 at 1 s
+/// (`STAAMS_SEED=S staams_probe -- N K 1`), 0.1 / 0.4 / 0.6, mean makespan (proofs): 12
+/// tasks 19.077 (12) / 19.077 (12) / 19.120 (11); 14 tasks 22.877 (7) / 22.840 (6) /
+/// 22.900 (7); 16 tasks 24.767 (4) / 24.724 (7) / 24.757 (9); 18 tasks 27.655 (2) /
+/// 27.683 (2) / 27.655 (2); 20 tasks 29.844 / 29.824 / 29.863 s, bounds 28.931 / 28.978
+/// / 29.002 s. At 10 s, boards 0-7, seed 0, 0.1 against 0.6: 14/1, 14/7, 16/1 and 16/6
+/// proven at 7.59 / 6.56 / 8.65 / 7.52 s against 2.26 / 2.13 / 3.71 / 2.73 s, 16/0 and
+/// 14/3 at 1.62 / 6.65 against 9.00 / 8.58 s (its plan found later), 20-task boards
+/// the same but for 20/1 (29.52 against 29.75 s, not proven either way).
+const FIRST_SHARE: f64 = 0.6;
+
 /// The exact stages on `run.inst` after the local search, from `st` (updated): the tour
 /// tables first (those `tour_build` builds beside the local search, or else built now
 /// where they fit half of the time left), then the stages below until the deadline, a
@@ -45,14 +60,14 @@ pub(super) fn exact(
         ),
     }
     st.lb = st.lb.max(bounds.lower_bound);
-    // The search with clashes first, for a tenth of the time (and nodes) left: it
-    // proves the small boards in milliseconds. Where it does not finish, the search
+    // The search with clashes first, for [`FIRST_SHARE`] of the time (and nodes) left:
+    // it proves the small boards in milliseconds. Where it does not finish, the search
     // without them ([`without_clashes`]) for up to a quarter of the time then left, and
     // the local search again for half of the time then left, and the search with
-    // clashes again, with the rest, going on from where its first tenth left off
+    // clashes again, with the rest, going on from where the first left off
     // ([`resume_branch_and_bound`]; session 37: from the start, it cut the tree into jobs
-    // again, 0.05-0.12 s of the 0.25 s it has at 1 s on 14-16 tasks; at 3 s, 16-task
-    // boards 3, 5 and 7 and 14/3, 16/2 are proven 0.03-0.25 s sooner, in 1-25 % fewer
+    // again, 0.05-0.12 s of the 0.25 s it had at 1 s on 14-16 tasks; at 3 s, 16-task
+    // boards 3, 5 and 7 and 14/3, 16/2 were proven 0.03-0.25 s sooner, in 1-25 % fewer
     // nodes, two runs each against the build before).
     // The local search in between (session 31): where the branch and bound has not
     // finished by then it rarely does, and the plan is what the user gets; a better
@@ -134,7 +149,10 @@ pub(super) fn exact(
                 })
             };
             let (end, cap) = if stage == 0 {
-                (now + left / 10, nodes_left.map(|n| n / 10))
+                (
+                    now + left.mul_f64(FIRST_SHARE),
+                    nodes_left.map(|n| (n as f64 * FIRST_SHARE) as u64),
+                )
             } else {
                 (deadline, nodes_left)
             };
