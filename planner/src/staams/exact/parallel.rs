@@ -393,44 +393,9 @@ pub(super) fn run(
 
 #[cfg(test)]
 mod tests {
-    use std::sync::Arc;
-    use std::time::{Duration, Instant};
-
-    use super::super::{Budget, ExactResult, branch_and_bound};
-    use crate::staams::{Bounds, GeneratorConfig, Instance, NoClash, evaluate, generate};
-
-    fn board(seed: u64, clash: bool) -> Instance {
-        let g = generate(&GeneratorConfig {
-            tasks: 8,
-            seed,
-            ..GeneratorConfig::default()
-        })
-        .unwrap();
-        if clash {
-            g.instance
-        } else {
-            g.instance.with_clash(Arc::new(NoClash))
-        }
-    }
-
-    fn budget(seconds: f64, nodes: Option<u64>, workers: usize) -> Budget {
-        Budget {
-            deadline: Instant::now() + Duration::from_secs_f64(seconds),
-            nodes,
-            workers,
-        }
-    }
-
-    /// The reference: a complete, node-limited (so one-thread, reproducible) search.
-    fn one_thread(inst: &Instance, bounds: &Bounds) -> ExactResult {
-        branch_and_bound(
-            inst,
-            bounds,
-            None,
-            budget(60.0, Some(50_000_000), 1),
-            &mut |_, _| {},
-        )
-    }
+    use super::super::branch_and_bound;
+    use super::super::tests::{board, budget, one_thread};
+    use crate::staams::{Bounds, evaluate};
 
     /// Without clashes the search's dominance rules are exact, so every complete run, on
     /// any number of threads and however the jobs fall to them, proves the one optimum:

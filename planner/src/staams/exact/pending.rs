@@ -109,34 +109,10 @@ impl Search<'_> {
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
-    use std::sync::Arc;
-    use std::time::{Duration, Instant};
-
-    use super::super::{Budget, branch_and_bound, resume_branch_and_bound};
+    use super::super::resume_branch_and_bound;
+    use super::super::tests::{board, budget, one_thread};
+    use crate::staams::Bounds;
     use crate::staams::decode::Evaluation;
-    use crate::staams::{Bounds, GeneratorConfig, Instance, NoClash, generate};
-
-    fn board(seed: u64, clash: bool) -> Instance {
-        let g = generate(&GeneratorConfig {
-            tasks: 8,
-            seed,
-            ..GeneratorConfig::default()
-        })
-        .unwrap();
-        if clash {
-            g.instance
-        } else {
-            g.instance.with_clash(Arc::new(NoClash))
-        }
-    }
-
-    fn budget(seconds: f64, nodes: Option<u64>, workers: usize) -> Budget {
-        Budget {
-            deadline: Instant::now() + Duration::from_secs_f64(seconds),
-            nodes,
-            workers,
-        }
-    }
 
     /// A search cut into slices of a few nodes, each going on from where the one before left
     /// off (its incumbent the best so far), ends where one complete search ends: the same
@@ -148,13 +124,7 @@ mod tests {
             for clash in [true, false] {
                 let inst = board(seed, clash);
                 let bounds = Bounds::new(&inst);
-                let full = branch_and_bound(
-                    &inst,
-                    &bounds,
-                    None,
-                    budget(60.0, Some(50_000_000), 1),
-                    &mut |_, _| {},
-                );
+                let full = one_thread(&inst, &bounds);
                 assert!(full.complete, "seed {seed}");
                 let opt = full.best.as_ref().map(|b| b.schedule.makespan).unwrap();
                 for (slice, workers) in [(Some(7), 1), (Some(40), 1), (None, 2)] {

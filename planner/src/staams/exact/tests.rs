@@ -1,4 +1,5 @@
-//! The branch and bound's pruning rules against small instances built by hand.
+//! The branch and bound's pruning rules against small instances built by hand, and the
+//! generated boards, budgets and reference search the other test modules share.
 
 #![allow(clippy::unwrap_used)]
 
@@ -6,7 +7,44 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use super::{Budget, ExactResult, branch_and_bound};
-use crate::staams::{ActionSpec, Bounds, Instance, InstanceBuilder, NoClash, evaluate};
+use crate::staams::{
+    ActionSpec, Bounds, GeneratorConfig, Instance, InstanceBuilder, NoClash, evaluate, generate,
+};
+
+/// The generated 8-task board of `seed`, with its clashes or without.
+pub(super) fn board(seed: u64, clash: bool) -> Instance {
+    let g = generate(&GeneratorConfig {
+        tasks: 8,
+        seed,
+        ..GeneratorConfig::default()
+    })
+    .unwrap();
+    if clash {
+        g.instance
+    } else {
+        g.instance.with_clash(Arc::new(NoClash))
+    }
+}
+
+/// A budget of `seconds` (and `nodes`, where set) on `workers` threads.
+pub(super) fn budget(seconds: f64, nodes: Option<u64>, workers: usize) -> Budget {
+    Budget {
+        deadline: Instant::now() + Duration::from_secs_f64(seconds),
+        nodes,
+        workers,
+    }
+}
+
+/// The reference: a complete, node-limited (so one-thread, reproducible) search.
+pub(super) fn one_thread(inst: &Instance, bounds: &Bounds) -> ExactResult {
+    branch_and_bound(
+        inst,
+        bounds,
+        None,
+        budget(60.0, Some(50_000_000), 1),
+        &mut |_, _| {},
+    )
+}
 
 /// A complete search from no incumbent, node-limited (so on one thread, reproducible).
 fn complete_search(inst: &Instance) -> ExactResult {
