@@ -2,9 +2,13 @@
 //!
 //! The tree is cut into *jobs* (the paths of appends that reach the nodes of one depth),
 //! level by level, until there are enough of them or they are [`SPLIT_DEPTH`] deep; a node
-//! the bound prunes makes none. The levels above the last are cut on this thread; the last,
-//! much the largest, on every thread at once (10-task boards: 0.1-0.26 s of a 0.6-0.8 s
-//! search when one thread cut it, the other idle), in the same order as one thread would.
+//! the bound prunes makes none. Every level of more than one job is cut on every thread at
+//! once, in the same order as one thread would (10-task boards: the last level took
+//! 0.1-0.26 s of a 0.6-0.8 s search when one thread cut it, the other idle; since session
+//! 37 the levels above it too, whose nodes on 14-16 tasks cost about a millisecond each:
+//! at 1 s, 16-task boards 2, 3, 5 and 7 and 14/4, two runs each, proven in 0.37-0.94 s
+//! against 0.42-0.96 s with those levels on one thread, 16/2 in 2 915-2 945 nodes against
+//! 9 552-19 397).
 //! The jobs are searched least bound first: the plans that prune best are found sooner than
 //! in depth-first order (on one thread too, which is how a node-limited, reproducible search
 //! runs). The threads take jobs from that list in turn, each with its own [`Search`] (its own buffers), and share
@@ -68,6 +72,14 @@ fn sort(jobs: &mut [Job]) {
     jobs.sort_by(|a, b| a.lb.total_cmp(&b.lb).then(a.origin.cmp(&b.origin)));
 }
 
+/// What the other threads are sent: a level to expand (the jobs, the counter that hands
+/// them out, the depth to cut them to), or the jobs to search (`None`: the budget ran out
+/// while the tree was cut, nothing to search).
+enum Work {
+    Level(Arc<Vec<Job>>, Arc<AtomicUsize>, usize),
+    Search(Option<Arc<Vec<Job>>>),
+}
+
 /// What one thread's search leaves.
 struct Share {
     best: Option<Evaluation>,
@@ -111,22 +123,6 @@ impl Search<'_> {
             self.dfs(remaining, (k.start, k.arm), lb);
         }
         self.path.pop();
-    }
-
-    /// Cuts the tree below `jobs` (the root, or where a cut run left off) into jobs, one
-    /// level at a time, `levels` deep at most: every job of a level is expanded into its
-    /// children (the ones its bound does not prune) until there are [`JOBS`] or the jobs
-    /// are `levels` deep; least bound first ([`sort`]). At the deadline the jobs not yet
-    /// expanded stay jobs, and so do the children an expansion did not reach. Also the
-    /// depth of the jobs.
-    fn cut(&mut self, mut jobs: Vec<Job>, levels: usize) -> (Vec<Job>, usize) {
-        let mut depth = jobs.iter().map(|j| j.path.len()).min().unwrap_or(levels);
-        while depth < levels && jobs.len() < JOBS && !self.timed_out {
-            depth += 1;
-            jobs = self.expand(&jobs, &AtomicUsize::new(0), depth);
-            sort(&mut jobs);
-        }
-        (jobs, depth)
     }
 
     /// Expands the jobs of `level` that `next` hands out into their children at `depth`
@@ -244,35 +240,21 @@ pub(super) fn run(
             front: None,
         }],
     };
-    // The levels above the last on this thread; the last, the largest, on every thread.
-    let parallel = workers > 1 && SPLIT_DEPTH > 1;
-    let (mut jobs, depth) = s.cut(
-        start,
-        if parallel {
-            SPLIT_DEPTH - 1
-        } else {
-            SPLIT_DEPTH
-        },
-    );
-    let last = parallel && depth == SPLIT_DEPTH - 1 && jobs.len() < JOBS && !s.timed_out;
-    let level = if last {
-        std::mem::take(&mut jobs)
-    } else {
-        Vec::new()
-    };
+    // Every level on every thread (a level of one job on this one), in the order one
+    // thread gives.
+    let parallel = workers > 1;
     let memo = Arc::clone(&s.seen);
-    let level_next = AtomicUsize::new(0);
     let (mut shares, lost, jobs) = std::thread::scope(|scope| {
-        // Each thread sends the jobs it cut, and gets every thread's, sorted, back.
-        let (cut_tx, cut_rx) = mpsc::channel::<Vec<Job>>();
+        // Each thread expands the levels it is sent, sends back the jobs it cut (and
+        // whether its budget ran out), and at the end searches the jobs of all.
+        let (cut_tx, cut_rx) = mpsc::channel::<(Vec<Job>, bool)>();
         let mut all_tx = Vec::new();
         let others: Vec<_> = (1..workers)
             .map(|_| {
-                // (`None`: the budget ran out while the tree was cut, nothing to search)
-                let (tx, all_rx) = mpsc::channel::<Option<Arc<Vec<Job>>>>();
+                let (tx, rx) = mpsc::channel::<Work>();
                 all_tx.push(tx);
                 let cut_tx = cut_tx.clone();
-                let (level, level_next, next, ub, memo) = (&level, &level_next, &next, &ub, &memo);
+                let (next, ub, memo) = (&next, &ub, &memo);
                 scope.spawn(move || {
                     let mut quiet = |_: f64, _: f64| {};
                     let mut w = Search::new(inst, closed, bounds, None, budget, &mut quiet);
@@ -280,16 +262,20 @@ pub(super) fn run(
                     w.seen = Arc::clone(memo);
                     w.sync();
                     // A send or a receive fails only when the other thread is gone.
-                    if last
-                        && cut_tx
-                            .send(w.expand(level, level_next, SPLIT_DEPTH))
-                            .is_err()
-                    {
-                        return w.share();
-                    }
-                    drop(cut_tx);
-                    if let Ok(Some(jobs)) = all_rx.recv() {
-                        w.run_jobs(&jobs, next);
+                    while let Ok(work) = rx.recv() {
+                        match work {
+                            Work::Level(level, from, depth) => {
+                                let cut = w.expand(&level, &from, depth);
+                                if cut_tx.send((cut, w.timed_out)).is_err() {
+                                    break;
+                                }
+                            }
+                            Work::Search(Some(jobs)) => {
+                                w.run_jobs(&jobs, next);
+                                break;
+                            }
+                            Work::Search(None) => break,
+                        }
                     }
                     w.share()
                 })
@@ -297,24 +283,53 @@ pub(super) fn run(
             .collect();
         drop(cut_tx);
         let mut lost = false;
-        if last {
-            let mut cut = s.expand(&level, &level_next, SPLIT_DEPTH);
-            for _ in 1..workers {
-                match cut_rx.recv() {
-                    Ok(more) => cut.extend(more),
-                    // A thread that panicked before it sent took jobs with it: no proof.
-                    Err(_) => lost = true,
+        let mut jobs = start;
+        let mut depth = jobs
+            .iter()
+            .map(|j| j.path.len())
+            .min()
+            .unwrap_or(SPLIT_DEPTH);
+        while depth < SPLIT_DEPTH && jobs.len() < JOBS && !s.timed_out && !lost {
+            depth += 1;
+            let from = Arc::new(AtomicUsize::new(0));
+            jobs = if parallel && jobs.len() > 1 {
+                let level = Arc::new(jobs);
+                for tx in &all_tx {
+                    if tx
+                        .send(Work::Level(Arc::clone(&level), Arc::clone(&from), depth))
+                        .is_err()
+                    {
+                        lost = true;
+                    }
                 }
-            }
-            sort(&mut cut);
-            jobs = cut;
+                let mut cut = s.expand(&level, &from, depth);
+                for _ in 1..workers {
+                    match cut_rx.recv() {
+                        Ok((more, out)) => {
+                            cut.extend(more);
+                            // (a thread's budget ran out: so has this one's)
+                            s.timed_out |= out;
+                        }
+                        // A thread that panicked before it sent took jobs with it: no proof.
+                        Err(_) => lost = true,
+                    }
+                }
+                cut
+            } else {
+                s.expand(&jobs, &from, depth)
+            };
+            sort(&mut jobs);
         }
         let jobs = Arc::new(jobs);
         for tx in &all_tx {
             // A thread that is gone has panicked: counted below.
-            let _ = tx.send((!s.timed_out).then(|| Arc::clone(&jobs)));
+            let _ = tx.send(Work::Search(
+                (!s.timed_out && !lost).then(|| Arc::clone(&jobs)),
+            ));
         }
-        s.run_jobs(&jobs, &next);
+        if !lost {
+            s.run_jobs(&jobs, &next);
+        }
         let mut all = Vec::new();
         for h in others {
             match h.join() {
