@@ -203,6 +203,42 @@ fn the_bound_shown_while_solving_holds() {
     }
 }
 
+/// The incumbent a progress bar shows only falls: the local search that starts from the
+/// best plan without clashes (another basin than the incumbent's) reports its own plans
+/// as they improve, and those start above the incumbent (16-task board 1 at 10 s showed
+/// 24.68 s, then 31.89 s, then down to 24.43 s).
+#[test]
+fn the_incumbent_shown_never_rises() {
+    for (tasks, seed) in [(16usize, 1u64), (14, 6), (12, 3)] {
+        let g = generate(&GeneratorConfig {
+            tasks,
+            seed,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let limits = duet_planner::staams::SolveOptions {
+            move_limit: Some(20_000),
+            node_limit: Some(3_000),
+            ..duet_planner::staams::SolveOptions::default()
+        };
+        let mut shown: Vec<f64> = Vec::new();
+        let out = solve(&g.instance, &limits, &mut |p| shown.extend(p.incumbent)).unwrap();
+        for w in shown.windows(2) {
+            assert!(
+                w[1] <= w[0] + 1e-9,
+                "{tasks}/{seed}: incumbent {} shown after {}",
+                w[1],
+                w[0]
+            );
+        }
+        assert!(
+            shown
+                .last()
+                .is_some_and(|&l| (l - out.makespan).abs() < 1e-9)
+        );
+    }
+}
+
 fn good() -> (Instance, Schedule) {
     let inst = line(Arc::new(LineClash), Some(30.0));
     let out = solve(&inst, &opts(1.0), &mut |_| {}).unwrap();

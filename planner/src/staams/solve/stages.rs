@@ -106,12 +106,21 @@ pub(super) fn exact(
                 stop_at: st.lb,
             };
             let lb = st.lb;
+            // Only what beats the incumbent: the hot workers' own plans start above it.
+            let mut shown = if st.best.feasible() {
+                st.best.schedule.makespan
+            } else {
+                f64::INFINITY
+            };
             let mut on_best = |e: &Evaluation| {
-                progress(&Progress {
-                    incumbent: Some(e.schedule.makespan),
-                    lower_bound: lb,
-                    elapsed: t0.elapsed().as_secs_f64(),
-                })
+                if e.feasible() && e.schedule.makespan < shown - 1e-9 {
+                    shown = e.schedule.makespan;
+                    progress(&Progress {
+                        incumbent: Some(shown),
+                        lower_bound: lb,
+                        elapsed: t0.elapsed().as_secs_f64(),
+                    })
+                }
             };
             // The hot workers start from the best plan without clashes (timed with
             // them), another basin than the incumbent's, the cold ones from the
