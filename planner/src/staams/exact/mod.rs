@@ -34,6 +34,7 @@
 //! (the other parked at home, a clash is static). Every claim is then a theorem of the
 //! bounds alone.
 //!
+mod above;
 mod bound;
 mod parallel;
 mod pending;
@@ -53,6 +54,7 @@ use super::decode::{Evaluation, evaluate};
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
 use super::leafbound::{LegTables, leaf_bound};
 use super::schedule::{Sequences, Stations, Visit};
+pub use above::Above;
 pub(super) use pending::Pending;
 use pending::{OPEN_LEAVES, OpenLeaf};
 use visited::{Memo, push_bits};
@@ -76,6 +78,9 @@ pub struct ExactResult {
     pub nodes: u64,
     /// Children the clash-aware prefix bound pruned ([`Search::prefix_clash_bound`]).
     pub prefix_cuts: u64,
+    /// Where the run pruned below its incumbent: the bounds of the subtrees it pruned
+    /// between its level and the incumbent.
+    pub above: Above,
 }
 
 /// Done tasks (bits), arm stations, used storage slots (bits), in one word list.
@@ -96,6 +101,10 @@ struct Search<'a> {
     used: Vec<bool>,
     seqs: Sequences,
     best: Option<Evaluation>,
+    /// The makespan of `best` (infinite without one).
+    found: f64,
+    /// Where the search prunes: `found`, or less where a run searches only below a target
+    /// ([`branch_and_bound_below`]).
     ub: f64,
     /// The least bound of the open leaves not in `open_leaves`.
     unresolved: f64,
@@ -109,6 +118,8 @@ struct Search<'a> {
     nodes: u64,
     /// Children whose prefix bound reached the incumbent where their full bound did not.
     prefix_cuts: u64,
+    /// The bounds of the subtrees pruned between `ub` and `found`, where `ub` is lower.
+    above: Above,
     /// `[d]`: the prefix timings' arm ends of the current node at depth `d` (tasks done),
     /// where its prefix bound searched them ([`prefix`]); its children start from them.
     fronts: Vec<Option<Vec<[f64; 2]>>>,
@@ -251,6 +262,7 @@ impl Search<'_> {
             .map(|a| self.time[a] + self.relax.arms[a].travel(self.station[a], HOME))
             .fold(0.0, f64::max);
         if relaxed >= self.ub - EPS {
+            self.above.add(relaxed);
             return;
         }
         // The clash-aware leaf bound first: where it reaches the incumbent, no timing of
@@ -266,6 +278,7 @@ impl Search<'_> {
             LEAF_CAP,
         );
         if v >= ub - EPS {
+            self.above.add(v);
             return;
         }
         if let Some(p) = plan {
@@ -300,16 +313,20 @@ impl Search<'_> {
 
     /// Keeps `ev` (feasible) if it beats the incumbent.
     fn improve(&mut self, ev: Evaluation) {
-        if ev.schedule.makespan < self.ub - EPS {
-            self.ub = ev.schedule.makespan;
-            if let Some(u) = self.shared_ub {
-                // A positive f64's bits order as the number does.
-                u.fetch_min(self.ub.to_bits(), Ordering::Relaxed);
-            }
+        let v = ev.schedule.makespan;
+        if v < self.found - EPS {
+            self.found = v;
             self.best = Some(ev);
+            if v < self.ub - EPS {
+                self.ub = v;
+                if let Some(u) = self.shared_ub {
+                    // A positive f64's bits order as the number does.
+                    u.fetch_min(v.to_bits(), Ordering::Relaxed);
+                }
+            }
             // the static bound: the leaves left open so far say nothing of the subtrees
             // not yet searched (the proven bound is known at the end)
-            (self.progress)(self.ub, self.b.lower_bound.min(self.ub));
+            (self.progress)(v, self.b.lower_bound.min(v));
         }
     }
 
@@ -456,6 +473,9 @@ impl Search<'_> {
         kids.sort_by(|x, y| x.lb.total_cmp(&y.lb).then(x.end.total_cmp(&y.end)));
         for (i, k) in kids.iter().enumerate() {
             if k.lb >= self.ub - EPS {
+                for r in &kids[i..] {
+                    self.above.add(r.lb.max(bound));
+                }
                 break;
             }
             // and before each child's full bound: at 19-20 tasks the children of one node
@@ -469,15 +489,15 @@ impl Search<'_> {
             }
             let undo = self.apply(k);
             let fb = self.full_bound(k, undo.0, remaining - 1);
-            if fb < self.ub - EPS {
-                if self.split.is_some() {
-                    self.split_at(k, fb.max(bound), remaining - 1);
-                } else {
-                    // (the path to the node, for the children a cut search leaves)
-                    self.path.push(k.clone());
-                    self.dfs(remaining - 1, (k.start, k.arm), fb.max(bound));
-                    self.path.pop();
-                }
+            if fb >= self.ub - EPS {
+                self.above.add(fb.max(bound));
+            } else if self.split.is_some() {
+                self.split_at(k, fb.max(bound), remaining - 1);
+            } else {
+                // (the path to the node, for the children a cut search leaves)
+                self.path.push(k.clone());
+                self.dfs(remaining - 1, (k.start, k.arm), fb.max(bound));
+                self.path.pop();
             }
             self.revert(k, undo);
         }
@@ -558,21 +578,37 @@ pub fn branch_and_bound(
     budget: Budget,
     progress: &mut dyn FnMut(f64, f64),
 ) -> ExactResult {
-    resume_branch_and_bound(inst, bounds, incumbent, budget, None, progress).0
+    resume_branch_and_bound(
+        inst,
+        bounds,
+        incumbent,
+        budget,
+        None,
+        f64::INFINITY,
+        progress,
+    )
+    .0
 }
 
 /// [`branch_and_bound`] from where an earlier run on the same instance and bounds left off
 /// (`from`; from the root where `None`, or where it came from another instance), and what
 /// this run leaves where its budget cuts it: a solve's later stage goes on from its first
 /// stage's run instead of searching the same nodes again. The later run's bound counts
-/// the earlier one's open leaves; nodes it pruned stay pruned (its incumbent is at most the
-/// earlier one's).
+/// the earlier one's open leaves; nodes it pruned stay pruned, and the jobs it left are
+/// searched at the level it pruned at, where that is below this run's incumbent.
+///
+/// Where `target` is below the incumbent, the run prunes at it, as if a plan of that
+/// makespan were known: its tree is the nodes whose bound is under `target`; a plan it
+/// finds is kept wherever it beats the incumbent, and where it finishes without one under
+/// `target`, its bound is the least of `target` and its open leaves' (the solve's first
+/// search goes below the incumbent first, `solve/stages.rs`).
 pub(super) fn resume_branch_and_bound(
     inst: &Instance,
     bounds: &Bounds,
     incumbent: Option<Evaluation>,
     budget: Budget,
     from: Option<Pending>,
+    target: f64,
     progress: &mut dyn FnMut(f64, f64),
 ) -> (ExactResult, Option<Pending>) {
     let closed = inst.metric_closure();
@@ -582,7 +618,7 @@ pub(super) fn resume_branch_and_bound(
         budget.workers.max(1)
     };
     parallel::run(
-        inst, &closed, bounds, incumbent, budget, workers, from, progress,
+        inst, &closed, bounds, incumbent, budget, workers, from, target, progress,
     )
 }
 

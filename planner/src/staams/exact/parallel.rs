@@ -32,7 +32,7 @@ use super::super::bounds::Bounds;
 use super::super::decode::Evaluation;
 use super::super::instance::{ArmId, Instance};
 use super::pending::{OpenLeaf, Pending};
-use super::{Budget, Child, EPS, ExactResult, Search};
+use super::{Above, Budget, Child, EPS, ExactResult, Search};
 
 /// The deepest the tree is cut into jobs. On the 10-task boards of seeds 0–9, one thread,
 /// node counts: no cut 1 783 059 in all; cut at 2, 3, 4, 5, 6 and searched least
@@ -88,6 +88,7 @@ struct Share {
     open: f64,
     nodes: u64,
     prefix_cuts: u64,
+    above: Above,
     timed_out: bool,
     /// The children its search did not reach before its budget ran out, as jobs.
     left: Vec<Job>,
@@ -162,6 +163,7 @@ impl Search<'_> {
     fn search_job(&mut self, job: &Job) {
         self.sync();
         if job.lb >= self.ub - EPS {
+            self.above.add(job.lb);
             return;
         }
         // (the prefix timings kept are those of another job's nodes)
@@ -180,6 +182,8 @@ impl Search<'_> {
         };
         if lb < self.ub - EPS {
             self.dfs(job.remaining, job.last, lb.max(job.lb));
+        } else {
+            self.above.add(lb.max(job.lb));
         }
         self.path.clear();
         for (k, u) in job.path.iter().zip(undo).rev() {
@@ -195,6 +199,7 @@ impl Search<'_> {
             open: self.open,
             nodes: self.nodes,
             prefix_cuts: self.prefix_cuts,
+            above: self.above,
             timed_out: self.timed_out,
             left: self.jobs,
         }
@@ -203,8 +208,9 @@ impl Search<'_> {
 
 /// [`super::branch_and_bound`] on `workers` threads (this one included), from the root or
 /// from where an earlier run on the same instance and bounds left off (`from`); `closed`
-/// is `inst`'s metric closure. Also what this run leaves unsearched, where its budget cut
-/// it (none where a thread failed).
+/// is `inst`'s metric closure; pruning at `target` where it is below the incumbent (and
+/// at the earlier run's level where that is lower). Also what this run leaves unsearched,
+/// where its budget cut it (none where a thread failed).
 #[allow(clippy::too_many_arguments)]
 pub(super) fn run(
     inst: &Instance,
@@ -214,18 +220,20 @@ pub(super) fn run(
     budget: Budget,
     workers: usize,
     from: Option<Pending>,
+    target: f64,
     progress: &mut dyn FnMut(f64, f64),
 ) -> (ExactResult, Option<Pending>) {
     let ub = AtomicU64::new(f64::INFINITY.to_bits());
     let next = AtomicUsize::new(0);
     let mut s = Search::new(inst, closed, bounds, incumbent, budget, progress);
-    ub.store(s.ub.to_bits(), Ordering::Relaxed);
-    s.shared_ub = Some(&ub);
+    s.ub = s.ub.min(target);
     let from = from.filter(|p| p.tasks == inst.tasks.len());
     let start = match from {
         Some(mut p) => {
-            // (nothing pruned then is below its incumbent, were a worse one passed now)
+            // (nothing pruned then is below its incumbent, were a worse one passed now;
+            // the jobs it left are searched at the level it pruned at, no higher)
             s.unresolved = p.unresolved.min(p.ub);
+            s.ub = s.ub.min(p.ub);
             s.open_leaves = p.leaves;
             sort(&mut p.jobs);
             p.jobs
@@ -240,6 +248,12 @@ pub(super) fn run(
             front: None,
         }],
     };
+    // Where this run prunes: the incumbent's makespan, or a target below it.
+    let level = s.ub;
+    let found = s.found;
+    s.above = Above::new(level, found);
+    ub.store(level.to_bits(), Ordering::Relaxed);
+    s.shared_ub = Some(&ub);
     // Every level on every thread (a level of one job on this one), in the order one
     // thread gives.
     let parallel = workers > 1;
@@ -259,6 +273,7 @@ pub(super) fn run(
                     let mut quiet = |_: f64, _: f64| {};
                     let mut w = Search::new(inst, closed, bounds, None, budget, &mut quiet);
                     w.shared_ub = Some(ub);
+                    w.above = Above::new(level, found);
                     w.seen = Arc::clone(memo);
                     w.sync();
                     // A send or a receive fails only when the other thread is gone.
@@ -362,8 +377,10 @@ pub(super) fn run(
     let mut best: Option<Evaluation> = None;
     let (mut unresolved, mut nodes, mut timed_out) = (f64::INFINITY, 0, lost);
     let mut prefix_cuts = 0;
+    let mut above = Above::new(level, found);
     let mut lefts = Vec::new();
     for sh in shares.drain(..) {
+        above.merge(&sh.above);
         lefts.push(sh.left);
         unresolved = unresolved.min(sh.unresolved);
         open = open.min(sh.open);
@@ -378,7 +395,10 @@ pub(super) fn run(
             best = Some(b);
         }
     }
-    let ub = best.as_ref().map_or(f64::INFINITY, |b| b.schedule.makespan);
+    let ub = best
+        .as_ref()
+        .map_or(f64::INFINITY, |b| b.schedule.makespan)
+        .min(level);
     let lb = ub
         .min(unresolved)
         .min(open_leaves)
@@ -402,6 +422,7 @@ pub(super) fn run(
         complete: !timed_out,
         nodes,
         prefix_cuts,
+        above,
     };
     (result, pending)
 }

@@ -145,6 +145,7 @@ mod tests {
                             best.clone(),
                             b,
                             from.take(),
+                            f64::INFINITY,
                             &mut |_, _| {},
                         );
                         nodes += r.nodes;
@@ -187,5 +188,79 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A run below a target proves no more than the least of the target and the optimum,
+    /// and where the target is below the optimum it proves the target itself (on these
+    /// boards no leaf stays open there); above the optimum it finds a plan under the
+    /// target. Cut into slices and gone on from by runs at the incumbent's level, it still
+    /// proves no more than the target: what it pruned stays pruned at its level.
+    #[test]
+    fn a_run_below_a_target_proves_at_most_the_target() {
+        let mut reached = 0;
+        for seed in 0..4 {
+            let inst = board(seed, true);
+            let bounds = Bounds::new(&inst);
+            let full = one_thread(&inst, &bounds);
+            let opt = full.best.as_ref().map(|b| b.schedule.makespan).unwrap();
+            for (target, below) in [(opt - 0.3, true), (opt + 0.2, false)] {
+                let (r, left) = resume_branch_and_bound(
+                    &inst,
+                    &bounds,
+                    None,
+                    budget(60.0, Some(50_000_000), 1),
+                    None,
+                    target,
+                    &mut |_, _| {},
+                );
+                assert!(r.complete && left.is_none(), "seed {seed}");
+                assert!(
+                    r.lower_bound <= target.min(opt) + 1e-9,
+                    "seed {seed}: {} proven below {target} (optimum {opt})",
+                    r.lower_bound
+                );
+                let m = r
+                    .best
+                    .as_ref()
+                    .map_or(f64::INFINITY, |b| b.schedule.makespan);
+                assert!(m >= opt - 1e-9, "seed {seed}: a plan of {m} under {opt}");
+                if below {
+                    reached += usize::from(r.lower_bound >= target - 1e-9);
+                } else {
+                    assert!(m < target, "seed {seed}: no plan under {target}");
+                }
+                // the same run in slices of 5 nodes, then at the incumbent's level
+                let mut from = None;
+                let mut best = None;
+                for run in 0..100_000 {
+                    let level = if run < 3 { target } else { f64::INFINITY };
+                    let (r, left) = resume_branch_and_bound(
+                        &inst,
+                        &bounds,
+                        best.clone(),
+                        budget(60.0, Some(5), 1),
+                        from.take(),
+                        level,
+                        &mut |_, _| {},
+                    );
+                    if r.best.is_some() {
+                        best.clone_from(&r.best);
+                    }
+                    let m = best
+                        .as_ref()
+                        .map_or(f64::INFINITY, |b: &Evaluation| b.schedule.makespan);
+                    assert!(
+                        r.lower_bound <= target.min(opt) + 1e-9 || (r.complete && run < 3),
+                        "seed {seed}, run {run}: {} proven, {m} found, below {target}",
+                        r.lower_bound
+                    );
+                    if r.complete {
+                        break;
+                    }
+                    from = left;
+                }
+            }
+        }
+        assert!(reached >= 3, "{reached} of 4 boards proved their target");
     }
 }
