@@ -104,7 +104,7 @@ struct Search<'a> {
     /// The makespan of `best` (infinite without one).
     found: f64,
     /// Where the search prunes: `found`, or less where a run searches only below a target
-    /// ([`branch_and_bound_below`]).
+    /// ([`resume_branch_and_bound`]'s `target`).
     ub: f64,
     /// The least bound of the open leaves not in `open_leaves`.
     unresolved: f64,

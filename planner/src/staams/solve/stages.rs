@@ -214,6 +214,10 @@ pub(super) fn exact(
                 if !r.complete || st.proven() || target.is_infinite() {
                     break;
                 }
+                // the bound a finished run below a target proved, on the progress bar
+                if st.best.feasible() {
+                    on(st.best.schedule.makespan, st.lb);
+                }
                 let t = next_target(st, target, &r, last, lb0);
                 last = Some((target, r.nodes));
                 target = t;
