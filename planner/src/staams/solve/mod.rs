@@ -20,6 +20,7 @@ use super::schedule::Schedule;
 use alone::prove_alone;
 
 mod alone;
+mod climb;
 mod first;
 mod free;
 mod stages;

@@ -6,8 +6,9 @@ use std::time::Instant;
 
 use super::super::bounds::{Bounds, TourBuild};
 use super::super::decode::Evaluation;
-use super::super::exact::{Budget, ExactResult, Pending, resume_branch_and_bound};
+use super::super::exact::{Budget, Pending};
 use super::super::local::{Search, improve_all_from};
+use super::climb::climb;
 use super::free::{without_clashes, without_clashes_helps};
 use super::{Method, Progress, Run, Standing, take_shorter};
 
@@ -61,7 +62,7 @@ pub(super) fn exact(
     }
     st.lb = st.lb.max(bounds.lower_bound);
     // The search with clashes first, for [`FIRST_SHARE`] of the time (and nodes) left,
-    // below targets under the incumbent first ([`first_target`]):
+    // below targets under the incumbent first ([`climb`]):
     // it proves the small boards in milliseconds. Where it does not finish, the search
     // without them ([`without_clashes`]) for up to a quarter of the time then left, and
     // the local search again for half of the time then left, and the search with
@@ -93,6 +94,7 @@ pub(super) fn exact(
     let mut free_plan: Option<Evaluation> = None;
     // What the first stage's branch and bound left, for the last to go on from.
     let mut pending: Option<Pending> = None;
+    // Only the first branch and bound climbs from below.
     let mut first_search = true;
     for stage in stages {
         let now = Instant::now();
@@ -167,60 +169,29 @@ pub(super) fn exact(
             } else {
                 (deadline, nodes_left)
             };
-            // The first search goes below the incumbent first ([`targets`]); a cut run's
-            // jobs are what a later one goes on from, at the level it pruned at.
-            let mut cap = cap;
-            let mut target = if pending.is_none() && first_search {
-                first_target(st)
-            } else {
-                f64::INFINITY
-            };
-            first_search = false;
-            // the previous finished run below a target: its target and nodes
-            let mut last: Option<(f64, u64)> = None;
-            let lb0 = st.lb;
-            loop {
-                if target >= st.best.schedule.makespan - 1e-9 {
-                    target = f64::INFINITY;
-                }
-                let (mut r, left) = resume_branch_and_bound(
-                    inst,
-                    bounds,
-                    Some(st.best.clone()),
-                    Budget {
-                        deadline: end,
-                        nodes: cap,
-                        workers: opts.workers,
-                    },
-                    pending.take(),
-                    target,
-                    &mut on,
-                );
-                pending = left;
-                used += r.nodes;
-                cap = cap.map(|c| c.saturating_sub(r.nodes));
-                st.prefix_cuts += r.prefix_cuts;
-                st.exact_complete = r.complete && target.is_infinite();
-                if let Some(b) = r.best.take()
-                    && b.feasible()
-                    && (!st.best.feasible()
-                        || b.schedule.makespan < st.best.schedule.makespan - 1e-9)
-                {
-                    st.best = b;
-                    st.method = Method::BranchAndBound;
-                    st.time_to_first.get_or_insert(t0.elapsed().as_secs_f64());
-                }
-                st.lb = st.lb.max(r.lower_bound);
-                if !r.complete || st.proven() || target.is_infinite() {
-                    break;
-                }
-                // the bound a finished run below a target proved, on the progress bar
-                if st.best.feasible() {
-                    on(st.best.schedule.makespan, st.lb);
-                }
-                let t = next_target(st, target, &r, last, lb0);
-                last = Some((target, r.nodes));
-                target = t;
+            // The first search goes below targets under the incumbent first
+            // ([`climb`]); a cut run's jobs are what a later one goes on from, at the
+            // level it pruned at.
+            let c = climb(
+                inst,
+                bounds,
+                (&mut st.best, &mut st.lb),
+                Budget {
+                    deadline: end,
+                    nodes: cap,
+                    workers: opts.workers,
+                },
+                pending.take(),
+                first_time(&mut first_search),
+                &mut on,
+            );
+            pending = c.pending;
+            used += c.nodes;
+            st.prefix_cuts += c.prefix_cuts;
+            st.exact_complete = c.complete;
+            if c.improved {
+                st.method = Method::BranchAndBound;
+                st.time_to_first.get_or_insert(t0.elapsed().as_secs_f64());
             }
         }
         if st.exact_complete || st.proven() {
@@ -231,63 +202,7 @@ pub(super) fn exact(
     st.nodes = used;
 }
 
-/// The first branch and bound's first target below the incumbent: a quarter of the way
-/// from the bound to it ([`next_target`] sets the next ones).
-///
-/// A run below a target searches as if a plan of that makespan were known: only the nodes
-/// whose bound is under it, which near the bound are few. Where it finishes without a
-/// plan, the bound rises to the target (or to its open leaves' bounds), and the next target
-/// is set higher; where the optimum is under the target, the run finds it in the tree of
-/// the target, which may be far smaller than the incumbent's, and then prunes at it. A cut
-/// run leaves its jobs at its level, and the last stage goes on from them there (it can
-/// then prove no more than that level). Session 38, at 1 s, boards 0-7 x seeds 0-1 against
-/// the build before, side by side (`STAAMS_SEED=S staams_probe -- N K 1`; mean makespan,
-/// mean bound, proofs): 14 tasks 22.822 / 22.682 / 6 -> 22.796 / 22.718 / 9 (14/7 proven in
-/// 0.63-0.65 s, 14/3 in 0.56 s), 16 tasks 24.688 / 24.609 / 10 -> 24.668 / 24.648 / 12
-/// (16/1 in 0.51-0.54 s); 12 tasks 19.117 / 18.848 / 11 -> 19.104 / 18.885 / 12, 18 tasks
-/// 27.657 / 27.169 / 2 -> 27.653 / 27.351 / 2, 20 tasks 29.808 / 29.054 / 0 -> 29.808 /
-/// 29.307 / 1 (20/4 proven in 0.75 s).
-fn first_target(st: &Standing) -> f64 {
-    if !st.best.feasible() || !st.lb.is_finite() {
-        return f64::INFINITY;
-    }
-    let (lb, ub) = (st.lb, st.best.schedule.makespan);
-    lb + FIRST_STEP * (ub - lb)
-}
-
-/// The share of the gap that the first target and each step after it take at least.
-const FIRST_STEP: f64 = 0.25;
-/// The share of the gap from the first bound to the incumbent within which no target is
-/// set ([`next_target`]).
-const NEAR: f64 = 0.25;
-/// A run below a target is followed by one whose target would search at least this many
-/// times its nodes of the subtrees it pruned.
-const GROWTH: u64 = 2;
-
-/// After a finished run below `target` (`r`): the next target, at which the subtrees that
-/// run pruned would take at least [`GROWTH`] times its nodes (by their bounds), at least
-/// [`FIRST_STEP`] of the gap left beyond the bound, and at least twice the last step where
-/// that took fewer than [`GROWTH`] times the nodes of the run before (`last`: its target
-/// and nodes; the pruned subtrees' bounds stop at the level their search was cut at, so
-/// they say more would be searched than is); none (the incumbent's level) where that is
-/// not [`NEAR`] of the gap from the first bound `lb0` below the incumbent: a run just
-/// below it searches nearly what the incumbent's would.
-fn next_target(
-    st: &Standing,
-    target: f64,
-    r: &ExactResult,
-    last: Option<(f64, u64)>,
-    lb0: f64,
-) -> f64 {
-    let ub = st.best.schedule.makespan;
-    let mut least = st.lb.max(target) + FIRST_STEP * (ub - st.lb.max(target));
-    if let Some((t, n)) = last
-        && r.nodes < GROWTH * n
-    {
-        least = least.max(target + 2.0 * (target - t));
-    }
-    match r.above.reaching(GROWTH * r.nodes.max(1)) {
-        Some(t) if t.max(least) <= ub - NEAR * (ub - lb0) => t.max(least),
-        _ => f64::INFINITY,
-    }
+/// True the first time: the first branch and bound runs below targets first.
+fn first_time(first: &mut bool) -> bool {
+    std::mem::replace(first, false)
 }
