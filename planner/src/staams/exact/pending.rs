@@ -111,8 +111,29 @@ impl Search<'_> {
 mod tests {
     use super::super::resume_branch_and_bound;
     use super::super::tests::{board, budget, one_thread};
-    use crate::staams::Bounds;
+    use super::super::{Budget, ExactResult};
+    use super::Pending;
     use crate::staams::decode::Evaluation;
+    use crate::staams::{Bounds, Instance};
+
+    /// One run going on from `from` at `level`, its plan kept in `best` where it found
+    /// one: the run, what it left, and the best makespan so far.
+    fn go_on(
+        inst: &Instance,
+        bounds: &Bounds,
+        best: &mut Option<Evaluation>,
+        b: Budget,
+        from: Option<Pending>,
+        level: f64,
+    ) -> (ExactResult, Option<Pending>, f64) {
+        let (r, left) =
+            resume_branch_and_bound(inst, bounds, best.clone(), b, from, level, &mut |_, _| {});
+        if r.best.is_some() {
+            best.clone_from(&r.best);
+        }
+        let m = best.as_ref().map_or(f64::INFINITY, |b| b.schedule.makespan);
+        (r, left, m)
+    }
 
     /// A search cut into slices of a few nodes, each going on from where the one before left
     /// off (its incumbent the best so far), ends where one complete search ends: the same
@@ -139,22 +160,9 @@ mod tests {
                             // a few milliseconds a slice, the clock deciding where it stops
                             None => budget(0.003, None, workers),
                         };
-                        let (r, left) = resume_branch_and_bound(
-                            &inst,
-                            &bounds,
-                            best.clone(),
-                            b,
-                            from.take(),
-                            f64::INFINITY,
-                            &mut |_, _| {},
-                        );
+                        let (r, left, m) =
+                            go_on(&inst, &bounds, &mut best, b, from.take(), f64::INFINITY);
                         nodes += r.nodes;
-                        if r.best.is_some() {
-                            best.clone_from(&r.best);
-                        }
-                        let m = best
-                            .as_ref()
-                            .map_or(f64::INFINITY, |b: &Evaluation| b.schedule.makespan);
                         assert!(
                             r.lower_bound <= opt + 1e-9 && m >= opt - 1e-9,
                             "seed {seed}, clash {clash}, run {runs}: bound {} plan {m} \
@@ -234,21 +242,8 @@ mod tests {
                 let mut best = None;
                 for run in 0..100_000 {
                     let level = if run < 3 { target } else { f64::INFINITY };
-                    let (r, left) = resume_branch_and_bound(
-                        &inst,
-                        &bounds,
-                        best.clone(),
-                        budget(60.0, Some(5), 1),
-                        from.take(),
-                        level,
-                        &mut |_, _| {},
-                    );
-                    if r.best.is_some() {
-                        best.clone_from(&r.best);
-                    }
-                    let m = best
-                        .as_ref()
-                        .map_or(f64::INFINITY, |b: &Evaluation| b.schedule.makespan);
+                    let b = budget(60.0, Some(5), 1);
+                    let (r, left, m) = go_on(&inst, &bounds, &mut best, b, from.take(), level);
                     assert!(
                         r.lower_bound <= target.min(opt) + 1e-9 || (r.complete && run < 3),
                         "seed {seed}, run {run}: {} proven, {m} found, below {target}",
