@@ -601,7 +601,7 @@ pub fn branch_and_bound(
 /// makespan were known: its tree is the nodes whose bound is under `target`; a plan it
 /// finds is kept wherever it beats the incumbent, and where it finishes without one under
 /// `target`, its bound is the least of `target` and its open leaves' (the solve's first
-/// search goes below the incumbent first, `solve/stages.rs`).
+/// search goes below the incumbent first, `solve/climb.rs`).
 pub(super) fn resume_branch_and_bound(
     inst: &Instance,
     bounds: &Bounds,

@@ -18,9 +18,9 @@ pub(super) struct Climb {
     pub(super) pending: Option<Pending>,
 }
 
-/// The branch and bound on `inst` within `budget`, going on from `from` where given:
-/// where `targets`, below the targets of [`first_target`] and [`next_target`] first, then
-/// at the incumbent's level. `best` (the incumbent) and `bound` (what is proven) are
+/// The branch and bound on `inst` within `budget`, going on from `from` where given (at
+/// the level that run pruned at); from the root, below the targets of [`first_target`] and
+/// [`next_target`] first, then at the incumbent's level. `best` (the incumbent) and `bound` (what is proven) are
 /// updated as the runs go; `on` gets each better plan and each bound a finished run below a
 /// target proves.
 pub(super) fn climb(
@@ -29,7 +29,6 @@ pub(super) fn climb(
     (best, bound): (&mut Evaluation, &mut f64),
     budget: Budget,
     mut from: Option<Pending>,
-    targets: bool,
     on: &mut dyn FnMut(f64, f64),
 ) -> Climb {
     let mut out = Climb {
@@ -46,7 +45,7 @@ pub(super) fn climb(
             f64::INFINITY
         }
     };
-    let mut target = if targets && from.is_none() {
+    let mut target = if from.is_none() {
         first_target(makespan(best), *bound)
     } else {
         f64::INFINITY

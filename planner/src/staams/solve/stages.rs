@@ -94,8 +94,6 @@ pub(super) fn exact(
     let mut free_plan: Option<Evaluation> = None;
     // What the first stage's branch and bound left, for the last to go on from.
     let mut pending: Option<Pending> = None;
-    // Only the first branch and bound climbs from below.
-    let mut first_search = true;
     for stage in stages {
         let now = Instant::now();
         let left = deadline.saturating_duration_since(now);
@@ -181,8 +179,8 @@ pub(super) fn exact(
                     nodes: cap,
                     workers: opts.workers,
                 },
+                // (a later run goes on from the first's jobs: it does not climb again)
                 pending.take(),
-                first_time(&mut first_search),
                 &mut on,
             );
             pending = c.pending;
@@ -200,9 +198,4 @@ pub(super) fn exact(
         }
     }
     st.nodes = used;
-}
-
-/// True the first time: the first branch and bound runs below targets first.
-fn first_time(first: &mut bool) -> bool {
-    std::mem::replace(first, false)
 }
