@@ -54,6 +54,14 @@ impl Evaluation {
     pub fn feasible(&self) -> bool {
         self.violation <= 1e-6 && self.unusable_travels == 0
     }
+    /// The makespan where the plan is feasible, else infinite: what a search prunes at.
+    pub fn feasible_makespan(&self) -> f64 {
+        if self.feasible() {
+            self.schedule.makespan
+        } else {
+            f64::INFINITY
+        }
+    }
 }
 
 /// Arm `a`'s next visit and its release, when all its predecessors are done.

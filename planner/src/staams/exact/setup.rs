@@ -27,8 +27,7 @@ impl<'a> Search<'a> {
         let na = inst.arms.len();
         let ub = incumbent
             .as_ref()
-            .filter(|e| e.feasible())
-            .map_or(f64::INFINITY, |e| e.schedule.makespan);
+            .map_or(f64::INFINITY, Evaluation::feasible_makespan);
         let pmin = bounds
             .proc_time
             .iter()

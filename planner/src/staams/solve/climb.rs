@@ -20,9 +20,9 @@ pub(super) struct Climb {
 
 /// The branch and bound on `inst` within `budget`, going on from `from` where given (at
 /// the level that run pruned at); from the root, below the targets of [`first_target`] and
-/// [`next_target`] first, then at the incumbent's level. `best` (the incumbent) and `bound` (what is proven) are
-/// updated as the runs go; `on` gets each better plan and each bound a finished run below a
-/// target proves.
+/// [`next_target`] first, then at the incumbent's level. `best` (the incumbent) and `bound`
+/// (what is proven) are updated as the runs go; `on` gets each better plan and each bound a
+/// finished run below a target proves.
 pub(super) fn climb(
     inst: &Instance,
     bounds: &Bounds,
@@ -38,15 +38,8 @@ pub(super) fn climb(
         prefix_cuts: 0,
         pending: None,
     };
-    let makespan = |b: &Evaluation| {
-        if b.feasible() {
-            b.schedule.makespan
-        } else {
-            f64::INFINITY
-        }
-    };
     let mut target = if from.is_none() {
-        first_target(makespan(best), *bound)
+        first_target(best.feasible_makespan(), *bound)
     } else {
         f64::INFINITY
     };
@@ -55,7 +48,7 @@ pub(super) fn climb(
     let mut last: Option<(f64, u64)> = None;
     let lb0 = *bound;
     loop {
-        if target >= makespan(best) - 1e-9 {
+        if target >= best.feasible_makespan() - 1e-9 {
             target = f64::INFINITY;
         }
         let (mut r, left) = resume_branch_and_bound(
@@ -77,21 +70,21 @@ pub(super) fn climb(
         out.complete = r.complete && target.is_infinite();
         if let Some(b) = r.best.take()
             && b.feasible()
-            && b.schedule.makespan < makespan(best) - 1e-9
+            && b.schedule.makespan < best.feasible_makespan() - 1e-9
         {
             *best = b;
             out.improved = true;
         }
         *bound = bound.max(r.lower_bound);
-        let proven = makespan(best) <= *bound + 1e-6;
+        let proven = best.feasible_makespan() <= *bound + 1e-6;
         if !r.complete || proven || target.is_infinite() {
             break;
         }
         // the bound a finished run below a target proved, on the progress bar
         if best.feasible() {
-            on(makespan(best), *bound);
+            on(best.feasible_makespan(), *bound);
         }
-        let t = next_target((makespan(best), *bound), target, &r, last, lb0);
+        let t = next_target((best.feasible_makespan(), *bound), target, &r, last, lb0);
         last = Some((target, r.nodes));
         target = t;
     }

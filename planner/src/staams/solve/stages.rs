@@ -109,11 +109,7 @@ pub(super) fn exact(
             };
             let lb = st.lb;
             // Only what beats the incumbent: the hot workers' own plans start above it.
-            let mut shown = if st.best.feasible() {
-                st.best.schedule.makespan
-            } else {
-                f64::INFINITY
-            };
+            let mut shown = st.best.feasible_makespan();
             let mut on_best = |e: &Evaluation| {
                 if e.feasible() && e.schedule.makespan < shown - 1e-9 {
                     shown = e.schedule.makespan;
