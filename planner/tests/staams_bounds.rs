@@ -247,16 +247,28 @@ fn planar_clash_filter_is_exact() {
 /// run the same on any machine.
 #[test]
 fn the_ten_task_board_is_proven_optimal() {
-    let makespan = proven_ten_task_board(1);
+    let makespan = proven_board(10, 1);
     assert!((makespan - 16.528).abs() < 1e-3, "{makespan}");
 }
 
-/// Solves the generated 10-task board of `seed` under work limits (the same run on any
-/// machine), checks the plan, that the search finished and that it proved its plan
+/// The generated 12-task board of seed 0 is proven optimal (19.169 s). Its search finishes
+/// in about 1 200 nodes, and used to stay 0.3 % short (19.114 s) on leaves whose quick
+/// bound lets a hop take "some other route" 0.2 s longer than its direct travel, passing
+/// the other arm unseen: those leaves, the decoder's timings of which are 23.3-25.8 s,
+/// alone held the proof back, and bounded again with every detour's first station named
+/// they close. Work limits make the run the same on any machine.
+#[test]
+fn leaves_that_alone_hold_a_proof_back_are_bounded_harder() {
+    let makespan = proven_board(12, 0);
+    assert!((makespan - 19.169).abs() < 1e-3, "{makespan}");
+}
+
+/// Solves the generated board of `tasks` tasks and `seed` under work limits (the same run
+/// on any machine), checks the plan, that the search finished and that it proved its plan
 /// optimal, and returns the makespan.
-fn proven_ten_task_board(seed: u64) -> f64 {
+fn proven_board(tasks: usize, seed: u64) -> f64 {
     let g = generate(&GeneratorConfig {
-        tasks: 10,
+        tasks,
         seed,
         ..GeneratorConfig::default()
     })
@@ -286,7 +298,7 @@ fn proven_ten_task_board(seed: u64) -> f64 {
 /// run the same on any machine.
 #[test]
 fn a_leaf_bound_timing_that_is_a_plan_closes_the_gap() {
-    let makespan = proven_ten_task_board(4);
+    let makespan = proven_board(10, 4);
     assert!((makespan - 16.731).abs() < 1e-3, "{makespan}");
 }
 

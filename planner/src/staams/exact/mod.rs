@@ -52,7 +52,7 @@ use std::time::Instant;
 use super::bounds::Bounds;
 use super::decode::{Evaluation, evaluate};
 use super::instance::{ArmId, HOME, Instance, StationId, TaskId};
-use super::leafbound::{LegTables, leaf_bound};
+use super::leafbound::{Effort, LegTables, leaf_bound};
 use super::schedule::{Sequences, Stations, Visit};
 pub use above::Above;
 pub(super) use pending::Pending;
@@ -275,7 +275,7 @@ impl Search<'_> {
             self.legs.as_ref(),
             &self.seqs,
             ub,
-            LEAF_CAP,
+            Effort::quick(LEAF_CAP),
         );
         if v >= ub - EPS {
             self.above.add(v);
@@ -304,6 +304,7 @@ impl Search<'_> {
                     seqs: self.seqs.clone(),
                     bound: v,
                     against: ub,
+                    hard_against: f64::INFINITY,
                 });
             } else {
                 self.unresolved = self.unresolved.min(v);

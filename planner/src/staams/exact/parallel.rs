@@ -355,16 +355,6 @@ pub(super) fn run(
         }
         (all, lost, jobs)
     });
-    // The open leaves of every thread, bounded again against the incumbent now.
-    s.sync();
-    let mut leaves = std::mem::take(&mut s.open_leaves);
-    leaves.extend(
-        shares
-            .iter_mut()
-            .flat_map(|sh| std::mem::take(&mut sh.open_leaves)),
-    );
-    let open_leaves = s.close_leaves(&mut leaves);
-    shares.push(s.share());
     // Jobs no thread took (the deadline passed first) stay open.
     let taken = next.load(Ordering::Relaxed).min(jobs.len());
     let mut open = jobs[taken..]
@@ -374,6 +364,22 @@ pub(super) fn run(
     if lost {
         open = f64::NEG_INFINITY;
     }
+    // The open leaves of every thread, bounded again against the incumbent now, and
+    // harder where they alone hold the proof back (below what else is open).
+    s.sync();
+    let mut leaves = std::mem::take(&mut s.open_leaves);
+    leaves.extend(
+        shares
+            .iter_mut()
+            .flat_map(|sh| std::mem::take(&mut sh.open_leaves)),
+    );
+    let rest = shares
+        .iter()
+        .map(|sh| sh.open.min(sh.unresolved))
+        .fold(open.min(s.open).min(s.unresolved), f64::min);
+    let (open_leaves, cut) = s.close_leaves(&mut leaves, rest);
+    s.timed_out |= cut;
+    shares.push(s.share());
     let mut best: Option<Evaluation> = None;
     let (mut unresolved, mut nodes, mut timed_out) = (f64::INFINITY, 0, lost);
     let mut prefix_cuts = 0;

@@ -13,18 +13,23 @@
 //! A leaf whose clash-aware bound stays under the incumbent, and which the decoder does not
 //! time at that bound, stays open ([`Search::leaf`]). Its bound's search prunes at the
 //! incumbent of the time and stops at a node cap; a run bounds its open leaves again at its
-//! end where a better incumbent came after them ([`Search::close_leaves`]), and a run that
-//! goes on from another takes its open leaves too.
+//! end where a better incumbent came after them, and harder ([`HARD`]: every detour's first
+//! station named) where they alone hold the proof back ([`Search::close_leaves`]); a run
+//! that goes on from another takes its open leaves too.
 
-use super::super::leafbound::leaf_bound;
+use std::time::Instant;
+
+use super::super::leafbound::{Effort, leaf_bound};
 use super::super::schedule::Sequences;
 use super::parallel::Job;
 use super::{Child, EPS, LEAF_CAP, Search};
 
 /// Open leaves a search keeps, to bound again at its end where a better incumbent came
-/// after them ([`Search::close_leaves`]); beyond, a leaf's bound goes into the proven
-/// bound as it is.
-pub(super) const OPEN_LEAVES: usize = 256;
+/// after them, or harder where they alone hold the proof back ([`Search::close_leaves`]);
+/// beyond, a leaf's bound goes into the proven bound as it is. It was 256: 14-task board 6
+/// finishes with 863 open leaves, which the hard bound closes, at 37 857 nodes (1.7 s
+/// single-threaded, as long as with 256 where it stayed at 21.768 against 21.912 s).
+pub(super) const OPEN_LEAVES: usize = 4096;
 
 /// A leaf the decoder did not time at its clash-aware bound ([`Search::leaf`]).
 #[derive(Clone)]
@@ -34,7 +39,23 @@ pub(super) struct OpenLeaf {
     pub(super) bound: f64,
     /// The incumbent `bound` was searched against.
     pub(super) against: f64,
+    /// The incumbent it was last bounded against with [`HARD`] (infinite: never).
+    pub(super) hard_against: f64,
 }
+
+/// The effort of a leaf's bound where it alone holds a proof back ([`Search::close_leaves`]):
+/// every first station of a hop's other routes named, and 8 times the node cap. With the
+/// quick one of the search ([`super::LEAF_CAP`], one station named), 12-task board 0
+/// finished every node and stayed 0.3 % short (19.114 against 19.169 s, which it then
+/// proves): a hop left free to go "some other way" for 0.2 s more passes the other arm
+/// unseen, and its leaves, which the decoder times at 23.3-25.8 s, stayed at 19.11-19.16 s.
+/// Naming three stations in every leaf's bound proved it too, at a fifth more time per
+/// leaf; 14/6 needed five (12/5, which has thousands of open leaves, then took 60 % longer
+/// for its nodes).
+pub(super) const HARD: Effort = Effort {
+    cap: 8 * LEAF_CAP,
+    via: usize::MAX,
+};
 
 /// What a branch and bound cut by its budget left unsearched, for a later run on the same
 /// instance and bounds to go on from ([`super::resume_branch_and_bound`]): every node of
@@ -83,9 +104,13 @@ impl Search<'_> {
 
     /// The least bound of the open `leaves` against the incumbent now: a leaf whose bound
     /// reaches it is closed, and one bounded against a worse incumbent is bounded again
-    /// (its bound search prunes more, and within its node cap may reach further). Those
-    /// still open are kept in `leaves`.
-    pub(super) fn close_leaves(&self, leaves: &mut Vec<OpenLeaf>) -> f64 {
+    /// (its bound search prunes more, and within its node cap may reach further). Where
+    /// the least leaves are below `rest` (the least bound of all else the run left open)
+    /// they alone hold the proof back: least first, each is bounded again with [`HARD`]
+    /// (within the deadline, where the run has no node limit) until one stays under both.
+    /// Those still open are kept in `leaves`; also whether the deadline cut the hard
+    /// bounds short (the run is then not complete: a later one goes on with its leaves).
+    pub(super) fn close_leaves(&self, leaves: &mut Vec<OpenLeaf>, rest: f64) -> (f64, bool) {
         let ub = self.ub;
         leaves.retain_mut(|l| {
             if l.bound < ub - EPS && l.against > ub + EPS {
@@ -95,14 +120,37 @@ impl Search<'_> {
                     self.legs.as_ref(),
                     &l.seqs,
                     ub,
-                    LEAF_CAP,
+                    Effort::quick(LEAF_CAP),
                 );
                 l.bound = l.bound.max(v);
                 l.against = ub;
             }
             l.bound < ub - EPS
         });
-        leaves.iter().map(|l| l.bound).fold(f64::INFINITY, f64::min)
+        let stop = ub.min(rest);
+        leaves.sort_by(|x, y| x.bound.total_cmp(&y.bound));
+        let mut cut = false;
+        for l in leaves.iter_mut() {
+            if l.bound >= stop - EPS {
+                break;
+            }
+            if l.hard_against > ub + EPS {
+                if self.node_limit.is_none() && Instant::now() >= self.deadline {
+                    cut = true;
+                    break;
+                }
+                let (v, _) =
+                    leaf_bound(self.inst, self.relax, self.legs.as_ref(), &l.seqs, ub, HARD);
+                l.bound = l.bound.max(v);
+                l.hard_against = ub;
+            }
+            if l.bound < stop - EPS {
+                break;
+            }
+        }
+        leaves.retain(|l| l.bound < ub - EPS);
+        let least = leaves.iter().map(|l| l.bound).fold(f64::INFINITY, f64::min);
+        (least, cut)
     }
 }
 

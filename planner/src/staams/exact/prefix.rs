@@ -26,7 +26,7 @@
 //! 3.2 s).
 
 use super::super::instance::{HOME, StationId};
-use super::super::leafbound::{prefix_bound, prefix_value};
+use super::super::leafbound::{Effort, prefix_bound, prefix_value};
 use super::{Child, EPS, Search};
 
 /// Search nodes of one clash-aware prefix bound ([`Search::prefix_clash_bound`]): 6, 16
@@ -101,7 +101,7 @@ impl Search<'_> {
             self.legs.as_ref(),
             &self.seqs,
             self.ub,
-            PREFIX_CAP,
+            Effort::quick(PREFIX_CAP),
             time,
             work,
         );

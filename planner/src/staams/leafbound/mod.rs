@@ -98,6 +98,28 @@ impl LegTables {
     }
 }
 
+/// How far a relaxation's search goes: at most `cap` nodes (the bound then being the
+/// least value of its open nodes), and the `via` nearest first stations on the way of a
+/// hop's other routes each a branch of their own (with their travel there and a stay),
+/// any other first station relaxed to the time through the next nearest. More names
+/// cost more nodes where routes stay open, and leave fewer hops free to pass the other
+/// arm unseen.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Effort {
+    pub(super) cap: usize,
+    pub(super) via: usize,
+}
+
+impl Effort {
+    /// `cap` nodes, [`search::VIA`] first stations named.
+    pub(super) const fn quick(cap: usize) -> Effort {
+        Effort {
+            cap,
+            via: search::VIA,
+        }
+    }
+}
+
 /// A time point of the relaxation plus an offset.
 type At = (usize, f64);
 
@@ -177,6 +199,10 @@ struct Leaf<'a> {
     routes: Vec<Route>,
     searched: usize,
     cap: usize,
+    /// How deep the search is now (its branches nest), at most [`search::DEPTH`].
+    depth: usize,
+    /// How many first stations on the way a hop's other routes name ([`Effort::via`]).
+    via: usize,
     /// Timings of the searched nodes with no overlap left and no hop on another route,
     /// with their values: candidate plans.
     terminals: Vec<(f64, Vec<f64>)>,
@@ -221,7 +247,7 @@ impl<'a> Leaf<'a> {
     }
 
     /// A relaxation with no time points yet, for `arms` arms.
-    fn new(cx: Option<Cx<'a>>, cap: usize, arms: usize) -> Self {
+    fn new(cx: Option<Cx<'a>>, effort: Effort, arms: usize) -> Self {
         Leaf {
             cx,
             nodes: 0,
@@ -237,7 +263,9 @@ impl<'a> Leaf<'a> {
             hops: Vec::new(),
             routes: Vec::new(),
             searched: 0,
-            cap,
+            depth: 0,
+            cap: effort.cap,
+            via: effort.via,
             terminals: Vec::new(),
             steps: vec![Vec::new(); arms],
             shift: None,
@@ -255,9 +283,9 @@ pub(super) fn leaf_bound(
     legs: Option<&LegTables>,
     seqs: &Sequences,
     ub: f64,
-    cap: usize,
+    effort: Effort,
 ) -> (f64, Option<Schedule>) {
-    let mut leaf = relaxation(inst, relax, legs, seqs, cap, None);
+    let mut leaf = relaxation(inst, relax, legs, seqs, effort, None);
     let bound = leaf.least(ub);
     let mut terminals = std::mem::take(&mut leaf.terminals);
     terminals.sort_by(|x, y| x.0.total_cmp(&y.0));
@@ -290,7 +318,7 @@ pub(super) fn prefix_bound(
     legs: Option<&LegTables>,
     seqs: &Sequences,
     ub: f64,
-    cap: usize,
+    effort: Effort,
     time: [f64; 2],
     work: f64,
 ) -> (f64, Vec<(f64, [f64; 2])>) {
@@ -300,7 +328,7 @@ pub(super) fn prefix_bound(
         work,
         frontier: Vec::new(),
     };
-    let mut leaf = relaxation(inst, relax, legs, seqs, cap, Some(shift));
+    let mut leaf = relaxation(inst, relax, legs, seqs, effort, Some(shift));
     let v = leaf.least(ub);
     let mut points = leaf.shift.map(|s| s.frontier).unwrap_or_default();
     points.sort_by(|x, y| x.1[0].total_cmp(&y.1[0]).then(x.1[1].total_cmp(&y.1[1])));
@@ -325,11 +353,11 @@ fn relaxation<'a>(
     relax: &'a Instance,
     legs: Option<&'a LegTables>,
     seqs: &Sequences,
-    cap: usize,
+    effort: Effort,
     shift: Option<Shift>,
 ) -> Leaf<'a> {
     let n = inst.tasks.len();
-    let mut leaf = Leaf::new(Some(Cx { inst, relax, legs }), cap, seqs.arms.len());
+    let mut leaf = Leaf::new(Some(Cx { inst, relax, legs }), effort, seqs.arms.len());
     let prefix = shift.is_some();
     leaf.shift = shift;
     let node = |leaf: &mut Leaf| {

@@ -5,12 +5,22 @@
 use super::super::instance::{HOME, StationId};
 use super::{At, EPS, Hop, Iv, Leaf, Piece, Route, surely_apart};
 
-/// How many first stations on the way a hop's other routes branch on by name (see
-/// [`Leaf::ways`]). One proves the 10-task board of seed 6 (0.1 % short without); two, four
-/// and eight changed no other board's result (seed 8 stays 3 % short; with a 32 times
-/// larger [`super::super::exact`] leaf cap, four and eight raise its bound from 16.57 to 16.74 and
-/// 16.80 s, against its best plan's 17.09 s).
+/// How many first stations on the way a hop's other routes branch on by name in the quick
+/// bound of every leaf (see [`Leaf::ways`]; the branch and bound's hard bound, where open
+/// leaves alone hold a proof back, names all). One proves the 10-task board of seed 6 (0.1 %
+/// short without); two, four and eight changed no other board's result (seed 8 stays 3 %
+/// short; with a 32 times larger [`super::super::exact`] leaf cap, four and eight raise its
+/// bound from 16.57 to 16.74 and 16.80 s, against its best plan's 17.09 s). Session 39, in
+/// node-limited runs: three in every leaf proves 12-task board 0, five 14/6, at 10-60 % more
+/// time per node, where the hard bound at the end closes both at no cost beyond the scatter.
 pub(super) const VIA: usize = 1;
+
+/// How deep the search's branches may nest (it recurses once per branch): a node this deep
+/// counts at its value, like the nodes left at the cap. Every branch adds a lag, and each
+/// route through a station first a hop of its own, so without it the depth is bounded by
+/// the cap alone, and below a loose incumbent a 16 384-node search of a 10-task leaf
+/// overflowed a test thread's 2 MB stack.
+pub(super) const DEPTH: usize = 400;
 
 impl Leaf<'_> {
     /// The least value of the relaxation (searched below `ub`), infinite where its lags
@@ -93,7 +103,10 @@ impl Leaf<'_> {
             }
         }
         let value = if feasible {
-            self.search(es, ub)
+            self.depth += 1;
+            let v = self.search(es, ub);
+            self.depth -= 1;
+            v
         } else {
             self.searched += 1;
             f64::INFINITY
@@ -181,8 +194,8 @@ impl Leaf<'_> {
     }
 
     /// The least times from hop `h`'s station to its destination through each other
-    /// station first (its travel there, then the closed travel on), the `VIA + 1` least,
-    /// least first.
+    /// station first (its travel there, then the closed travel on), the `via + 1` least
+    /// ([`super::Effort::via`]), least first.
     fn ways(&self, h: usize) -> Vec<(f64, StationId)> {
         let Some(cx) = self.cx else {
             return Vec::new();
@@ -195,7 +208,7 @@ impl Leaf<'_> {
             .map(|x| (arm.travel(hop.from, x) + closed.travel(x, hop.to), x))
             .filter(|w| w.0.is_finite())
             .collect();
-        let keep = (VIA + 1).min(ways.len());
+        let keep = self.via.saturating_add(1).min(ways.len());
         if keep < ways.len() {
             ways.select_nth_unstable_by(keep, |x, y| x.0.total_cmp(&y.0));
             ways.truncate(keep);
@@ -314,7 +327,7 @@ impl Leaf<'_> {
         if value >= ub - EPS {
             return value;
         }
-        if self.searched >= self.cap {
+        if self.searched >= self.cap || self.depth >= DEPTH {
             self.stop_at(&es, value);
             return value;
         }
@@ -385,10 +398,10 @@ impl Leaf<'_> {
         // through the next nearest.
         let ways = self.ways(h);
         self.routes[h] = Route::Via;
-        for &(_, x) in ways.iter().take(VIA) {
+        for &(_, x) in ways.iter().take(self.via) {
             best = best.min(self.via(&es, h, x, self.cut(ub, best)));
         }
-        if let Some(&(rest, _)) = ways.get(VIA) {
+        if let Some(&(rest, _)) = ways.get(self.via) {
             self.routes[h] = Route::Other;
             best = best.min(self.child(&es, &[(dep, arr, rest)], self.cut(ub, best)));
         }
@@ -404,6 +417,7 @@ mod tests {
     use super::super::super::clash::Occupancy;
     use rand_chacha::ChaCha8Rng;
 
+    use super::super::Effort;
     use super::*;
 
     /// Arm 1 glues `r` from 6 s to 8 s. Arm 0 glues `p` until 7 s, then `q`: its direct
@@ -463,7 +477,14 @@ mod tests {
         let mut seqs = Sequences::default();
         seqs.arms.push(vec![visit(0, 1), visit(1, 2)]);
         seqs.arms.push(vec![visit(2, 1)]);
-        let (bound, plan) = leaf_bound(&inst, &relax, Some(&legs), &seqs, f64::INFINITY, 1024);
+        let (bound, plan) = leaf_bound(
+            &inst,
+            &relax,
+            Some(&legs),
+            &seqs,
+            f64::INFINITY,
+            Effort::quick(1024),
+        );
         assert!((bound - 15.5).abs() < 1e-6, "bound {bound}");
         // The bound's best timing routes a hop through x, which a plan of direct hops
         // cannot take; the best of those waits for arm 1 (16 s).
@@ -472,7 +493,7 @@ mod tests {
 
     /// A leaf with base lags `edges` over `nodes` time points and nothing else.
     fn graph(nodes: usize, edges: Vec<(usize, usize, f64)>) -> Leaf<'static> {
-        let mut leaf = Leaf::new(None, 0, 0);
+        let mut leaf = Leaf::new(None, Effort::quick(0), 0);
         leaf.nodes = nodes;
         leaf.edges = edges;
         leaf.index_lags();

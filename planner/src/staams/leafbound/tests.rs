@@ -8,7 +8,7 @@ use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::{LegTables, prefix_bound};
+use super::{Effort, LegTables, leaf_bound, prefix_bound};
 use crate::staams::schedule::{Stations, Visit};
 use crate::staams::{GeneratorConfig, Sequences, evaluate, generate, validate};
 
@@ -103,7 +103,7 @@ fn every_plan_is_covered_by_a_timing_of_its_prefix_bound() {
                         Some(&legs),
                         &pre,
                         f64::INFINITY,
-                        64,
+                        Effort::quick(64),
                         [0.0; 2],
                         work,
                     );
@@ -132,7 +132,7 @@ fn every_plan_is_covered_by_a_timing_of_its_prefix_bound() {
                         None,
                         &pre,
                         f64::INFINITY,
-                        64,
+                        Effort::quick(64),
                         [0.0; 2],
                         work,
                     );
@@ -157,4 +157,79 @@ fn every_plan_is_covered_by_a_timing_of_its_prefix_bound() {
         waited >= 50,
         "only {waited} prefixes whose clashes make an arm wait"
     );
+}
+
+/// The leaf bound with every first station of a detour named (the effort the branch and
+/// bound spends where open leaves alone hold a proof back) stays at or under the decoded
+/// plan of the solver's sequences and of every swap of two neighbours on an arm, pruned at
+/// the best of them as the branch and bound prunes at its incumbent, and is above the
+/// quick bound (one station named) on some: a hop left free to go "some other way" no
+/// longer passes the other arm unseen. Crowded 7-task boards (0.25 m clearance) and
+/// 10-task boards at the default 0.06 m (the ones with a plan); the solves are under
+/// work limits.
+#[test]
+fn naming_every_detour_tightens_the_leaf_bound_and_holds_against_plans() {
+    use crate::staams::{SolveOptions, solve};
+    let (mut plans, mut tighter) = (0, 0);
+    for seed in 0..8 {
+        for (tasks, clearance) in [(7, 0.25), (10, 0.06)] {
+            let g = generate(&GeneratorConfig {
+                tasks,
+                seed,
+                clearance,
+                ..GeneratorConfig::default()
+            })
+            .unwrap();
+            let inst = &g.instance;
+            let opts = SolveOptions {
+                move_limit: Some(2000),
+                node_limit: Some(2000),
+                workers: 1,
+                ..SolveOptions::default()
+            };
+            // (a crowded board with no plan at all is skipped)
+            let Ok(out) = solve(inst, &opts, &mut |_| {}) else {
+                continue;
+            };
+            let relax = inst.metric_closure();
+            let legs = LegTables::new(inst).unwrap();
+            let best = out.schedule.sequences;
+            let mut variants = vec![best.clone()];
+            for a in 0..2 {
+                for i in 1..best.arms[a].len() {
+                    let mut v = best.clone();
+                    v.arms[a].swap(i - 1, i);
+                    variants.push(v);
+                }
+            }
+            for seqs in variants {
+                let Ok(ev) = evaluate(inst, &seqs) else {
+                    continue;
+                };
+                if !ev.feasible() || validate(inst, &ev.schedule).is_err() {
+                    continue;
+                }
+                plans += 1;
+                let m = ev.schedule.makespan;
+                let ub = m.min(out.makespan + 0.5);
+                let (quick, _) =
+                    leaf_bound(inst, &relax, Some(&legs), &seqs, ub, Effort::quick(1024));
+                let every = Effort {
+                    cap: 8192,
+                    via: usize::MAX,
+                };
+                let (hard, _) = leaf_bound(inst, &relax, Some(&legs), &seqs, ub, every);
+                assert!(
+                    hard <= m + 1e-6,
+                    "seed {seed}, {tasks} tasks: bound {hard} > plan {m} of {seqs:?}"
+                );
+                tighter += usize::from(hard > quick + 1e-6);
+            }
+        }
+    }
+    eprintln!("{plans} plans, {tighter} tighter");
+    assert!(plans >= 80, "only {plans} plans");
+    // (3 of 93 when written: the quick bound is tight on most leaves near the best plan;
+    // where it is not, as on 12-task board 0, `staams_bounds.rs` has the proof it closes)
+    assert!(tighter >= 2, "only {tighter} leaves bounded tighter");
 }
