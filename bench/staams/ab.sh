@@ -22,23 +22,8 @@ root=$(git -C "$(dirname "$0")" rev-parse --show-toplevel)
 work=$(mktemp -d)
 trap 'rm -rf "$work"; git -C "$root" worktree prune' EXIT
 
-# A probe binary for a path or a revision.
-probe() {
-    local what=$1 name=$2
-    if [ -f "$what" ]; then
-        cp "$what" "$work/$name"
-        return
-    fi
-    local src=$root
-    if [ "$what" != "." ]; then
-        src=$work/src-$name
-        git -C "$root" worktree add -q --detach "$src" "$what"
-    fi
-    # one target directory for every revision built (kept: its dependencies are reused)
-    (cd "$src" && CARGO_TARGET_DIR=$root/target/ab \
-        cargo build -q --release --example staams_probe -p duet-planner)
-    cp "$root/target/ab/release/examples/staams_probe" "$work/$name"
-}
+# shellcheck source=bench/staams/probe.sh
+. "$(dirname "$0")/probe.sh"
 probe "$A" a
 probe "$B" b
 
