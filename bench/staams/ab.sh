@@ -18,10 +18,7 @@ SECS=${3:-10}
 TASKS=${4:-200}
 SEEDS=${5:-"0 1 2 3 4 5 6 7"}
 BOARDS=${6:-"1 2 3"}
-root=$(git -C "$(dirname "$0")" rev-parse --show-toplevel)
-work=$(mktemp -d)
-trap 'rm -rf "$work"; git -C "$root" worktree prune' EXIT
-
+# (sets `root` and `work`, removed on exit)
 # shellcheck source=bench/staams/probe.sh
 . "$(dirname "$0")/probe.sh"
 probe "$A" a

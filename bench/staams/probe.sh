@@ -1,9 +1,11 @@
-# Sourced by the A/B scripts here: `probe WHAT NAME` puts a staams_probe binary at
-# "$work/NAME", WHAT being a probe binary (a path) or a git revision of this repository
-# (built from a temporary worktree into `target/ab`; `.` is the working tree as it is, built
-# in `target`).
-# The caller sets `root` (the repository's top level) and `work` (a scratch directory it
-# removes, pruning the worktrees, on exit).
+# Sourced by the A/B scripts here: sets `root` (the repository's top level) and `work` (a
+# scratch directory, removed with the worktrees on exit), and defines `probe WHAT NAME`,
+# which puts a staams_probe binary at "$work/NAME", WHAT being a probe binary (a path) or a
+# git revision of this repository (built from a temporary worktree into `target/ab`; `.` is
+# the working tree as it is, built in `target`).
+root=$(git -C "$(dirname "${BASH_SOURCE[0]}")" rev-parse --show-toplevel)
+work=$(mktemp -d)
+trap 'rm -rf "$work"; git -C "$root" worktree prune' EXIT
 probe() {
     local what=$1 name=$2
     if [ -f "$what" ]; then

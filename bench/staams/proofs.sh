@@ -17,10 +17,7 @@ SECS=${3:-1}
 TASKS=${4:-"12 14 16 18 20"}
 SEEDS=${5:-"0 1"}
 BOARDS=${6:-"0 1 2 3 4 5 6 7"}
-root=$(git -C "$(dirname "$0")" rev-parse --show-toplevel)
-work=$(mktemp -d)
-trap 'rm -rf "$work"; git -C "$root" worktree prune' EXIT
-
+# (sets `root` and `work`, removed on exit)
 # shellcheck source=bench/staams/probe.sh
 . "$(dirname "$0")/probe.sh"
 probe "$A" a

@@ -52,10 +52,7 @@ pub(super) struct OpenLeaf {
 /// Naming three stations in every leaf's bound proved it too, at a fifth more time per
 /// leaf; 14/6 needed five (12/5, which has thousands of open leaves, then took 60 % longer
 /// for its nodes).
-pub(super) const HARD: Effort = Effort {
-    cap: 8 * LEAF_CAP,
-    via: usize::MAX,
-};
+pub(super) const HARD: Effort = Effort::every(8 * LEAF_CAP);
 
 /// What a branch and bound cut by its budget left unsearched, for a later run on the same
 /// instance and bounds to go on from ([`super::resume_branch_and_bound`]): every node of

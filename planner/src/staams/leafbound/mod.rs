@@ -118,6 +118,14 @@ impl Effort {
             via: search::VIA,
         }
     }
+
+    /// `cap` nodes, every first station named: no hop is left to "some other route".
+    pub(super) const fn every(cap: usize) -> Effort {
+        Effort {
+            cap,
+            via: usize::MAX,
+        }
+    }
 }
 
 /// A time point of the relaxation plus an offset.

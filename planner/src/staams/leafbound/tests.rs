@@ -214,11 +214,8 @@ fn naming_every_detour_tightens_the_leaf_bound_and_holds_against_plans() {
                 let ub = m.min(out.makespan + 0.5);
                 let (quick, _) =
                     leaf_bound(inst, &relax, Some(&legs), &seqs, ub, Effort::quick(1024));
-                let every = Effort {
-                    cap: 8192,
-                    via: usize::MAX,
-                };
-                let (hard, _) = leaf_bound(inst, &relax, Some(&legs), &seqs, ub, every);
+                let (hard, _) =
+                    leaf_bound(inst, &relax, Some(&legs), &seqs, ub, Effort::every(8192));
                 assert!(
                     hard <= m + 1e-6,
                     "seed {seed}, {tasks} tasks: bound {hard} > plan {m} of {seqs:?}"
