@@ -81,30 +81,48 @@ pub(super) fn overlap(
     // overlap freely: give up early (not with split travels, where the first phase out of
     // home is mostly clear of the other arm, which need not say much about the rest).
     let cap = if split { split_states } else { STATE_CAP };
-    let (mut open, mut ways) = (0, 0);
+    // The ways in: arm `x` travels in, its first occupancy `e` on the way.
+    let mut ways_in: Vec<(usize, usize)> = Vec::new();
     for x in 0..2 {
         for p in (0..n[x]).filter(|&p| !region[x][p]) {
             for q in (0..n[x]).filter(|&q| region[x][q]) {
-                let Some(e) = occs[x].first(p, q) else {
-                    continue;
-                };
-                // with split travels the ways in alone can reach the cap (bench 3's
-                // workpiece: 580 000 pairs)
-                if split && stack.len() > cap {
-                    return None;
+                if let Some(e) = occs[x].first(p, q) {
+                    ways_in.push((x, e));
                 }
-                let mut any = false;
-                for o in 0..m[1 - x] {
-                    let (i, j) = if x == 0 { (e, o) } else { (o, e) };
-                    any |= reach.look(i, j, &mut stack, &mut free);
-                }
-                open += usize::from(any);
-                ways += 1;
             }
         }
     }
-    if !split && 4 * open > ways && m[0] * m[1] > SMALL {
-        return None;
+    let pair = |x: usize, e: usize, o: usize| if x == 0 { (e, o) } else { (o, e) };
+    // Whether the search gives up is known from the ways in alone, each up to its first
+    // free pair: where the arms overlap freely, a few hundred questions. The loop below
+    // looks at every pair of every way in, which it did before giving up: on 14-task
+    // generated boards 1.1 million pairs, 0.1 s of a 1 s solve before its local search
+    // (`arms_that_overlap_freely_are_given_up_on_after_a_few_questions`).
+    let may_give_up = !split && m[0].saturating_mul(m[1]) > SMALL;
+    if may_give_up {
+        let mut open = 0;
+        for &(x, e) in &ways_in {
+            if (0..m[1 - x]).any(|o| {
+                let (i, j) = pair(x, e, o);
+                free(i, j)
+            }) {
+                open += 1;
+                if 4 * open > ways_in.len() {
+                    return None;
+                }
+            }
+        }
+    }
+    for &(x, e) in &ways_in {
+        // with split travels the ways in alone can reach the cap (bench 3's workpiece:
+        // 580 000 pairs)
+        if split && stack.len() > cap {
+            return None;
+        }
+        for o in 0..m[1 - x] {
+            let (i, j) = pair(x, e, o);
+            reach.look(i, j, &mut stack, &mut free);
+        }
     }
     // One arm moves on, or both at once: that is needed only where neither can alone
     // (from a pair one arm's move reaches, the other's follows). The pairs reached are the

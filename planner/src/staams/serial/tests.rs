@@ -370,3 +370,46 @@ fn arms_that_never_clash_claim_nothing_beyond_the_parallel_bound() {
     assert!((out.makespan - 4.0).abs() < 1e-9, "{}", out.makespan);
     assert!(out.optimal);
 }
+
+/// An instance's own oracle, counting the questions it is asked.
+struct Counting {
+    inner: Instance,
+    asked: std::sync::atomic::AtomicUsize,
+}
+
+impl ClashOracle for Counting {
+    fn clash(&self, a: Occupancy, b: Occupancy) -> bool {
+        self.asked
+            .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        self.inner.clash_oracle().clash(a, b)
+    }
+}
+
+/// Where the arms overlap freely (on a generated board nearly every way into the region
+/// can start an overlap, and the search gives up), that is known from each way in's first
+/// free pair: 239 questions to the oracle on 14-task board 1. The search looked at every
+/// pair of every way in first (1.1 million on board 6, 0.1 s of a 1 s solve), which asked
+/// the oracle 145 401 questions on board 1, and then gave up.
+#[test]
+fn arms_that_overlap_freely_are_given_up_on_after_a_few_questions() {
+    use crate::staams::generate::{GeneratorConfig, generate};
+    for seed in [1, 6] {
+        let g = generate(&GeneratorConfig {
+            tasks: 14,
+            seed,
+            ..GeneratorConfig::default()
+        })
+        .unwrap();
+        let counting = Arc::new(Counting {
+            inner: g.instance.clone(),
+            asked: std::sync::atomic::AtomicUsize::new(0),
+        });
+        let inst = g.instance.with_clash(counting.clone());
+        assert!(
+            overlap(&inst, &everywhere(&inst), STATES).is_none(),
+            "seed {seed}"
+        );
+        let asked = counting.asked.load(std::sync::atomic::Ordering::Relaxed);
+        assert!(asked < 20_000, "seed {seed}: {asked} questions");
+    }
+}
