@@ -72,6 +72,14 @@ pub(in crate::staams) struct Pending {
     pub(super) tasks: usize,
 }
 
+impl Pending {
+    /// The level the run that left these jobs pruned at (its target, where that was below
+    /// its incumbent): a run going on from them proves no more.
+    pub(in crate::staams) fn level(&self) -> f64 {
+        self.ub
+    }
+}
+
 impl Search<'_> {
     /// The children `kids` of the current node that its search did not reach (the budget
     /// ran out; `remaining` tasks after each, `bound` the node's): counted in the open

@@ -38,10 +38,13 @@ pub(super) fn climb(
         prefix_cuts: 0,
         pending: None,
     };
-    let mut target = if from.is_none() {
-        first_target(best.feasible_makespan(), *bound)
-    } else {
-        f64::INFINITY
+    // A run going on from another goes on at that one's level: where that was a target
+    // below the incumbent, the climb goes on from there once it finishes (it stopped, and
+    // the solve with it, with time left: 12-task board 5 at 1 s ended at 0.92 s with its
+    // bound at the target, 20.429 against 21.921 s).
+    let mut target = match &from {
+        None => first_target(best.feasible_makespan(), *bound),
+        Some(p) => p.level(),
     };
     let mut cap = budget.nodes;
     // the previous finished run below a target: its target and nodes
@@ -147,5 +150,88 @@ fn next_target(
     match r.above.reaching(GROWTH * r.nodes.max(1)) {
         Some(t) if t.max(least) <= ub - NEAR * (ub - lb0) => t.max(least),
         _ => f64::INFINITY,
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::super::super::exact::{Budget, resume_branch_and_bound};
+    use super::super::super::{Bounds, GeneratorConfig, generate};
+    use super::super::first::first_plan;
+    use super::climb;
+    use std::time::{Duration, Instant};
+
+    /// A run cut below a target leaves its jobs at the target's level; a climb going on
+    /// from them finishes them, and then goes on climbing to the optimum with the budget
+    /// left: proven. (It stopped once they were finished, its bound at the target.)
+    #[test]
+    fn a_climb_from_a_run_cut_below_a_target_goes_on_to_the_optimum() {
+        let mut cut_below = 0;
+        for seed in 0..4 {
+            let inst = generate(&GeneratorConfig {
+                tasks: 10,
+                seed,
+                ..GeneratorConfig::default()
+            })
+            .unwrap()
+            .instance;
+            let bounds = Bounds::new(&inst);
+            let budget = |nodes| Budget {
+                deadline: Instant::now() + Duration::from_secs(60),
+                nodes: Some(nodes),
+                workers: 1,
+            };
+            let first = first_plan(&inst).unwrap();
+            let full = resume_branch_and_bound(
+                &inst,
+                &bounds,
+                Some(first.clone()),
+                budget(50_000_000),
+                None,
+                f64::INFINITY,
+                &mut |_, _| {},
+            )
+            .0;
+            assert!(full.complete, "seed {seed}");
+            let opt = full
+                .best
+                .as_ref()
+                .map_or(first.schedule.makespan, |b| b.schedule.makespan);
+            let target = opt - 0.05;
+            let (r, left) = resume_branch_and_bound(
+                &inst,
+                &bounds,
+                Some(first.clone()),
+                budget(5),
+                None,
+                target,
+                &mut |_, _| {},
+            );
+            let Some(left) = left else {
+                assert!(r.complete, "seed {seed}");
+                continue;
+            };
+            assert!((left.level() - target).abs() < 1e-9, "seed {seed}");
+            cut_below += 1;
+            let (mut best, mut bound) = (first, bounds.lower_bound.max(r.lower_bound));
+            climb(
+                &inst,
+                &bounds,
+                (&mut best, &mut bound),
+                budget(50_000_000),
+                Some(left),
+                &mut |_, _| {},
+            );
+            let m = best.feasible_makespan();
+            assert!(
+                (m - opt).abs() < 1e-9 && (bound - opt).abs() < 1e-9,
+                "seed {seed}: {m} proven to {bound}, optimum {opt}"
+            );
+        }
+        assert!(
+            cut_below >= 3,
+            "{cut_below} of 4 runs cut below their target"
+        );
     }
 }
