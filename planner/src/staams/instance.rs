@@ -7,10 +7,11 @@
 //! have several IK solutions per arm); station 0 of every arm is its home.
 
 use std::collections::BTreeMap;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use super::clash::ClashOracle;
 use super::error::StaamsError;
+use super::leafbound::LegClash;
 use super::memo::ClashMemo;
 
 /// Index of an arm (0 or 1).
@@ -195,6 +196,10 @@ pub struct Instance {
     /// of its pairs of occupancies, leaf after leaf, and a split travel's answer takes
     /// one oracle call per pair of parts.
     pub(super) surely: Arc<ClashMemo>,
+    /// Which travels surely clash with which dwells, for the leaf bound: worked out once
+    /// per oracle ([`super::leafbound::LegTables::new`]; 3-7 ms on 14-task boards, which
+    /// each of a solve's dozen branch and bound runs took on each of its threads).
+    pub(super) legs: Arc<OnceLock<LegClash>>,
     /// `[task][arm][action]` → candidate stations (empty when the arm cannot do it).
     options: Vec<Vec<Vec<Vec<StationId>>>>,
     /// `[task]` → tasks that must end before it starts.
@@ -272,6 +277,7 @@ impl Instance {
         inst.clash = clash;
         inst.memo = Arc::new(ClashMemo::new(stations_of(&self.arms)));
         inst.surely = Arc::new(ClashMemo::new(stations_of(&self.arms)));
+        inst.legs = Arc::default();
         inst
     }
 
@@ -533,6 +539,7 @@ impl InstanceBuilder {
             clash,
             memo: Arc::new(ClashMemo::new(stations)),
             surely: Arc::new(ClashMemo::new(stations)),
+            legs: Arc::default(),
             options,
             preds,
         })

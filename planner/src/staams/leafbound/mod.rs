@@ -55,18 +55,22 @@ pub(super) struct LegTables {
     stay: Vec<bool>,
 }
 
-impl LegTables {
-    /// The tables of a two-arm instance (`None` otherwise).
-    pub(super) fn new(inst: &Instance) -> Option<LegTables> {
-        if inst.arms.len() != 2 {
-            return None;
-        }
-        let n = [inst.arms[0].stations.len(), inst.arms[1].stations.len()];
-        let mut t = LegTables {
+/// The clashes of [`LegTables`] (all but the shortest travels): the oracle's answers
+/// alone, so an instance keeps them once worked out, for every branch and bound run on
+/// it and on its copies with other travel times ([`Instance`]'s `legs`).
+#[derive(Debug)]
+pub(super) struct LegClash {
+    out: [Vec<bool>; 2],
+    into: [Vec<bool>; 2],
+    n: [usize; 2],
+    stay: Vec<bool>,
+}
+
+impl LegClash {
+    fn new(inst: &Instance, n: [usize; 2]) -> LegClash {
+        let mut c = LegClash {
             out: [vec![false; n[0] * n[1]], vec![false; n[1] * n[0]]],
             into: [vec![false; n[0] * n[1]], vec![false; n[1] * n[0]]],
-            out_min: [vec![f64::INFINITY; n[0]], vec![f64::INFINITY; n[1]]],
-            in_min: [vec![f64::INFINITY; n[0]], vec![f64::INFINITY; n[1]]],
             n,
             stay: (0..n[0] * n[1])
                 .map(|i| {
@@ -77,20 +81,53 @@ impl LegTables {
         };
         for a in 0..2 {
             let (na, nb) = (n[a], n[1 - a]);
+            for p in 0..na {
+                for r in 1..nb {
+                    let dwell = Occupancy::Dwell(r);
+                    c.out[a][p * nb + r] = (0..na)
+                        .filter(|&x| x != p)
+                        .all(|x| inst.clashes_surely(a, Occupancy::Travel(p, x), dwell));
+                    c.into[a][p * nb + r] = (0..na)
+                        .filter(|&x| x != p)
+                        .all(|x| inst.clashes_surely(a, Occupancy::Travel(x, p), dwell));
+                }
+            }
+        }
+        c
+    }
+}
+
+impl LegTables {
+    /// The tables of a two-arm instance (`None` otherwise): the clashes the instance
+    /// keeps ([`LegClash`]), worked out the first time, and its shortest travels.
+    pub(super) fn new(inst: &Instance) -> Option<LegTables> {
+        if inst.arms.len() != 2 {
+            return None;
+        }
+        let n = [inst.arms[0].stations.len(), inst.arms[1].stations.len()];
+        let kept = inst.legs.get_or_init(|| LegClash::new(inst, n));
+        // (arms given other stations since: worked out again, not kept)
+        let fresh;
+        let c = if kept.n == n {
+            kept
+        } else {
+            fresh = LegClash::new(inst, n);
+            &fresh
+        };
+        let mut t = LegTables {
+            out: c.out.clone(),
+            into: c.into.clone(),
+            out_min: [vec![f64::INFINITY; n[0]], vec![f64::INFINITY; n[1]]],
+            in_min: [vec![f64::INFINITY; n[0]], vec![f64::INFINITY; n[1]]],
+            n,
+            stay: c.stay.clone(),
+        };
+        for (a, &na) in n.iter().enumerate() {
             let arm = &inst.arms[a];
             for p in 0..na {
                 for x in (0..na).filter(|&x| x != p) {
                     t.out_min[a][p] = t.out_min[a][p].min(arm.travel(p, x));
                     t.in_min[a][p] = t.in_min[a][p].min(arm.travel(x, p));
-                }
-                for r in 1..nb {
-                    let dwell = Occupancy::Dwell(r);
-                    t.out[a][p * nb + r] = (0..na)
-                        .filter(|&x| x != p)
-                        .all(|x| inst.clashes_surely(a, Occupancy::Travel(p, x), dwell));
-                    t.into[a][p * nb + r] = (0..na)
-                        .filter(|&x| x != p)
-                        .all(|x| inst.clashes_surely(a, Occupancy::Travel(x, p), dwell));
                 }
             }
         }

@@ -230,3 +230,45 @@ fn naming_every_detour_tightens_the_leaf_bound_and_holds_against_plans() {
     // where it is not, as on 12-task board 0, `staams_bounds.rs` has the proof it closes)
     assert!(tighter >= 2, "only {tighter} leaves bounded tighter");
 }
+
+/// The clashes an instance keeps for its leg tables ([`super::LegClash`]) are those of its
+/// oracle: its copy with closed travel times gets the same, with its own shortest
+/// travels, and a copy with another oracle works them out again (arms that never clash:
+/// none surely clash).
+#[test]
+fn kept_leg_clashes_follow_the_oracle_and_shortest_travels_the_copy() {
+    let inst = generate(&GeneratorConfig {
+        tasks: 8,
+        seed: 3,
+        clearance: 0.12,
+        ..GeneratorConfig::default()
+    })
+    .unwrap()
+    .instance;
+    let closed = inst.metric_closure();
+    let own = LegTables::new(&inst).unwrap();
+    assert!(own.stay.iter().any(|&x| x) && own.out.iter().flatten().any(|&x| x));
+    // the closed copy shares the kept clashes: the same as worked out on it afresh
+    let kept = LegTables::new(&closed).unwrap();
+    let fresh = super::LegClash::new(&closed, kept.n);
+    assert_eq!(
+        (&kept.out, &kept.into, &kept.stay),
+        (&fresh.out, &fresh.into, &fresh.stay)
+    );
+    assert_eq!((&kept.out, &kept.stay), (&own.out, &own.stay));
+    for a in 0..2 {
+        let arm = &closed.arms[a];
+        for p in 0..kept.n[a] {
+            let least = (0..kept.n[a])
+                .filter(|&x| x != p)
+                .map(|x| arm.travel(p, x))
+                .fold(f64::INFINITY, f64::min);
+            assert_eq!(kept.out_min[a][p], least, "arm {a}, station {p}");
+            assert!(kept.out_min[a][p] <= own.out_min[a][p] + 1e-12);
+        }
+    }
+    let free = inst.with_clash(std::sync::Arc::new(crate::staams::NoClash));
+    let none = LegTables::new(&free).unwrap();
+    assert!(!none.stay.iter().any(|&x| x) && !none.out.iter().flatten().any(|&x| x));
+    assert!(!none.into.iter().flatten().any(|&x| x));
+}
