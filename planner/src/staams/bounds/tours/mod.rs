@@ -260,10 +260,18 @@ impl Tours {
     ) -> Option<Tours> {
         let n = inst.tasks.len();
         let pred = predecessors(inst);
-        let arms = [
-            ArmTours::new(inst, costs, 0, &pred, &tabled[0], stop)?,
-            ArmTours::new(inst, costs, 1, &pred, &tabled[1], stop)?,
-        ];
+        // The two arms' tables at once, arm 1's on a thread of its own: 16-task boards
+        // built them in 0.01-0.08 s on one core before the local search (a panic there is
+        // raised again: the build is deterministic).
+        let (first, second) = std::thread::scope(|scope| {
+            let other = scope.spawn(|| ArmTours::new(inst, costs, 1, &pred, &tabled[1], stop));
+            let mine = ArmTours::new(inst, costs, 0, &pred, &tabled[0], stop);
+            let theirs = other
+                .join()
+                .unwrap_or_else(|e| std::panic::resume_unwind(e));
+            (mine, theirs)
+        });
+        let arms = [first?, second?];
         let places = (0..n)
             .map(|t| Place {
                 bit: [arms[0].bit[t], arms[1].bit[t]],
