@@ -263,6 +263,18 @@ fn leaves_that_alone_hold_a_proof_back_are_bounded_harder() {
     assert!((makespan - 19.169).abs() < 1e-3, "{makespan}");
 }
 
+/// 14-task board 6 from a local search of a few thousand moves: the branch and bound at
+/// the incumbent's level leaves more open leaves than it keeps to bound again at its end
+/// (`exact/pending.rs::OPEN_LEAVES`), and those beyond went into the proven bound as they were
+/// (21.768 s, their quick bound; the plan 21.912 s). They are now bounded hard at once,
+/// against the incumbent then, and nearly all close. Work limits make the run the same on
+/// any machine.
+#[test]
+fn open_leaves_beyond_those_kept_are_bounded_hard_at_once() {
+    let makespan = proven_board(14, 6);
+    assert!((makespan - 21.912).abs() < 1e-3, "{makespan}");
+}
+
 /// Solves the generated board of `tasks` tasks and `seed` under work limits (the same run
 /// on any machine), checks the plan, that the search finished and that it proved its plan
 /// optimal, and returns the makespan.

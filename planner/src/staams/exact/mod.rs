@@ -307,7 +307,20 @@ impl Search<'_> {
                     hard_against: f64::INFINITY,
                 });
             } else {
-                self.unresolved = self.unresolved.min(v);
+                // No room to bound it again later: bounded hard now, against the
+                // incumbent now, and what stays open goes into the proven bound.
+                let (hard, _) = leaf_bound(
+                    self.inst,
+                    self.relax,
+                    self.legs.as_ref(),
+                    &self.seqs,
+                    self.ub,
+                    pending::HARD,
+                );
+                let v = v.max(hard);
+                if v < self.ub - EPS {
+                    self.unresolved = self.unresolved.min(v);
+                }
             }
         }
     }

@@ -26,9 +26,13 @@ use super::{Child, EPS, LEAF_CAP, Search};
 
 /// Open leaves a search keeps, to bound again at its end where a better incumbent came
 /// after them, or harder where they alone hold the proof back ([`Search::close_leaves`]);
-/// beyond, a leaf's bound goes into the proven bound as it is. It was 256: 14-task board 6
-/// finishes with 863 open leaves, which the hard bound closes, at 37 857 nodes (1.7 s
-/// single-threaded, as long as with 256 where it stayed at 21.768 against 21.912 s).
+/// beyond, a leaf is bounded hard at once, against the incumbent then, and goes into the
+/// proven bound where it stays open ([`Search::leaf`]; they went in as they were, and from
+/// a local search of 2 000 moves, 14-task board 6 finished 107 832 nodes with a bound of
+/// 21.830 against its 21.912 s plan, the leaves beyond at 21.768 s: now proven, in 4.7
+/// against 4.1 s). It was 256: 14-task board 6 finishes with 863 open leaves, which the
+/// hard bound closes, at 37 857 nodes (1.7 s single-threaded, as long as with 256 where it
+/// stayed at 21.768 against 21.912 s).
 pub(super) const OPEN_LEAVES: usize = 4096;
 
 /// A leaf the decoder did not time at its clash-aware bound ([`Search::leaf`]).
